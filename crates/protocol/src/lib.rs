@@ -1,0 +1,16 @@
+//! # protocol
+//!
+//! Everything huddle sends across a process boundary is defined here and nowhere else: the
+//! paper's plan notation, dialogue files, the JSON messages on the Zenoh bus, and the key
+//! space those messages travel on. Other crates construct and consume these types; they never
+//! invent their own wire formats.
+
+pub mod diagnostic;
+pub mod dialogue;
+pub mod notation;
+pub mod report;
+
+pub use diagnostic::{Diagnostic, Position};
+pub use dialogue::{Dialogue, DialogueLine};
+pub use notation::{NotationError, Plan, Predicate, Step, Utterance};
+pub use report::{Failure, FailureKind, ValidationReport, Verdict};
