@@ -1,0 +1,604 @@
+//! Loading a task from files, grounding it, and validating plans against it.
+
+use std::collections::HashMap;
+use std::path::Path;
+use std::sync::Arc;
+
+use protocol::report::trim_float;
+use protocol::{Failure, FailureKind, ValidationReport, Verdict};
+
+use crate::engine::{self, ActionId, Event, EventKind, Scratch, Stop};
+use crate::error::LoadError;
+use crate::ground::{FactId, Facts, GCond, GroundAction, Grounder, Parts, ground_action};
+use crate::model::{Body, DurationOp, Eff, Model, ObjectId, SchemaId};
+use crate::plan::{ActionCall, StepPlan, TimedPlan};
+use crate::syntax::{self, FileKind, Parsed};
+
+/// VAL's default tolerance.
+pub const DEFAULT_TOLERANCE: f64 = 0.01;
+
+/// A domain and a problem, parsed and checked. Cheap to clone.
+#[derive(Debug, Clone)]
+pub struct Task {
+    model: Arc<Model>,
+}
+
+impl Task {
+    /// Reads and checks a domain file and a problem file.
+    pub fn load(domain: impl AsRef<Path>, problem: impl AsRef<Path>) -> Result<Task, LoadError> {
+        let read = |p: &Path| {
+            std::fs::read_to_string(p)
+                .map_err(|source| LoadError::Io { path: p.display().to_string(), source })
+        };
+        let (d, p) = (domain.as_ref(), problem.as_ref());
+        Task::from_text(&d.display().to_string(), &read(d)?, &p.display().to_string(), &read(p)?)
+    }
+
+    /// Parses domain and problem text; the names are used in error positions.
+    pub fn from_text(
+        domain_name: &str,
+        domain_text: &str,
+        problem_name: &str,
+        problem_text: &str,
+    ) -> Result<Task, LoadError> {
+        let dom = syntax::parse_file(domain_name, domain_text, FileKind::Domain);
+        let prob = syntax::parse_file(problem_name, problem_text, FileKind::Problem);
+        let ((dsrc, dparsed), (psrc, pparsed)) = match (dom, prob) {
+            (Ok(d), Ok(p)) => (d, p),
+            (d, p) => {
+                let mut all = Vec::new();
+                if let Err(e) = d {
+                    all.extend(LoadError::in_file(domain_name, e).diagnostics().iter().cloned());
+                }
+                if let Err(e) = p {
+                    all.extend(LoadError::in_file(problem_name, e).diagnostics().iter().cloned());
+                }
+                return Err(LoadError::Invalid { diagnostics: all });
+            }
+        };
+        let (Parsed::Domain(domain), Parsed::Problem(problem)) = (dparsed, pparsed) else {
+            unreachable!("parse_file returns the kind it was asked for")
+        };
+        let model = crate::lower::lower(&dsrc, &domain, &psrc, &problem)?;
+        Ok(Task { model: Arc::new(model) })
+    }
+
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// A ground task with no actions yet; actions are grounded as plans name them.
+    pub fn ground(&self) -> GroundTask {
+        GroundTask::new(self.model.clone())
+    }
+}
+
+/// A task with its facts numbered and the actions of interest grounded: the form that
+/// validates plans, and the one the inference hot loop holds (see [`GroundTask::check_steps`]).
+#[derive(Debug, Clone)]
+pub struct GroundTask {
+    model: Arc<Model>,
+    facts: Facts,
+    actions: Vec<GroundAction>,
+    index: HashMap<(SchemaId, Vec<ObjectId>), ActionId>,
+    init: Vec<u64>,
+    goal: GCond,
+    tolerance: f64,
+    /// Buffers reused by [`GroundTask::validate_timed`], so batch validation allocates little.
+    scratch: Scratch,
+    keyed: Vec<(f64, u32, Event)>,
+}
+
+enum RunError {
+    Stop { stop: Stop, step: Option<usize>, time: f64, events: Vec<Event> },
+    Goal,
+}
+
+/// Where a step plan's step starts, and how long it lasts.
+fn step_span(actions: &[GroundAction], step: &[ActionId]) -> f64 {
+    let longest = step
+        .iter()
+        .filter_map(|a| match &actions[a.index()].parts {
+            Parts::Durative { .. } => Some(actions[a.index()].step_duration()),
+            Parts::Instant(_) => None,
+        })
+        .fold(None, |m: Option<f64>, d| Some(m.map_or(d, |m| m.max(d))));
+    // Idle steps and steps of instantaneous actions take one time unit.
+    longest.unwrap_or(1.0)
+}
+
+
+impl GroundTask {
+    fn new(model: Arc<Model>) -> GroundTask {
+        let mut facts = Facts::default();
+        let mut init_facts = Vec::new();
+        for (pred, args) in &model.init {
+            init_facts.push(facts.intern(*pred, args));
+        }
+        let goal = Grounder::new(&model, &mut facts, 64, &[]).cond(&model.goal, true);
+        let mut init = vec![0u64; facts.len().div_ceil(64)];
+        for f in init_facts {
+            init[f.index() / 64] |= 1 << (f.index() % 64);
+        }
+        GroundTask {
+            model,
+            facts,
+            actions: Vec::new(),
+            index: HashMap::new(),
+            init,
+            goal,
+            tolerance: DEFAULT_TOLERANCE,
+            scratch: Scratch::new(),
+            keyed: Vec::new(),
+        }
+    }
+
+    /// Sets the tolerance (VAL's `-t`); happenings within a tenth of it are simultaneous.
+    pub fn with_tolerance(mut self, tolerance: f64) -> Self {
+        self.tolerance = tolerance;
+        self
+    }
+
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    pub fn tolerance(&self) -> f64 {
+        self.tolerance
+    }
+
+    /// Grounds the action a plan names, or says why it cannot be applied in this problem.
+    pub fn action(&mut self, call: &ActionCall) -> Result<ActionId, FailureKind> {
+        let (schema, args) = self.resolve(call)?;
+        if let Some(&id) = self.index.get(&(schema, args.clone())) {
+            return Ok(id);
+        }
+        let ground = ground_action(&self.model, &mut self.facts, schema, &args);
+        let id = ActionId(self.actions.len() as u32);
+        self.actions.push(ground);
+        self.index.insert((schema, args), id);
+        Ok(id)
+    }
+
+    fn resolve(&self, call: &ActionCall) -> Result<(SchemaId, Vec<ObjectId>), FailureKind> {
+        let m = &self.model;
+        let schema_id = m
+            .schema_id(call.name())
+            .ok_or_else(|| FailureKind::UnknownAction { name: call.name().to_string() })?;
+        let schema = m.schema(schema_id);
+        // Arguments are checked in order before the count, as VAL type-checks them: a
+        // missing argument after a wrong one is reported as the wrong one.
+        let mut args = Vec::with_capacity(call.args().len());
+        for (name, param) in call.args().iter().zip(&schema.params) {
+            let o = m.objects.get(name).ok_or_else(|| FailureKind::UnknownObject { object: name.clone() })?;
+            if !m.types.fits(m.objects.type_of(o), &param.types) {
+                return Err(FailureKind::WrongType {
+                    parameter: format!("?{}", param.name),
+                    object: name.clone(),
+                    expected_type: m.types.describe(&param.types),
+                });
+            }
+            args.push(o);
+        }
+        if schema.params.len() != call.args().len() {
+            return Err(FailureKind::WrongArity { expected: schema.params.len(), given: call.args().len() });
+        }
+        Ok((schema_id, args))
+    }
+
+    /// `(sendto-robot red_robot a)`
+    pub fn show(&self, a: ActionId) -> String {
+        self.actions[a.index()].show(&self.model)
+    }
+
+    pub fn ground_action(&self, a: ActionId) -> &GroundAction {
+        &self.actions[a.index()]
+    }
+
+    pub fn num_actions(&self) -> usize {
+        self.actions.len()
+    }
+
+    pub fn num_facts(&self) -> usize {
+        self.facts.len()
+    }
+
+    pub fn show_fact(&self, f: FactId) -> String {
+        self.facts.show(&self.model, f)
+    }
+
+    // ---- the hot loop ----
+
+    /// Whether a step plan of already-grounded actions is valid: the inference loop's check.
+    /// Allocates nothing once `scratch` has grown to this task's size.
+    pub fn check_steps<'a>(
+        &self,
+        steps: impl IntoIterator<Item = &'a [ActionId]>,
+        scratch: &mut Scratch,
+    ) -> bool {
+        self.run_steps(steps, scratch).is_ok()
+    }
+
+    fn run_steps<'a>(
+        &self,
+        steps: impl IntoIterator<Item = &'a [ActionId]>,
+        s: &mut Scratch,
+    ) -> Result<(), RunError> {
+        s.reset(&self.init, self.facts.len());
+        let threshold = self.tolerance / 10.0;
+        let mut keyed = std::mem::take(&mut s.keyed);
+        let mut t = 0.0;
+        for (k, step) in steps.into_iter().enumerate() {
+            // Starts and instants at offset 0, then ends at their durations; sequence numbers
+            // follow VAL's tie order (listed order, each start before its end).
+            keyed.clear();
+            for (i, &a) in step.iter().enumerate() {
+                let kind = match self.actions[a.index()].parts {
+                    Parts::Instant(_) => EventKind::Instant,
+                    Parts::Durative { .. } => EventKind::Start,
+                };
+                let d = self.actions[a.index()].step_duration();
+                keyed.push((0.0, 2 * i as u32, Event { action: a, kind, source: k as u32, duration: d }));
+            }
+            let starts = keyed.len();
+            let mut in_order = true;
+            for (i, &a) in step.iter().enumerate() {
+                if let Parts::Durative { .. } = self.actions[a.index()].parts {
+                    let d = self.actions[a.index()].step_duration();
+                    in_order &= d > threshold && keyed.last().is_none_or(|l| l.0 <= d);
+                    keyed.push((d, 2 * i as u32 + 1, Event { action: a, kind: EventKind::End, source: k as u32, duration: d }));
+                }
+            }
+            if !in_order && keyed.len() > starts {
+                keyed.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            }
+            if let Err((stop, offset, events)) = self.run_happenings(&keyed, s) {
+                s.keyed = keyed;
+                return Err(RunError::Stop { stop, step: Some(k), time: t + offset, events });
+            }
+            t += step_span(&self.actions, step) + self.tolerance;
+        }
+        s.keyed = keyed;
+        if !s.holds(&self.goal) {
+            return Err(RunError::Goal);
+        }
+        Ok(())
+    }
+
+    /// Groups time-sorted events into happenings and runs them.
+    fn run_happenings(
+        &self,
+        keyed: &[(f64, u32, Event)],
+        s: &mut Scratch,
+    ) -> Result<(), (Stop, f64, Vec<Event>)> {
+        let threshold = self.tolerance / 10.0;
+        let mut events = std::mem::take(&mut s.events);
+        let mut i = 0;
+        while i < keyed.len() {
+            let t0 = keyed[i].0;
+            events.clear();
+            let mut j = i;
+            while j < keyed.len() && keyed[j].0 <= t0 + threshold {
+                events.push(keyed[j].2);
+                j += 1;
+            }
+            if let Err(stop) = engine::happening(&self.actions, &events, self.tolerance, s) {
+                return Err((stop, t0, events));
+            }
+            i = j;
+        }
+        s.events = events;
+        Ok(())
+    }
+
+    /// Validates a step plan of grounded actions and explains the verdict.
+    pub fn report_steps(&self, steps: &[Vec<ActionId>]) -> ValidationReport {
+        let mut s = Scratch::new();
+        let actions = steps.iter().map(Vec::len).sum();
+        let makespan = steps.iter().map(|st| step_span(&self.actions, st) + self.tolerance).sum::<f64>()
+            - if steps.is_empty() { 0.0 } else { self.tolerance };
+        match self.run_steps(steps.iter().map(Vec::as_slice), &mut s) {
+            Ok(()) => ValidationReport { verdict: Verdict::Valid, failure: None, actions, makespan },
+            Err(RunError::Goal) => self.goal_report(&s, actions, makespan, None),
+            Err(RunError::Stop { stop, step, time, events }) => {
+                let failure = self.explain(stop, &events, &s, Some(time), step);
+                ValidationReport { verdict: Verdict::Invalid, failure: Some(failure), actions, makespan }
+            }
+        }
+    }
+
+    /// Validates a step plan given as action calls.
+    pub fn validate_steps(&mut self, plan: &StepPlan) -> ValidationReport {
+        let mut ids = Vec::with_capacity(plan.steps.len());
+        for (k, step) in plan.steps.iter().enumerate() {
+            let mut row = Vec::with_capacity(step.len());
+            for call in step {
+                match self.action(call) {
+                    Ok(id) => row.push(id),
+                    Err(kind) => return self.call_report(kind, call, None, Some(k), plan.len()),
+                }
+            }
+            ids.push(row);
+        }
+        self.report_steps(&ids)
+    }
+
+    /// Validates a timed plan in VAL's format.
+    pub fn validate_timed(&mut self, plan: &TimedPlan) -> ValidationReport {
+        // Resolve every action first: VAL type-checks the whole plan before running it.
+        let mut keyed = std::mem::take(&mut self.keyed);
+        keyed.clear();
+        for (i, entry) in plan.actions.iter().enumerate() {
+            let id = match self.action(&entry.call) {
+                Ok(id) => id,
+                Err(kind) => return self.call_report(kind, &entry.call, Some(entry.time), None, plan.actions.len()),
+            };
+            let seq = 2 * i as u32;
+            match &self.actions[id.index()].parts {
+                Parts::Instant(_) => keyed.push((entry.time, seq, Event { action: id, kind: EventKind::Instant, source: i as u32, duration: 0.0 })),
+                Parts::Durative { .. } => {
+                    // A missing [D] is a duration of 0, as in VAL.
+                    let d = entry.duration.unwrap_or(0.0);
+                    keyed.push((entry.time, seq, Event { action: id, kind: EventKind::Start, source: i as u32, duration: d }));
+                    keyed.push((entry.time + d, seq + 1, Event { action: id, kind: EventKind::End, source: i as u32, duration: d }));
+                }
+            }
+        }
+        keyed.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let actions = plan.actions.len();
+        let makespan = match (keyed.first(), keyed.last()) {
+            (Some(a), Some(b)) => b.0 - a.0,
+            _ => 0.0,
+        };
+        let mut s = std::mem::take(&mut self.scratch);
+        s.reset(&self.init, self.facts.len());
+        let report = match self.run_happenings(&keyed, &mut s) {
+            Err((stop, t0, events)) => {
+                let mut failure = self.explain(stop, &events, &s, Some(t0), None);
+                failure.hint = self.timed_hint(failure.hint, &failure.kind, plan);
+                ValidationReport { verdict: Verdict::Invalid, failure: Some(failure), actions, makespan }
+            }
+            Ok(()) if !s.holds(&self.goal) => self.goal_report(&s, actions, makespan, None),
+            Ok(()) => ValidationReport { verdict: Verdict::Valid, failure: None, actions, makespan },
+        };
+        self.keyed = keyed;
+        self.scratch = s;
+        report
+    }
+
+    fn timed_hint(&self, hint: String, kind: &FailureKind, _plan: &TimedPlan) -> String {
+        match kind {
+            FailureKind::Mutex { .. } => hint.replace("different steps", "times more than the tolerance apart"),
+            _ => hint,
+        }
+    }
+
+    // ---- reports ----
+
+    fn goal_report(&self, s: &Scratch, actions: usize, makespan: f64, step: Option<usize>) -> ValidationReport {
+        let state = &s.state;
+        let test = |f: FactId| Scratch::test(state, f);
+        let unmet: Vec<&GCond> = match &self.goal {
+            GCond::And(cs) => cs.iter().filter(|c| !c.holds(&test)).collect(),
+            g => vec![g],
+        };
+        let shown: Vec<String> = unmet.iter().map(|c| c.show(&self.facts, &self.model)).collect();
+        let achievers: Vec<String> = unmet
+            .iter()
+            .filter_map(|c| match c {
+                GCond::Lit { fact, positive: true } => self.achiever_hint(*fact),
+                _ => None,
+            })
+            .take(3)
+            .collect();
+        let mut hint = format!("add actions that make {} true by the end", shown.join(" "));
+        if !achievers.is_empty() {
+            hint.push_str(&format!(", e.g. {}", achievers.join(", ")));
+        }
+        ValidationReport {
+            verdict: Verdict::Invalid,
+            failure: Some(Failure {
+                kind: FailureKind::GoalNotMet { unmet: shown },
+                action: None,
+                time: None,
+                step,
+                hint,
+            }),
+            actions,
+            makespan,
+        }
+    }
+
+    /// A schema that adds the fact's predicate, shown with the fact's arguments where they
+    /// line up: `(sendto-medic ?a b)`.
+    fn achiever_hint(&self, fact: FactId) -> Option<String> {
+        let shown = self.facts.show(&self.model, fact);
+        let inner = shown.trim_start_matches('(').trim_end_matches(')');
+        let mut words = inner.split(' ');
+        let pred = words.next()?;
+        let fact_args: Vec<&str> = words.collect();
+        for schema in &self.model.schemas {
+            let effs: Vec<&Eff> = match &schema.body {
+                Body::Instant { eff, .. } => vec![eff],
+                Body::Durative(d) => vec![&d.start_eff, &d.end_eff],
+            };
+            if let Some(args) = effs.iter().find_map(|e| adds_pred(e, &self.model, pred)) {
+                let params: Vec<String> = schema
+                    .params
+                    .iter()
+                    .enumerate()
+                    .map(|(i, p)| {
+                        args.iter()
+                            .position(|v| *v == Some(i))
+                            .and_then(|pos| fact_args.get(pos))
+                            .map(|s| s.to_string())
+                            .unwrap_or_else(|| format!("?{}", p.name))
+                    })
+                    .collect();
+                return Some(format!("({} {})", schema.name, params.join(" ")));
+            }
+        }
+        None
+    }
+
+    fn call_report(
+        &self,
+        kind: FailureKind,
+        call: &ActionCall,
+        time: Option<f64>,
+        step: Option<usize>,
+        actions: usize,
+    ) -> ValidationReport {
+        let m = &self.model;
+        let hint = match &kind {
+            FailureKind::UnknownAction { name } => {
+                let names: Vec<&str> = m.schemas.iter().map(|s| s.name.as_str()).collect();
+                suggest("the domain's actions are", name, &names)
+            }
+            FailureKind::UnknownObject { object } => {
+                let names: Vec<&str> = m.objects.names.iter().map(String::as_str).collect();
+                suggest("the problem's objects are", object, &names)
+            }
+            FailureKind::WrongType { expected_type, .. } => {
+                let schema = m.schema_id(call.name()).map(|s| m.schema(s));
+                let fitting: Vec<&str> = schema
+                    .and_then(|s| s.params.iter().find(|p| m.types.describe(&p.types) == *expected_type))
+                    .map(|p| m.objects_of(&p.types).map(|o| m.objects.name(o)).collect())
+                    .unwrap_or_default();
+                format!("use an object of type {expected_type}: {}", fitting.join(", "))
+            }
+            FailureKind::WrongArity { .. } => match m.schema_id(call.name()).map(|s| m.schema(s)) {
+                Some(s) => format!(
+                    "write it as ({} {})",
+                    s.name,
+                    s.params.iter().map(|p| format!("?{} - {}", p.name, m.types.describe(&p.types))).collect::<Vec<_>>().join(" ")
+                ),
+                None => String::new(),
+            },
+            _ => String::new(),
+        };
+        ValidationReport {
+            verdict: Verdict::Invalid,
+            failure: Some(Failure { kind, action: Some(call.to_string()), time, step, hint }),
+            actions,
+            makespan: 0.0,
+        }
+    }
+
+    fn explain(&self, stop: Stop, events: &[Event], s: &Scratch, time: Option<f64>, step: Option<usize>) -> Failure {
+        let show_event = |i: usize| {
+            let e = events[i];
+            let mut name = self.show(e.action);
+            if e.kind == EventKind::End {
+                name.push_str(" (its end)");
+            }
+            name
+        };
+        let (kind, action, hint) = match stop {
+            Stop::Precondition { event, cond } => {
+                let shown = cond.show(&self.facts, &self.model);
+                let e = events[event];
+                let hint = self.precondition_hint(&cond, e, events, s);
+                let condition = if e.kind == EventKind::End { format!("{shown} (at end)") } else { shown };
+                (FailureKind::UnsatisfiedPrecondition { condition }, Some(self.show(e.action)), hint)
+            }
+            Stop::Duration { event, bound } => {
+                let e = events[event];
+                let given = (e.duration != 0.0).then_some(e.duration);
+                let wanted = match bound.op {
+                    DurationOp::Equal => format!("write the duration as [{}]", trim_float(bound.value)),
+                    DurationOp::AtLeast => format!("give a duration of at least {}", trim_float(bound.value)),
+                    DurationOp::AtMost => format!("give a duration of at most {}", trim_float(bound.value)),
+                };
+                (
+                    FailureKind::BadDuration { given, constraint: bound.to_string() },
+                    Some(self.show(e.action)),
+                    format!("{wanted} (within the tolerance {})", self.tolerance),
+                )
+            }
+            Stop::Mutex { event, other, fact } => {
+                let other = other
+                    .filter(|&o| o != event)
+                    .or_else(|| {
+                        (0..events.len()).find(|&j| {
+                            j != event
+                                && engine::part(&self.actions[events[j].action.index()], events[j].kind).required.contains(&fact)
+                        })
+                    })
+                    .unwrap_or(event);
+                let fact_shown = self.facts.show(&self.model, fact);
+                let (a, b) = (show_event(event), show_event(other));
+                let hint = if a == b {
+                    format!("{a} appears twice at the same moment; remove one, or put them in different steps")
+                } else {
+                    format!("{a} and {b} interfere on {fact_shown}; put them in different steps")
+                };
+                (FailureKind::Mutex { other_action: b, fact: fact_shown }, Some(self.show(events[event].action)), hint)
+            }
+            Stop::Invariant { action, cond, .. } => {
+                let shown = cond.show(&self.facts, &self.model);
+                (
+                    FailureKind::InvariantViolated { condition: shown.clone() },
+                    Some(self.show(action)),
+                    format!("keep {shown} true until the action ends, or move the action that breaks it"),
+                )
+            }
+        };
+        Failure { kind, action, time, step, hint }
+    }
+
+    fn precondition_hint(&self, cond: &GCond, e: Event, events: &[Event], _s: &Scratch) -> String {
+        let GCond::Lit { fact, positive } = cond else {
+            return "none of the alternatives holds here: change the plan so one does".to_string();
+        };
+        let shown = self.facts.show(&self.model, *fact);
+        if !*positive {
+            return format!("{shown} must be false here; move this action to before what makes it true");
+        }
+        // Does a simultaneous event make it true? Then the order is the problem.
+        if let Some(j) = events.iter().find(|x| engine::part(&self.actions[x.action.index()], x.kind).eff.adds.contains(fact)) {
+            return format!(
+                "{} makes {shown} true only at this same moment; start this action strictly after (a later step)",
+                self.show(j.action)
+            );
+        }
+        if self.achiever_hint(*fact).is_none() {
+            return format!("nothing in the domain makes {shown} true, so this action cannot run with these arguments");
+        }
+        let _ = e;
+        format!(
+            "make {shown} true before this action, e.g. with {} in an earlier step, or move this action later",
+            self.achiever_hint(*fact).unwrap_or_default()
+        )
+    }
+}
+
+/// Which parameter indexes an add effect of `pred` uses, argument by argument.
+fn adds_pred(e: &Eff, model: &Model, pred: &str) -> Option<Vec<Option<usize>>> {
+    match e {
+        Eff::Add(atom) if model.predicates[atom.pred.index()].name == pred => Some(
+            atom.args
+                .iter()
+                .map(|t| match t {
+                    crate::model::Term::Var(v) => Some(v.index()),
+                    crate::model::Term::Obj(_) => None,
+                })
+                .collect(),
+        ),
+        Eff::And(es) => es.iter().find_map(|e| adds_pred(e, model, pred)),
+        Eff::Forall(_, b) | Eff::When(_, b) => adds_pred(b, model, pred),
+        _ => None,
+    }
+}
+
+fn suggest(intro: &str, wrong: &str, names: &[&str]) -> String {
+    let best = names
+        .iter()
+        .map(|n| (strsim::levenshtein(wrong, n), *n))
+        .min()
+        .filter(|(d, n)| *d <= n.len().max(3) / 2);
+    match best {
+        Some((_, n)) => format!("did you mean {n}? ({intro} {})", names.join(", ")),
+        None => format!("{intro} {}", names.join(", ")),
+    }
+}
