@@ -112,7 +112,8 @@ impl GCond {
     pub fn show(&self, facts: &Facts, model: &Model) -> String {
         match self {
             GCond::True => "(and)".into(),
-            GCond::False => "(or)".into(),
+            // What grounding decided: an equality test, or a quantifier over no objects.
+            GCond::False => "false (an equality test or a quantifier over no objects)".into(),
             GCond::Lit { fact, positive: true } => facts.show(model, *fact),
             GCond::Lit { fact, positive: false } => format!("(not {})", facts.show(model, *fact)),
             GCond::And(cs) | GCond::Or(cs) => {

@@ -20,6 +20,7 @@
 //!
 //! The validator knows nothing of dialogues, missions or the bus: it speaks PDDL.
 
+pub mod cli;
 mod engine;
 mod error;
 mod ground;

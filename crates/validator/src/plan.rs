@@ -242,10 +242,13 @@ impl<'t> Lexer<'t> {
             self.pos += 1;
         }
         let word = &self.text[start..self.pos];
-        if word.starts_with(|c: char| c.is_ascii_digit() || c == '-' || c == '.')
-            && word[1..].chars().any(|c| c.is_ascii_digit())
-            || word.chars().all(|c| c.is_ascii_digit())
-        {
+        let mut chars = word.chars();
+        let numeric = match (chars.next(), chars.next()) {
+            (Some(c), _) if c.is_ascii_digit() => true,
+            (Some('-' | '.'), Some(c)) => c.is_ascii_digit(),
+            _ => false,
+        };
+        if numeric {
             // VAL's lexer: -?digits(.digits*)? — no exponents.
             let ok = {
                 let w = word.strip_prefix('-').unwrap_or(word);
@@ -379,7 +382,7 @@ mod tests {
     #[test]
     fn plan_syntax_errors_name_the_line_and_what_was_expected() {
         check("0.000: (sendto-medic red_medic f [1.000]\n1.01: (sendto-robot red_robot a) [1]", Err(&[
-            "1:33: expected ')' to close the action opened at 1:8, found '['",
+            "1:34: expected ')' to close the action opened at 1:8, found '['",
         ]));
         check("0.000 (a x)", Err(&["1:7: expected ':' after the time, found '('"]));
         check("1e0: (a)", Err(&["1:1: `1e0` is not a number VAL accepts (digits with an optional decimal point, no exponent)"]));

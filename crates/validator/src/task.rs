@@ -301,10 +301,31 @@ impl GroundTask {
             Ok(()) => ValidationReport { verdict: Verdict::Valid, failure: None, actions, makespan },
             Err(RunError::Goal) => self.goal_report(&s, actions, makespan, None),
             Err(RunError::Stop { stop, step, time, events }) => {
-                let failure = self.explain(stop, &events, &s, Some(time), step);
+                let failure = self.explain(stop, &events, Some(time), step, &self.step_events(steps));
                 ValidationReport { verdict: Verdict::Invalid, failure: Some(failure), actions, makespan }
             }
         }
+    }
+
+    /// Every event of a step plan with its absolute time and step, for reports.
+    fn step_events(&self, steps: &[Vec<ActionId>]) -> Vec<(f64, u32, Event)> {
+        let mut out = Vec::new();
+        let mut t = 0.0;
+        for (k, step) in steps.iter().enumerate() {
+            for &a in step {
+                let d = self.actions[a.index()].step_duration();
+                let kind = match self.actions[a.index()].parts {
+                    Parts::Instant(_) => EventKind::Instant,
+                    Parts::Durative { .. } => EventKind::Start,
+                };
+                out.push((t, k as u32, Event { action: a, kind, source: k as u32, duration: d }));
+                if kind == EventKind::Start {
+                    out.push((t + d, k as u32, Event { action: a, kind: EventKind::End, source: k as u32, duration: d }));
+                }
+            }
+            t += step_span(&self.actions, step) + self.tolerance;
+        }
+        out
     }
 
     /// Validates a step plan given as action calls.
@@ -354,7 +375,7 @@ impl GroundTask {
         s.reset(&self.init, self.facts.len());
         let report = match self.run_happenings(&keyed, &mut s) {
             Err((stop, t0, events)) => {
-                let mut failure = self.explain(stop, &events, &s, Some(t0), None);
+                let mut failure = self.explain(stop, &events, Some(t0), None, &keyed);
                 failure.hint = self.timed_hint(failure.hint, &failure.kind, plan);
                 ValidationReport { verdict: Verdict::Invalid, failure: Some(failure), actions, makespan }
             }
@@ -368,7 +389,10 @@ impl GroundTask {
 
     fn timed_hint(&self, hint: String, kind: &FailureKind, _plan: &TimedPlan) -> String {
         match kind {
-            FailureKind::Mutex { .. } => hint.replace("different steps", "times more than the tolerance apart"),
+            FailureKind::Mutex { .. } => hint.replace(
+                "in different steps",
+                &format!("at times more than {} apart", self.tolerance / 10.0),
+            ),
             _ => hint,
         }
     }
@@ -485,7 +509,14 @@ impl GroundTask {
         }
     }
 
-    fn explain(&self, stop: Stop, events: &[Event], s: &Scratch, time: Option<f64>, step: Option<usize>) -> Failure {
+    fn explain(
+        &self,
+        stop: Stop,
+        events: &[Event],
+        time: Option<f64>,
+        step: Option<usize>,
+        plan: &[(f64, u32, Event)],
+    ) -> Failure {
         let show_event = |i: usize| {
             let e = events[i];
             let mut name = self.show(e.action);
@@ -498,7 +529,7 @@ impl GroundTask {
             Stop::Precondition { event, cond } => {
                 let shown = cond.show(&self.facts, &self.model);
                 let e = events[event];
-                let hint = self.precondition_hint(&cond, e, events, s);
+                let hint = self.precondition_hint(&cond, events, time.unwrap_or(0.0), step.is_some(), plan);
                 let condition = if e.kind == EventKind::End { format!("{shown} (at end)") } else { shown };
                 (FailureKind::UnsatisfiedPrecondition { condition }, Some(self.show(e.action)), hint)
             }
@@ -547,29 +578,44 @@ impl GroundTask {
         Failure { kind, action, time, step, hint }
     }
 
-    fn precondition_hint(&self, cond: &GCond, e: Event, events: &[Event], _s: &Scratch) -> String {
+    fn precondition_hint(
+        &self,
+        cond: &GCond,
+        events: &[Event],
+        time: f64,
+        steps: bool,
+        plan: &[(f64, u32, Event)],
+    ) -> String {
         let GCond::Lit { fact, positive } = cond else {
             return "none of the alternatives holds here: change the plan so one does".to_string();
         };
         let shown = self.facts.show(&self.model, *fact);
         if !*positive {
-            return format!("{shown} must be false here; move this action to before what makes it true");
+            return format!("{shown} must be false here; move this action before what makes it true");
         }
-        // Does a simultaneous event make it true? Then the order is the problem.
-        if let Some(j) = events.iter().find(|x| engine::part(&self.actions[x.action.index()], x.kind).eff.adds.contains(fact)) {
+        let adds = |e: &Event| engine::part(&self.actions[e.action.index()], e.kind).eff.adds.contains(fact);
+        // An action of this plan makes it true, but not in time: the order is the problem.
+        if let Some(j) = events.iter().find(|x| adds(x)) {
             return format!(
-                "{} makes {shown} true only at this same moment; start this action strictly after (a later step)",
+                "{} makes {shown} true only at this same moment; start this action strictly after it",
                 self.show(j.action)
             );
         }
-        if self.achiever_hint(*fact).is_none() {
-            return format!("nothing in the domain makes {shown} true, so this action cannot run with these arguments");
+        if let Some((t, source, e)) = plan.iter().find(|(t, _, e)| *t >= time && adds(e)) {
+            let when = if steps {
+                format!("in step {}", source + 1)
+            } else {
+                format!("at {}", trim_float(*t))
+            };
+            return format!(
+                "{} makes {shown} true only {when}; move this action after it",
+                self.show(e.action)
+            );
         }
-        let _ = e;
-        format!(
-            "make {shown} true before this action, e.g. with {} in an earlier step, or move this action later",
-            self.achiever_hint(*fact).unwrap_or_default()
-        )
+        match self.achiever_hint(*fact) {
+            None => format!("nothing in the domain makes {shown} true, so this action cannot run with these arguments"),
+            Some(a) => format!("make {shown} true first, e.g. with {a} earlier in the plan, or drop this action"),
+        }
     }
 }
 
