@@ -199,7 +199,9 @@ pub(crate) fn lower(
             // Closed world: negative literals and equalities in :init say nothing new.
             InitElement::Literal(_) => {}
             InitElement::At(..) => {
-                l.unsupported(init_at, "at", "timed initial literals".into());
+                let pos = problem_src.locate_timed_literal();
+                let d = l.diag_at(true, pos, "unsupported: timed initial literals; the validator will not guess a verdict for it".into());
+                l.unsupported.push(d);
             }
             InitElement::IsValue(..) | InitElement::IsObject(..) => {
                 l.unsupported(init_at, "=", "numeric or object fluents in :init".into());
@@ -259,7 +261,10 @@ impl Lowerer<'_> {
     fn error(&mut self, at: At<'_>, needle: &str, message: String) {
         let pos = self.src(at.in_problem).locate(at.section, needle);
         let d = self.diag_at(at.in_problem, pos, message);
-        self.errors.push(d);
+        // One mistake can be met several times (a type shared by two parameters).
+        if !self.errors.contains(&d) {
+            self.errors.push(d);
+        }
     }
 
     fn unsupported(&mut self, at: At<'_>, needle: &str, feature: String) {

@@ -148,6 +148,21 @@ impl Source {
     }
 }
 
+impl Source {
+    /// The first timed initial literal `(at <number> ...)` in `:init`.
+    pub fn locate_timed_literal(&self) -> Position {
+        let define = self.tree.iter().find(|s| s.head(&self.text) == Some("define"));
+        let init = define.and_then(|d| d.children().iter().find(|s| s.head(&self.text) == Some(":init")));
+        let til = init.and_then(|i| {
+            i.children().iter().find(|c| {
+                c.head(&self.text) == Some("at")
+                    && c.children().get(1).is_some_and(|n| self.text[n.range.clone()].parse::<f64>().is_ok())
+            })
+        });
+        self.position(til.or(init).map_or(0, |s| s.range.start))
+    }
+}
+
 /// What kind of file is expected: the two differ in which sections they may hold.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FileKind {
@@ -280,6 +295,12 @@ fn section_diagnostics(source: &Source, define: &Sexp, kind: FileKind) -> Vec<Di
                 continue;
             }
         };
+        if outcome.is_err() {
+            if let Some(d) = keyword_diagnostic(source, section, head) {
+                diags.push(d);
+                continue;
+            }
+        }
         match outcome {
             Ok(consumed) if slice[consumed..].trim().is_empty() => {}
             Ok(consumed) | Err(Some(consumed)) => diags.push(Diagnostic::new(
@@ -293,6 +314,37 @@ fn section_diagnostics(source: &Source, define: &Sexp, kind: FileKind) -> Vec<Di
         }
     }
     diags
+}
+
+/// An action's parts are keyword/value pairs; a misspelt or misplaced keyword is the most
+/// common reason an action does not parse, and the `pddl` parser reports it only as a failure
+/// at the start of the action.
+fn keyword_diagnostic(source: &Source, section: &Sexp, head: &str) -> Option<Diagnostic> {
+    let allowed: &[&str] = match head {
+        ":action" => &[":parameters", ":precondition", ":effect"],
+        ":durative-action" => &[":parameters", ":duration", ":condition", ":effect"],
+        _ => return None,
+    };
+    let text = &source.text;
+    let mut next = 0;
+    for child in section.children().iter().skip(2) {
+        let SexpKind::Atom = child.kind else { continue };
+        let word = &text[child.range.clone()];
+        if !word.starts_with(':') {
+            continue;
+        }
+        let found = allowed.iter().position(|k| *k == word);
+        let message = match found {
+            Some(i) if i >= next => {
+                next = i + 1;
+                continue;
+            }
+            Some(_) => format!("`{word}` is out of order: write {}", allowed.join(", then ")),
+            None => format!("unknown keyword `{word}`: {} takes {}", head, allowed.join(", ")),
+        };
+        return Some(Diagnostic::new(source.position(child.range.start), message));
+    }
+    None
 }
 
 /// Runs one `pddl` section parser; `Ok(bytes consumed)` or `Err(offset of the failure)`.
