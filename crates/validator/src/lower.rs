@@ -24,6 +24,8 @@ struct Lowerer<'a> {
     problem_src: &'a Source,
     errors: Vec<FileDiagnostic>,
     unsupported: Vec<FileDiagnostic>,
+    /// Objects declared with an unknown type: already reported, so not type-checked again.
+    badly_typed: Vec<String>,
 }
 
 /// Where we are, for positions: which file, and which section of it.
@@ -64,7 +66,7 @@ pub(crate) fn lower(
     problem_src: &Source,
     problem: &pddl::Problem,
 ) -> Result<Model, LoadError> {
-    let mut l = Lowerer { domain_src, problem_src, errors: Vec::new(), unsupported: Vec::new() };
+    let mut l = Lowerer { domain_src, problem_src, errors: Vec::new(), unsupported: Vec::new(), badly_typed: Vec::new() };
 
     let domain_name = domain.name().to_string();
     if problem.domain().to_string() != domain_name {
@@ -235,6 +237,12 @@ fn leak(s: &str) -> &'static str {
     Box::leak(s.to_string().into_boxed_str())
 }
 
+/// `a place`, `an object`.
+fn article(noun: &str) -> String {
+    let an = noun.starts_with(['a', 'e', 'i', 'o', 'u']);
+    format!("{} {noun}", if an { "an" } else { "a" })
+}
+
 /// A variable's name without the `?`.
 fn var_name(v: &pddl::Variable) -> &str {
     let name: &pddl::Name = v;
@@ -353,6 +361,13 @@ impl Lowerer<'_> {
     ) {
         for typed in list.iter() {
             let name = typed.value().to_string();
+            let known = match typed.type_() {
+                Type::Exactly(p) => types.get(p).is_some(),
+                Type::EitherOf(ps) => ps.iter().all(|p| types.get(p).is_some()),
+            };
+            if !known {
+                self.badly_typed.push(name.clone());
+            }
             let sel = self.type_sel(types, typed.type_(), at);
             if sel.len() > 1 {
                 self.unsupported(at, &name, format!("object `{name}` declared with (either ...)"));
@@ -562,12 +577,12 @@ impl Lowerer<'_> {
         }
         for (o, allowed) in args.iter().zip(&decl.params) {
             let t = model.objects.type_of(*o);
-            if !model.types.fits(t, allowed) {
-                let oname = model.objects.name(*o).to_string();
+            let oname = model.objects.name(*o).to_string();
+            if !model.types.fits(t, allowed) && !self.badly_typed.contains(&oname) {
                 self.error(at, &oname, format!(
-                    "`{oname}` is a {}, but `{name}` wants a {} there",
-                    model.types.name(t),
-                    model.types.describe(allowed)
+                    "`{oname}` is {}, but `{name}` wants {} there",
+                    article(model.types.name(t)),
+                    article(&model.types.describe(allowed))
                 ));
             }
         }

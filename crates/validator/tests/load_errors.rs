@@ -79,10 +79,10 @@ fn meaning_errors_are_all_reported_where_they_are() {
         "(:action jump :parameters (?t - thing) :precondition (up ?t) :effect (down ?t))\n  (:action move",
         &["d.pddl:5:57: undeclared predicate `up`", "d.pddl:5:73: undeclared predicate `down`"],
     );
-    check_problem("(:domain d)", "(:domain e)", &["p.pddl:1:29: the problem is for domain `e` but the domain file defines `d`"]);
-    check_problem("(at box x)", "(at crate x)", &["p.pddl:3:13: unknown object `crate` in :init"]);
+    check_problem("(:domain d)", "(:domain e)", &["p.pddl:1:30: the problem is for domain `e` but the domain file defines `d`"]);
+    check_problem("(at box x)", "(at crate x)", &["p.pddl:3:14: unknown object `crate` in :init"]);
     check_problem("(open y))", "(shut y))", &["p.pddl:3:22: undeclared predicate `shut` in :init"]);
-    check_problem("x y - place", "x y - room", &["p.pddl:2:29: unknown type `room`"]);
+    check_problem("x y - place", "x y - room", &["p.pddl:2:31: unknown type `room`"]);
 }
 
 #[test]
