@@ -88,6 +88,7 @@ pub struct Scratch {
     adds: Vec<FactId>,
     dels: Vec<FactId>,
     invariants: Vec<(ActionId, u32)>,
+    interference: Vec<u64>,
     pub(crate) events: Vec<Event>,
     pub(crate) keyed: Vec<(f64, u32, Event)>,
 }
@@ -172,7 +173,13 @@ pub(crate) fn happening(
             }
         }
         let p = part(a, e.kind);
-        if !s.holds(&p.pre) {
+        let m = &p.masks;
+        let holds = if m.conjunctive {
+            m.pos.all_in(&s.state) && m.neg.none_in(&s.state)
+        } else {
+            s.holds(&p.pre)
+        };
+        if !holds {
             let state = &s.state;
             let failed = p.pre.first_failure(&|f| Scratch::test(state, f)).cloned().unwrap_or(GCond::False);
             return Err(Stop::Precondition { event: i, cond: failed });
@@ -180,6 +187,77 @@ pub(crate) fn happening(
     }
 
     // 3 and 4. interference, and the effects decided in the state before.
+    let has_whens = events.iter().any(|e| !part(&actions[e.action.index()], e.kind).eff.whens.is_empty());
+    if has_whens {
+        effects_in_order(actions, events, s)?;
+    } else {
+        if events.len() > 1 && masks_interfere(actions, events, s) {
+            // The masks say there is a conflict; replay VAL's ordered bookkeeping to name it.
+            effects_in_order(actions, events, s)?;
+            unreachable!("ordered ownership agrees with the masks");
+        }
+        for e in events {
+            for &(w, b) in part(&actions[e.action.index()], e.kind).masks.dels.0.iter() {
+                s.state[w as usize] &= !b;
+            }
+        }
+        for e in events {
+            for &(w, b) in part(&actions[e.action.index()], e.kind).masks.adds.0.iter() {
+                s.state[w as usize] |= b;
+            }
+        }
+    }
+
+    // 5. over-all conditions in the new state.
+    for k in 0..s.invariants.len() {
+        let (a, source) = s.invariants[k];
+        if let Parts::Durative { over_all, .. } = &actions[a.index()].parts {
+            if !s.holds(over_all) {
+                let state = &s.state;
+                let failed = over_all.first_failure(&|f| Scratch::test(state, f)).cloned().unwrap_or(GCond::False);
+                return Err(Stop::Invariant { action: a, source, cond: failed });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// VAL's interference rule, order-free, on masks: a fact conflicts when some event adds or
+/// deletes it and two or more events touch (read, add or delete) it — unless every event
+/// touching it only adds it, or every one only deletes it. Conditional effects are left to
+/// [`effects_in_order`], whose outcome can depend on the order.
+fn masks_interfere(actions: &[GroundAction], events: &[Event], s: &mut Scratch) -> bool {
+    let words = s.state.len();
+    let acc = &mut s.interference;
+    acc.clear();
+    acc.resize(words * 5, 0);
+    let (once, rest) = acc.split_at_mut(words);
+    let (twice, rest) = rest.split_at_mut(words);
+    let (effect, rest) = rest.split_at_mut(words);
+    let (not_pure_add, not_pure_del) = rest.split_at_mut(words);
+    for e in events {
+        let m = &part(&actions[e.action.index()], e.kind).masks;
+        for &(w, b) in m.touch.0.iter() {
+            let w = w as usize;
+            twice[w] |= once[w] & b;
+            once[w] |= b;
+        }
+        for &(w, b) in m.effect.0.iter() {
+            effect[w as usize] |= b;
+        }
+        for &(w, b) in m.touch_not_pure_add.0.iter() {
+            not_pure_add[w as usize] |= b;
+        }
+        for &(w, b) in m.touch_not_pure_del.0.iter() {
+            not_pure_del[w as usize] |= b;
+        }
+    }
+    (0..words).any(|w| effect[w] & twice[w] & not_pure_add[w] & not_pure_del[w] != 0)
+}
+
+/// The effects with VAL's ordered ownership bookkeeping, conditional effects decided in the
+/// state before: exact, and able to name the conflicting pair.
+fn effects_in_order(actions: &[GroundAction], events: &[Event], s: &mut Scratch) -> Result<(), Stop> {
     s.adds.clear();
     s.dels.clear();
     let check = events.len() > 1;
@@ -238,18 +316,6 @@ pub(crate) fn happening(
     for k in 0..s.adds.len() {
         let f = s.adds[k].index();
         s.state[f / 64] |= 1 << (f % 64);
-    }
-
-    // 5. over-all conditions in the new state.
-    for k in 0..s.invariants.len() {
-        let (a, source) = s.invariants[k];
-        if let Parts::Durative { over_all, .. } = &actions[a.index()].parts {
-            if !s.holds(over_all) {
-                let state = &s.state;
-                let failed = over_all.first_failure(&|f| Scratch::test(state, f)).cloned().unwrap_or(GCond::False);
-                return Err(Stop::Invariant { action: a, source, cond: failed });
-            }
-        }
     }
     Ok(())
 }

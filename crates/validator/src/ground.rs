@@ -182,6 +182,98 @@ pub struct Part {
     pub eff: GEff,
     /// Facts the condition mentions, for interference checks.
     pub required: Vec<FactId>,
+    /// The same, as bit masks for the hot loop.
+    pub masks: PartMasks,
+}
+
+/// A set of facts as `(word, bits)` pairs, sorted by word: states are bitsets of 64-bit
+/// words, and a part of an action touches only a few of them.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Mask(pub(crate) Box<[(u32, u64)]>);
+
+impl Mask {
+    pub fn from_facts(facts: impl IntoIterator<Item = FactId>) -> Mask {
+        let mut words: Vec<(u32, u64)> = Vec::new();
+        for f in facts {
+            let (w, bit) = ((f.index() / 64) as u32, 1u64 << (f.index() % 64));
+            match words.iter_mut().find(|(x, _)| *x == w) {
+                Some((_, bits)) => *bits |= bit,
+                None => words.push((w, bit)),
+            }
+        }
+        words.sort_unstable_by_key(|&(w, _)| w);
+        Mask(words.into_boxed_slice())
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+
+    /// Every fact of the mask is set in `state`.
+    #[inline]
+    pub fn all_in(&self, state: &[u64]) -> bool {
+        self.0.iter().all(|&(w, b)| state[w as usize] & b == b)
+    }
+
+    /// No fact of the mask is set in `state`.
+    #[inline]
+    pub fn none_in(&self, state: &[u64]) -> bool {
+        self.0.iter().all(|&(w, b)| state[w as usize] & b == 0)
+    }
+}
+
+/// A part's condition and effect as masks. `conjunctive` says `pos`/`neg` are the whole
+/// condition; otherwise the tree in [`Part::pre`] must be evaluated.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PartMasks {
+    pub conjunctive: bool,
+    pub pos: Mask,
+    pub neg: Mask,
+    pub adds: Mask,
+    pub dels: Mask,
+    /// Facts read, added or deleted.
+    pub touch: Mask,
+    /// Facts added or deleted.
+    pub effect: Mask,
+    /// Touched facts this part does not *only* add (read, deleted, or both added and deleted).
+    pub touch_not_pure_add: Mask,
+    /// Touched facts this part does not *only* delete.
+    pub touch_not_pure_del: Mask,
+}
+
+impl PartMasks {
+    fn new(pre: &GCond, required: &[FactId], eff: &GEff) -> PartMasks {
+        let lits: Option<Vec<(FactId, bool)>> = match pre {
+            GCond::True => Some(Vec::new()),
+            GCond::Lit { fact, positive } => Some(vec![(*fact, *positive)]),
+            GCond::And(cs) => cs
+                .iter()
+                .map(|c| match c {
+                    GCond::Lit { fact, positive } => Some((*fact, *positive)),
+                    _ => None,
+                })
+                .collect(),
+            _ => None,
+        };
+        let mut touch: Vec<FactId> = required.to_vec();
+        touch.extend(eff.adds.iter().chain(&eff.dels));
+        touch.sort_unstable();
+        touch.dedup();
+        let reads = |f: &FactId| required.contains(f);
+        let pure_add = |f: &FactId| eff.adds.contains(f) && !reads(f) && !eff.dels.contains(f);
+        let pure_del = |f: &FactId| eff.dels.contains(f) && !reads(f) && !eff.adds.contains(f);
+        PartMasks {
+            conjunctive: lits.is_some(),
+            pos: Mask::from_facts(lits.iter().flatten().filter(|l| l.1).map(|l| l.0)),
+            neg: Mask::from_facts(lits.iter().flatten().filter(|l| !l.1).map(|l| l.0)),
+            adds: Mask::from_facts(eff.adds.iter().copied()),
+            dels: Mask::from_facts(eff.dels.iter().copied()),
+            touch: Mask::from_facts(touch.iter().copied()),
+            effect: Mask::from_facts(eff.adds.iter().chain(&eff.dels).copied()),
+            touch_not_pure_add: Mask::from_facts(touch.iter().copied().filter(|f| !pure_add(f))),
+            touch_not_pure_del: Mask::from_facts(touch.iter().copied().filter(|f| !pure_del(f))),
+        }
+    }
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -195,6 +287,8 @@ pub struct GroundAction {
     pub schema: SchemaId,
     pub args: Vec<ObjectId>,
     pub parts: Parts,
+    /// See [`GroundAction::step_duration`]; computed once.
+    step_duration: f64,
 }
 
 impl GroundAction {
@@ -210,8 +304,13 @@ impl GroundAction {
 
     /// The duration a step plan gives this action: the fixed one, else the least allowed,
     /// else the most allowed; 0 for instantaneous actions.
+    #[inline]
     pub fn step_duration(&self) -> f64 {
-        match &self.parts {
+        self.step_duration
+    }
+
+    fn compute_step_duration(parts: &Parts) -> f64 {
+        match parts {
             Parts::Durative { duration, .. } => {
                 let find = |op| duration.iter().find(|b| b.op == op).map(|b| b.value);
                 find(DurationOp::Equal)
@@ -341,7 +440,8 @@ impl<'m> Grounder<'m> {
         self.eff(eff, &mut geff);
         let mut required = Vec::new();
         pre.facts(&mut required);
-        Part { pre, eff: geff, required }
+        let masks = PartMasks::new(&pre, &required, &geff);
+        Part { pre, eff: geff, required, masks }
     }
 }
 
@@ -363,5 +463,6 @@ pub(crate) fn ground_action(
             over_all: g.cond(&d.over_all, true),
         },
     };
-    GroundAction { schema: schema_id, args: args.to_vec(), parts }
+    let step_duration = GroundAction::compute_step_duration(&parts);
+    GroundAction { schema: schema_id, args: args.to_vec(), parts, step_duration }
 }

@@ -146,6 +146,120 @@ impl StepPlan {
     }
 }
 
+/// A fast scan of VAL's plan format for the batch path: calls `f(time, name, args, duration)`
+/// per action without allocating (beyond growing `args`), stopping early when `f` returns
+/// false. Any irregularity is `Err(())`: the caller re-reads with [`TimedPlan::parse`],
+/// which explains it.
+pub(crate) fn scan(text: &str, mut f: impl FnMut(f64, &str, &[&str], Option<f64>) -> bool) -> Result<(), ()> {
+    let b = text.as_bytes();
+    let mut i = 0;
+    let mut untimed = 0u32;
+    let mut args: Vec<&str> = Vec::new();
+    let skip = |i: &mut usize| loop {
+        while *i < b.len() && b[*i].is_ascii_whitespace() {
+            *i += 1;
+        }
+        if *i < b.len() && b[*i] == b';' {
+            while *i < b.len() && b[*i] != b'\n' {
+                *i += 1;
+            }
+            continue;
+        }
+        break;
+    };
+    let word = |i: &mut usize| {
+        let start = *i;
+        while *i < b.len() && !b[*i].is_ascii_whitespace() && !matches!(b[*i], b':' | b'(' | b')' | b'[' | b']' | b';') {
+            *i += 1;
+        }
+        &text[start..*i]
+    };
+    let number = |w: &str| -> Result<f64, ()> {
+        let digits = w.strip_prefix('-').unwrap_or(w);
+        let (int, frac) = digits.split_once('.').unwrap_or((digits, ""));
+        let ok = !int.is_empty() && int.bytes().all(|c| c.is_ascii_digit()) && frac.bytes().all(|c| c.is_ascii_digit());
+        if !ok {
+            return Err(());
+        }
+        Ok(decimal(int, frac).map_or_else(|| w.parse().unwrap_or(f64::NAN), |v| if w.starts_with('-') { -v } else { v }))
+    };
+    loop {
+        skip(&mut i);
+        if i >= b.len() {
+            return Ok(());
+        }
+        let time = if b[i] == b'(' {
+            untimed += 1;
+            f64::from(untimed)
+        } else {
+            let t = number(word(&mut i))?;
+            skip(&mut i);
+            if b.get(i) != Some(&b':') {
+                return Err(());
+            }
+            i += 1;
+            skip(&mut i);
+            t
+        };
+        if b.get(i) != Some(&b'(') {
+            return Err(());
+        }
+        i += 1;
+        skip(&mut i);
+        let name = word(&mut i);
+        if name.is_empty() {
+            return Err(());
+        }
+        args.clear();
+        loop {
+            skip(&mut i);
+            match b.get(i) {
+                Some(b')') => {
+                    i += 1;
+                    break;
+                }
+                Some(b'(' | b'[' | b']' | b':') | None => return Err(()),
+                Some(_) => args.push(word(&mut i)),
+            }
+        }
+        skip(&mut i);
+        let duration = if b.get(i) == Some(&b'[') {
+            i += 1;
+            skip(&mut i);
+            let d = number(word(&mut i))?;
+            skip(&mut i);
+            if b.get(i) != Some(&b']') {
+                return Err(());
+            }
+            i += 1;
+            Some(d)
+        } else {
+            None
+        };
+        if !f(time, name, &args, duration) {
+            return Ok(());
+        }
+    }
+}
+
+/// `int.frac` as the correctly rounded f64 when that is cheap to get exactly: a mantissa
+/// below 2^53 divided by a power of ten up to 10^22 (both exact in f64, so the one IEEE
+/// division rounds correctly — Clinger's fast path). `None` otherwise.
+fn decimal(int: &str, frac: &str) -> Option<f64> {
+    const POW10: [f64; 23] = [
+        1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+        1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+    ];
+    if int.len() + frac.len() > 15 {
+        return None;
+    }
+    let mut m: u64 = 0;
+    for c in int.bytes().chain(frac.bytes()) {
+        m = m * 10 + u64::from(c - b'0');
+    }
+    Some(m as f64 / POW10[frac.len()])
+}
+
 // ---- a small lexer for VAL's plan syntax ----
 
 #[derive(Debug, Clone, PartialEq)]
@@ -169,11 +283,21 @@ struct Lexer<'t> {
     text: &'t str,
     pos: usize,
     peeked: Option<Token>,
+    /// The line being read (1-based) and where it starts, kept as the lexer goes so that
+    /// positions cost nothing per action.
+    line: u32,
+    line_start: usize,
 }
 
 impl<'t> Lexer<'t> {
     fn new(text: &'t str) -> Self {
-        Lexer { text, pos: 0, peeked: None }
+        Lexer { text, pos: 0, peeked: None, line: 1, line_start: 0 }
+    }
+
+    /// The position of `at`, which must be on the current line.
+    fn here(&self, at: usize) -> Position {
+        let column = self.text[self.line_start..at].chars().count() as u32 + 1;
+        Position { line: self.line, column }
     }
 
     fn position(&self, at: usize) -> Position {
@@ -210,6 +334,10 @@ impl<'t> Lexer<'t> {
         let bytes = self.text.as_bytes();
         loop {
             while self.pos < bytes.len() && bytes[self.pos].is_ascii_whitespace() {
+                if bytes[self.pos] == b'\n' {
+                    self.line += 1;
+                    self.line_start = self.pos + 1;
+                }
                 self.pos += 1;
             }
             if self.pos < bytes.len() && bytes[self.pos] == b';' {
@@ -329,7 +457,7 @@ impl<'t> Lexer<'t> {
             }
         };
         let position = match self.peek()?.map(|t| t.at) {
-            Some(at) => self.position(at),
+            Some(at) => self.here(at),
             None => return Err(self.end("an action")),
         };
         let call = self.action()?;
@@ -391,6 +519,15 @@ mod tests {
             "2:4: expected '(' to start an action, found `a`",
         ]));
         check("0: (a", Err(&["1:6: expected ')' to close the action opened at 1:4, found end of file"]));
+    }
+
+    #[test]
+    fn fast_decimals_are_the_correctly_rounded_values() {
+        for s in ["0", "1.01", "2.0015", "1.0011", "3.", "12345.678901", "0.1", "9007199254740.99", "5.009"] {
+            let (int, frac) = s.split_once('.').unwrap_or((s, ""));
+            assert_eq!(decimal(int, frac), Some(s.parse::<f64>().unwrap()), "{s}");
+        }
+        assert_eq!(decimal("1", "0000000000000001"), None, "too long for the fast path");
     }
 
     #[test]

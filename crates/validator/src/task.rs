@@ -1,6 +1,8 @@
 //! Loading a task from files, grounding it, and validating plans against it.
 
 use std::collections::HashMap;
+
+use rustc_hash::FxHashMap;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -81,6 +83,11 @@ pub struct GroundTask {
     facts: Facts,
     actions: Vec<GroundAction>,
     index: HashMap<(SchemaId, Vec<ObjectId>), ActionId>,
+    /// Plans name the same few actions over and over: remember each call's action.
+    calls: FxHashMap<ActionCall, ActionId>,
+    /// The same, keyed by the lowercased `name arg ...` text, for [`GroundTask::validate_text`].
+    call_keys: FxHashMap<Box<str>, ActionId>,
+    key_buf: String,
     init: Vec<u64>,
     goal: GCond,
     tolerance: f64,
@@ -125,6 +132,9 @@ impl GroundTask {
             facts,
             actions: Vec::new(),
             index: HashMap::new(),
+            calls: FxHashMap::default(),
+            call_keys: FxHashMap::default(),
+            key_buf: String::new(),
             init,
             goal,
             tolerance: DEFAULT_TOLERANCE,
@@ -149,14 +159,19 @@ impl GroundTask {
 
     /// Grounds the action a plan names, or says why it cannot be applied in this problem.
     pub fn action(&mut self, call: &ActionCall) -> Result<ActionId, FailureKind> {
+        if let Some(&id) = self.calls.get(call) {
+            return Ok(id);
+        }
         let (schema, args) = self.resolve(call)?;
         if let Some(&id) = self.index.get(&(schema, args.clone())) {
+            self.calls.insert(call.clone(), id);
             return Ok(id);
         }
         let ground = ground_action(&self.model, &mut self.facts, schema, &args);
         let id = ActionId(self.actions.len() as u32);
         self.actions.push(ground);
         self.index.insert((schema, args), id);
+        self.calls.insert(call.clone(), id);
         Ok(id)
     }
 
@@ -352,21 +367,82 @@ impl GroundTask {
         for (i, entry) in plan.actions.iter().enumerate() {
             let id = match self.action(&entry.call) {
                 Ok(id) => id,
-                Err(kind) => return self.call_report(kind, &entry.call, Some(entry.time), None, plan.actions.len()),
-            };
-            let seq = 2 * i as u32;
-            match &self.actions[id.index()].parts {
-                Parts::Instant(_) => keyed.push((entry.time, seq, Event { action: id, kind: EventKind::Instant, source: i as u32, duration: 0.0 })),
-                Parts::Durative { .. } => {
-                    // A missing [D] is a duration of 0, as in VAL.
-                    let d = entry.duration.unwrap_or(0.0);
-                    keyed.push((entry.time, seq, Event { action: id, kind: EventKind::Start, source: i as u32, duration: d }));
-                    keyed.push((entry.time + d, seq + 1, Event { action: id, kind: EventKind::End, source: i as u32, duration: d }));
+                Err(kind) => {
+                    self.keyed = keyed;
+                    return self.call_report(kind, &entry.call, Some(entry.time), None, plan.actions.len());
                 }
+            };
+            self.push_events(&mut keyed, i, entry.time, id, entry.duration);
+        }
+        self.run_timed(keyed, plan.actions.len())
+    }
+
+    /// Reads and validates a plan file's text in one pass. Equivalent to
+    /// [`TimedPlan::parse`] then [`GroundTask::validate_timed`], but allocates nothing for
+    /// actions it has seen before: the batch path of `validate`.
+    pub fn validate_text(&mut self, text: &str) -> Result<ValidationReport, Vec<protocol::Diagnostic>> {
+        let mut keyed = std::mem::take(&mut self.keyed);
+        keyed.clear();
+        let mut key = std::mem::take(&mut self.key_buf);
+        let mut count = 0;
+        let mut failed = false;
+        let scanned = crate::plan::scan(text, |time, name, args, duration| {
+            key.clear();
+            key.push_str(name);
+            for a in args {
+                key.push(' ');
+                key.push_str(a);
+            }
+            key.make_ascii_lowercase();
+            let id = match self.call_keys.get(key.as_str()) {
+                Some(&id) => id,
+                None => {
+                    let call = ActionCall::new(name, args);
+                    match self.action(&call) {
+                        Ok(id) => {
+                            self.call_keys.insert(key.as_str().into(), id);
+                            id
+                        }
+                        Err(_) => {
+                            failed = true;
+                            return false;
+                        }
+                    }
+                }
+            };
+            self.push_events(&mut keyed, count, time, id, duration);
+            count += 1;
+            true
+        });
+        self.key_buf = key;
+        if scanned.is_err() || failed {
+            // Let the full parser find the syntax errors, or the full path explain the action.
+            self.keyed = keyed;
+            let plan = TimedPlan::parse(text)?;
+            return Ok(self.validate_timed(&plan));
+        }
+        Ok(self.run_timed(keyed, count))
+    }
+
+    fn push_events(&self, keyed: &mut Vec<(f64, u32, Event)>, i: usize, time: f64, id: ActionId, duration: Option<f64>) {
+        let seq = 2 * i as u32;
+        let source = i as u32;
+        match &self.actions[id.index()].parts {
+            Parts::Instant(_) => {
+                keyed.push((time, seq, Event { action: id, kind: EventKind::Instant, source, duration: 0.0 }))
+            }
+            Parts::Durative { .. } => {
+                // A missing [D] is a duration of 0, as in VAL.
+                let d = duration.unwrap_or(0.0);
+                keyed.push((time, seq, Event { action: id, kind: EventKind::Start, source, duration: d }));
+                keyed.push((time + d, seq + 1, Event { action: id, kind: EventKind::End, source, duration: d }));
             }
         }
-        keyed.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        let actions = plan.actions.len();
+    }
+
+    fn run_timed(&mut self, mut keyed: Vec<(f64, u32, Event)>, actions: usize) -> ValidationReport {
+        // (time, sequence) keys are unique, so an unstable sort is deterministic.
+        keyed.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         let makespan = match (keyed.first(), keyed.last()) {
             (Some(a), Some(b)) => b.0 - a.0,
             _ => 0.0,
@@ -376,7 +452,7 @@ impl GroundTask {
         let report = match self.run_happenings(&keyed, &mut s) {
             Err((stop, t0, events)) => {
                 let mut failure = self.explain(stop, &events, Some(t0), None, &keyed);
-                failure.hint = self.timed_hint(failure.hint, &failure.kind, plan);
+                failure.hint = self.timed_hint(failure.hint, &failure.kind);
                 ValidationReport { verdict: Verdict::Invalid, failure: Some(failure), actions, makespan }
             }
             Ok(()) if !s.holds(&self.goal) => self.goal_report(&s, actions, makespan, None),
@@ -387,7 +463,7 @@ impl GroundTask {
         report
     }
 
-    fn timed_hint(&self, hint: String, kind: &FailureKind, _plan: &TimedPlan) -> String {
+    fn timed_hint(&self, hint: String, kind: &FailureKind) -> String {
         match kind {
             FailureKind::Mutex { .. } => hint.replace(
                 "in different steps",

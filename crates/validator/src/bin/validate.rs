@@ -24,6 +24,9 @@ struct Args {
     /// VAL's tolerance: happenings less than a tenth of it apart are simultaneous.
     #[arg(long, short = 't', default_value_t = validator::DEFAULT_TOLERANCE)]
     tolerance: f64,
+    /// Threads to validate with (default: every core).
+    #[arg(long)]
+    threads: Option<usize>,
 }
 
 fn main() -> ExitCode {
@@ -34,6 +37,9 @@ fn main() -> ExitCode {
         plans: args.plans,
         json: args.json,
         tolerance: args.tolerance,
+        threads: args
+            .threads
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
     };
     match validator::cli::run(&config, &mut std::io::stdout().lock(), &mut std::io::stderr().lock()) {
         Ok(code) => ExitCode::from(code),
