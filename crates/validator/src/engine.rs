@@ -24,6 +24,12 @@ use crate::model::{DurationBound, DurationOp};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct ActionId(pub(crate) u32);
 
+impl Default for ActionId {
+    fn default() -> Self {
+        ActionId(0)
+    }
+}
+
 impl ActionId {
     pub fn index(self) -> usize {
         self.0 as usize

@@ -1,0 +1,75 @@
+//! The Metropolis-Hastings kernel: given a move's proposal and the model's score, accept or
+//! reject. The chain state caches its log likelihood and validity, so a step scores only the
+//! proposed plan.
+
+use rand::Rng;
+
+use crate::model::{Model, PlanChecker};
+use crate::moves::Move;
+use crate::plan_state::PlanState;
+
+/// A chain's current plan with its cached scores.
+#[derive(Debug, Clone)]
+pub struct ChainState {
+    pub plan: PlanState,
+    /// Log likelihood under the chain's target (marginal, or conditional on latents).
+    pub log_lik: f64,
+    pub valid: bool,
+}
+
+impl ChainState {
+    pub fn new(plan: PlanState, log_lik: f64, checker: &mut PlanChecker) -> Self {
+        let valid = checker.is_valid(&plan);
+        ChainState { plan, log_lik, valid }
+    }
+
+    /// `log p(plan) + log likelihood`, up to a constant.
+    pub fn log_density(&self, model: &Model) -> f64 {
+        model.log_prior(self.valid) + self.log_lik
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StepOutcome {
+    Accepted,
+    Rejected,
+    /// The move did not apply; nothing was proposed.
+    Stayed,
+}
+
+/// One MH step. The acceptance test `ln u < ln a` is decided exactly, but the validator runs
+/// only when its answer can change the decision: a proposal that would be rejected even with
+/// the valid-plan bonus is rejected without validating it.
+pub fn mh_step(
+    state: &mut ChainState,
+    mv: &dyn Move,
+    model: &Model,
+    checker: &mut PlanChecker,
+    log_lik: &mut dyn FnMut(&PlanState) -> f64,
+    rng: &mut impl Rng,
+) -> StepOutcome {
+    let Some(p) = mv.propose(&state.plan, &mut *rng as &mut dyn rand::RngCore) else {
+        return StepOutcome::Stayed;
+    };
+    if p.log_reverse == f64::NEG_INFINITY {
+        return StepOutcome::Rejected; // no move leads back: detailed balance forbids it
+    }
+    let new_lik = log_lik(&p.plan);
+    if new_lik == f64::NEG_INFINITY {
+        return StepOutcome::Rejected;
+    }
+    let log_u = rng.random::<f64>().ln();
+    let base = new_lik - state.log_lik + p.log_reverse - p.log_forward - model.log_prior(state.valid);
+    if log_u >= base + model.log_prior(true).max(model.log_prior(false)) {
+        return StepOutcome::Rejected;
+    }
+    let valid = checker.is_valid(&p.plan);
+    if log_u < base + model.log_prior(valid) {
+        state.plan = p.plan;
+        state.log_lik = new_lik;
+        state.valid = valid;
+        StepOutcome::Accepted
+    } else {
+        StepOutcome::Rejected
+    }
+}

@@ -1,0 +1,5 @@
+;; A tiny rescue: two rooms, one robot, one medical crew; a patient in A.
+(define (problem tiny) (:domain rescue)
+  (:objects r1 - robot m1 - medic a b - room)
+  (:init (free r1) (free m1) (has-patient a))
+  (:goal (and (inspected a) (inspected b) (assessed a))))
