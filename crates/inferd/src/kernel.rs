@@ -18,8 +18,9 @@ pub struct ChainState {
 }
 
 impl ChainState {
+    /// A chain at `plan`; the checker starts tracking it.
     pub fn new(plan: PlanState, log_lik: f64, checker: &mut PlanChecker) -> Self {
-        let valid = checker.is_valid(&plan);
+        let valid = checker.set_current(&plan);
         ChainState { plan, log_lik, valid }
     }
 
@@ -40,34 +41,40 @@ pub enum StepOutcome {
 /// One MH step. The acceptance test `ln u < ln a` is decided exactly, but the validator runs
 /// only when its answer can change the decision: a proposal that would be rejected even with
 /// the valid-plan bonus is rejected without validating it.
+///
+/// `proposal` is the chain's scratch plan: the move writes into it, and on acceptance it is
+/// swapped with the current plan, so a step allocates nothing. `checker` tracks the current
+/// plan, to validate proposals from the first step they change.
 pub fn mh_step(
     state: &mut ChainState,
+    proposal: &mut PlanState,
     mv: &dyn Move,
     model: &Model,
     checker: &mut PlanChecker,
     log_lik: &mut dyn FnMut(&PlanState) -> f64,
     rng: &mut impl Rng,
 ) -> StepOutcome {
-    let Some(p) = mv.propose(&state.plan, &mut *rng as &mut dyn rand::RngCore) else {
+    let Some(ratio) = mv.propose(&state.plan, proposal, &mut *rng as &mut dyn rand::RngCore) else {
         return StepOutcome::Stayed;
     };
-    if p.log_reverse == f64::NEG_INFINITY {
+    if ratio.log_reverse == f64::NEG_INFINITY {
         return StepOutcome::Rejected; // no move leads back: detailed balance forbids it
     }
-    let new_lik = log_lik(&p.plan);
+    let new_lik = log_lik(proposal);
     if new_lik == f64::NEG_INFINITY {
         return StepOutcome::Rejected;
     }
     let log_u = rng.random::<f64>().ln();
-    let base = new_lik - state.log_lik + p.log_reverse - p.log_forward - model.log_prior(state.valid);
+    let base = new_lik - state.log_lik + ratio.log_reverse - ratio.log_forward - model.log_prior(state.valid);
     if log_u >= base + model.log_prior(true).max(model.log_prior(false)) {
         return StepOutcome::Rejected;
     }
-    let valid = checker.is_valid(&p.plan);
+    let valid = checker.check_proposal(&state.plan, proposal);
     if log_u < base + model.log_prior(valid) {
-        state.plan = p.plan;
+        std::mem::swap(&mut state.plan, proposal);
         state.log_lik = new_lik;
         state.valid = valid;
+        checker.accept();
         StepOutcome::Accepted
     } else {
         StepOutcome::Rejected

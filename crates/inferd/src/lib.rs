@@ -11,10 +11,14 @@
 //! - [`sampler`]: the paper sampler and the marginal sampler.
 //! - [`diagnostics`]: split R-hat and effective sample size.
 
+pub mod cli;
+pub mod corpus;
 pub mod diagnostics;
+pub mod eval;
 pub mod kernel;
 pub mod latent;
 pub mod model;
 pub mod moves;
 pub mod plan_state;
 pub mod sampler;
+pub mod summary;

@@ -110,6 +110,44 @@ pub struct Model {
     aliases: AliasUse,
     /// The largest number of mentions in one set of one utterance.
     max_level: usize,
+    /// `e^β − 1`, used in every likelihood.
+    e_beta_1: f64,
+    /// The observations flattened for [`Model::log_marginal`]'s inner loops.
+    flat: Flat,
+}
+
+/// Observations as flat arrays: utterances → levels → mentions → elements, each a range
+/// into the next.
+#[derive(Debug, Clone, Default)]
+struct Flat {
+    utterances: Vec<(u32, u32)>,
+    /// (first mention, mentions, Π_n |G_n|)
+    levels: Vec<(u32, u32, f64)>,
+    /// (first element, elements)
+    mentions: Vec<(u32, u32)>,
+    elements: Vec<u32>,
+    /// Distinct level sizes, for the power table.
+    level_sizes: Vec<usize>,
+}
+
+impl Flat {
+    fn push(&mut self, obs: &Observation) {
+        let first_level = self.levels.len() as u32;
+        for level in &obs.levels {
+            let first_mention = self.mentions.len() as u32;
+            let mut groundings = 1.0;
+            for m in level {
+                self.mentions.push((self.elements.len() as u32, m.elements.len() as u32));
+                self.elements.extend_from_slice(&m.elements);
+                groundings *= m.elements.len() as f64;
+            }
+            self.levels.push((first_mention, level.len() as u32, groundings));
+            if !self.level_sizes.contains(&level.len()) {
+                self.level_sizes.push(level.len());
+            }
+        }
+        self.utterances.push((first_level, obs.levels.len() as u32));
+    }
 }
 
 impl Model {
@@ -123,6 +161,8 @@ impl Model {
             observations: Vec::new(),
             aliases: AliasUse::default(),
             max_level: 0,
+            e_beta_1: params.beta.exp() - 1.0,
+            flat: Flat::default(),
         }
     }
 
@@ -150,7 +190,9 @@ impl Model {
         for p in u.steps().iter().flatten() {
             self.mission.note_aliases(p, &mut self.aliases);
         }
-        self.observations.push(Observation { levels });
+        let obs = Observation { levels };
+        self.flat.push(&obs);
+        self.observations.push(obs);
         Ok(())
     }
 
@@ -251,26 +293,38 @@ impl Model {
         let t_f = t as f64;
         let w_t = w / t_f;
         let noise = (1.0 - w) / (n * t_f);
-        let e_beta_1 = self.params.beta.exp() - 1.0;
-        buf.prepare(plan, self.max_level);
+        let f = &self.flat;
+        buf.prepare(plan, &f.level_sizes, noise, w_t);
+        let steps = plan.raw_steps();
         let mut total = 0.0;
         let mut product = 1.0;
-        for obs in &self.observations {
-            // Π_n Σ_j q_n(j): the mentions sampled independently of the utterance's order.
+        for &(first_level, levels) in &f.utterances {
+            let (l0, l1) = (first_level as usize, (first_level + levels) as usize);
+            // Π_n Σ_j q_n(j) = Π_n (κ_n T + (w_p/T)·#groundings in the plan): the mentions
+            // sampled independently of the utterance's order.
+            let m0 = f.levels[l0].0 as usize;
+            let m1 = (f.levels[l1 - 1].0 + f.levels[l1 - 1].1) as usize;
             let mut independent = 1.0;
-            for m in obs.mentions() {
-                let c = m.elements.len() as f64;
-                let in_plan = m.elements.iter().filter(|&&x| plan.step_of(x as usize).is_some()).count() as f64;
-                independent *= noise * c * t_f + w_t * in_plan;
+            for &(e0, len) in &f.mentions[m0..m1] {
+                let els = &f.elements[e0 as usize..(e0 + len) as usize];
+                let in_plan = els.iter().filter(|&&x| steps[x as usize] >= 0).count() as f64;
+                independent *= noise * len as f64 * t_f + w_t * in_plan;
             }
-            // D_t: the assignments that keep the utterance's order, by dynamic programming.
-            let levels = obs.levels.len();
-            let consistent = if levels > k {
+            // D_t: the assignments that keep the utterance's order, by dynamic programming
+            // over steps: F_r(j) = Q_r(j) · Σ_{j'<j} F_{r−1}(j').
+            let consistent = if levels as usize > k {
                 0.0
             } else {
-                buf.ordered_sum(obs, plan, noise, w_t)
+                for (r, &(mf, mlen, groundings)) in f.levels[l0..l1].iter().enumerate() {
+                    buf.level_row(mlen as usize, groundings);
+                    for &(e0, len) in &f.mentions[mf as usize..(mf + mlen) as usize] {
+                        buf.apply_mention(&f.elements[e0 as usize..(e0 + len) as usize], steps);
+                    }
+                    buf.advance(r == 0);
+                }
+                buf.total()
             };
-            product *= independent + e_beta_1 * consistent;
+            product *= independent + self.e_beta_1 * consistent;
             // Keep the running product inside f64's range without a log per utterance.
             if !(1e-250..=1e250).contains(&product) {
                 total += product.ln();
@@ -311,6 +365,28 @@ impl Model {
     }
 }
 
+/// The first step at which two plans over the same universe differ (their step count if
+/// they agree everywhere).
+fn first_difference(a: &PlanState, b: &PlanState) -> usize {
+    let mut first = a.num_steps().min(b.num_steps());
+    for (&sa, &sb) in a.raw_steps().iter().zip(b.raw_steps()) {
+        if sa != sb {
+            let lo = match (sa >= 0, sb >= 0) {
+                (true, true) => sa.min(sb),
+                (true, false) => sa,
+                (false, true) => sb,
+                (false, false) => continue,
+            };
+            first = first.min(lo as usize);
+        }
+    }
+    if a.sizes() != b.sizes() {
+        let k = a.sizes().iter().zip(b.sizes()).position(|(x, y)| x != y).unwrap_or(first);
+        first = first.min(k);
+    }
+    first
+}
+
 /// `q_n(j) = κ_n S_j + (w_p/T)·m_{n,j}`.
 #[inline]
 pub(crate) fn q(m: &Mention, plan: &PlanState, j: usize, noise: f64, w_t: f64) -> f64 {
@@ -328,75 +404,100 @@ pub struct Latents {
 /// Reusable buffers for [`Model::log_marginal`].
 #[derive(Debug, Clone, Default)]
 pub struct LikelihoodBuf {
-    /// `pow[e * K + j] = S_j^e`.
-    pow: Vec<f64>,
     k: usize,
+    /// `pow[i * K + j] = κ^e · S_j^e` for the `i`-th level size `e` (κ the noise constant).
+    pow: Vec<f64>,
+    sizes: Vec<usize>,
+    /// `boost[j] = (w_p/T) / (κ·S_j)`: a mention whose grounding is at step `j` multiplies
+    /// `Q_r(j)` by `1 + boost[j]·m/|G|`.
+    boost: Vec<f64>,
     row: Vec<f64>,
     prev: Vec<f64>,
-    touched: Vec<usize>,
+    counts: Vec<(usize, u32)>,
 }
 
 impl LikelihoodBuf {
-    fn prepare(&mut self, plan: &PlanState, max_level: usize) {
+    fn prepare(&mut self, plan: &PlanState, sizes: &[usize], noise: f64, w_t: f64) {
         let k = plan.num_steps();
         self.k = k;
+        self.sizes.clear();
+        self.sizes.extend_from_slice(sizes);
         self.pow.clear();
-        self.pow.resize((max_level + 1) * k, 1.0);
+        self.pow.resize(sizes.len() * k, 0.0);
+        self.boost.clear();
         for j in 0..k {
-            let s = plan.size(j) as f64;
-            for e in 1..=max_level {
-                self.pow[e * k + j] = self.pow[(e - 1) * k + j] * s;
+            let ks = noise * plan.size(j) as f64;
+            self.boost.push(w_t / ks);
+            for (i, &e) in sizes.iter().enumerate() {
+                self.pow[i * k + j] = ks.powi(e as i32);
             }
         }
         self.row.resize(k, 0.0);
         self.prev.resize(k, 0.0);
     }
 
-    /// `Σ_{a_1 < … < a_k} Π_r Π_{n ∈ level r} q_n(a_r)`.
-    fn ordered_sum(&mut self, obs: &Observation, plan: &PlanState, noise: f64, w_t: f64) -> f64 {
+    /// Starts `Q_r`: every step as if it held none of the level's predicates.
+    #[inline]
+    fn level_row(&mut self, size: usize, groundings: f64) {
         let k = self.k;
-        for (r, level) in obs.levels.iter().enumerate() {
-            // Q_r(j) = Π_n q_n(j): at steps holding none of the level's elements every
-            // q_n(j) is κ_n·S_j, so Q_r(j) = (Π_n κ_n)·S_j^{|level|}.
-            let mut base = 1.0;
-            for m in level {
-                base *= noise * m.elements.len() as f64;
+        let i = self.sizes.iter().position(|&s| s == size).expect("level sizes are known");
+        for j in 0..k {
+            self.row[j] = groundings * self.pow[i * k + j];
+        }
+    }
+
+    /// Corrects `Q_r` at the steps holding one of the mention's groundings.
+    #[inline]
+    fn apply_mention(&mut self, elements: &[u32], steps: &[i16]) {
+        if let [x] = elements {
+            let s = steps[*x as usize];
+            if s >= 0 {
+                self.row[s as usize] *= 1.0 + self.boost[s as usize];
             }
-            let e = level.len();
-            for j in 0..k {
-                self.row[j] = base * self.pow[e * k + j];
-            }
-            self.touched.clear();
-            for m in level {
-                for &x in &m.elements {
-                    if let Some(j) = plan.step_of(x as usize) {
-                        if !self.touched.contains(&j) {
-                            self.touched.push(j);
-                        }
-                    }
-                }
-            }
-            for &j in &self.touched {
-                self.row[j] = level.iter().map(|m| q(m, plan, j, noise, w_t)).product();
-            }
-            if r == 0 {
-                std::mem::swap(&mut self.row, &mut self.prev);
-            } else {
-                // F_r(j) = Q_r(j) · Σ_{j' < j} F_{r-1}(j')
-                let mut prefix = 0.0;
-                for j in 0..k {
-                    let f_prev = self.prev[j];
-                    self.prev[j] = self.row[j] * prefix;
-                    prefix += f_prev;
+            return;
+        }
+        // A wildcard: its groundings at one step add up.
+        self.counts.clear();
+        for &x in elements {
+            let s = steps[x as usize];
+            if s >= 0 {
+                match self.counts.iter_mut().find(|(j, _)| *j == s as usize) {
+                    Some((_, c)) => *c += 1,
+                    None => self.counts.push((s as usize, 1)),
                 }
             }
         }
-        self.prev[..k].iter().sum()
+        let g = elements.len() as f64;
+        for &(j, m) in &self.counts {
+            self.row[j] *= 1.0 + self.boost[j] * m as f64 / g;
+        }
+    }
+
+    /// Folds `Q_r` into the running `F`.
+    #[inline]
+    fn advance(&mut self, first: bool) {
+        if first {
+            std::mem::swap(&mut self.row, &mut self.prev);
+            return;
+        }
+        let mut prefix = 0.0;
+        for j in 0..self.k {
+            let f_prev = self.prev[j];
+            self.prev[j] = self.row[j] * prefix;
+            prefix += f_prev;
+        }
+    }
+
+    fn total(&self) -> f64 {
+        self.prev[..self.k].iter().sum()
     }
 }
 
-/// Validity of sampler plans under a task, with a cache: chains revisit plans often, and a
-/// validation costs more than a likelihood.
+/// Validity of sampler plans under a task. Two things make it cheap in a chain: a cache
+/// (chains revisit plans), and incremental checks — a step plan's state at a step boundary is
+/// all that carries into the next step, so the checker keeps the states at the boundaries of
+/// the chain's current plan and checks a proposal only from the first step it changes (and
+/// not at all when the current plan already fails before that step).
 #[derive(Debug, Clone)]
 pub struct PlanChecker {
     ground: Option<GroundTask>,
@@ -406,9 +507,23 @@ pub struct PlanChecker {
     scratch: Scratch,
     flat: Vec<ActionId>,
     bounds: Vec<usize>,
+    fill: Vec<usize>,
     cache: FxHashMap<u64, bool>,
+    current: Prefix,
+    proposal: Prefix,
     pub hits: u64,
     pub misses: u64,
+}
+
+/// What a check learnt about a plan: the state before each step it reached.
+#[derive(Debug, Clone, Default)]
+struct Prefix {
+    /// `states[k * words..(k + 1) * words]`: the state before step `k` (and after the last).
+    states: Vec<u64>,
+    /// The step that failed, if one did.
+    failed_at: Option<usize>,
+    /// False when the verdict came from the cache, with no states behind it.
+    known: bool,
 }
 
 /// The cache is cleared when it grows past this many plans, bounding memory.
@@ -426,7 +541,10 @@ impl PlanChecker {
             scratch: Scratch::new(),
             flat: Vec::new(),
             bounds: Vec::new(),
+            fill: Vec::new(),
             cache: FxHashMap::default(),
+            current: Prefix::default(),
+            proposal: Prefix::default(),
             hits: 0,
             misses: 0,
         };
@@ -444,62 +562,154 @@ impl PlanChecker {
             self.ids.push(ground.action(call).ok());
         }
         self.cache.clear();
+        self.current.known = false;
+    }
+
+    fn key(plan: &PlanState) -> u64 {
+        let mut h = FxHasher::default();
+        plan.hash(&mut h);
+        h.finish()
     }
 
     /// Whether the validator accepts the plan (always true with a uniform prior).
     pub fn is_valid(&mut self, plan: &PlanState) -> bool {
-        let Some(ground) = &self.ground else { return true };
-        let mut h = FxHasher::default();
-        plan.hash(&mut h);
-        let key = h.finish();
+        if self.ground.is_none() {
+            return true;
+        }
+        let key = Self::key(plan);
         if let Some(&v) = self.cache.get(&key) {
             self.hits += 1;
             return v;
         }
         self.misses += 1;
-        let valid = Self::check(ground, &self.ids, plan, &mut self.flat, &mut self.bounds, &mut self.scratch);
+        let mut prefix = std::mem::take(&mut self.proposal);
+        let valid = self.run(plan, 0, None, &mut prefix);
+        self.proposal = prefix;
+        self.remember(key, valid);
+        valid
+    }
+
+    /// Starts tracking `plan` as the chain's current plan; returns its validity.
+    pub fn set_current(&mut self, plan: &PlanState) -> bool {
+        if self.ground.is_none() {
+            return true;
+        }
+        let mut prefix = std::mem::take(&mut self.current);
+        let valid = self.run(plan, 0, None, &mut prefix);
+        self.current = prefix;
+        self.remember(Self::key(plan), valid);
+        valid
+    }
+
+    /// The validity of a proposal made from the current plan `current`.
+    pub fn check_proposal(&mut self, current: &PlanState, proposal: &PlanState) -> bool {
+        if self.ground.is_none() {
+            return true;
+        }
+        let key = Self::key(proposal);
+        if let Some(&v) = self.cache.get(&key) {
+            self.hits += 1;
+            self.proposal.known = false;
+            return v;
+        }
+        self.misses += 1;
+        let from = first_difference(current, proposal);
+        let base = self.current.known.then(|| std::mem::take(&mut self.current));
+        let mut prefix = std::mem::take(&mut self.proposal);
+        let valid = self.run(proposal, from, base.as_ref(), &mut prefix);
+        if let Some(b) = base {
+            self.current = b;
+        }
+        self.proposal = prefix;
+        self.remember(key, valid);
+        valid
+    }
+
+    /// The last checked proposal became the current plan.
+    pub fn accept(&mut self) {
+        std::mem::swap(&mut self.current, &mut self.proposal);
+    }
+
+    fn remember(&mut self, key: u64, valid: bool) {
         if self.cache.len() >= CACHE_LIMIT {
             self.cache.clear();
         }
         self.cache.insert(key, valid);
-        valid
     }
 
-    fn check(
-        ground: &GroundTask,
-        ids: &[Option<ActionId>],
-        plan: &PlanState,
-        flat: &mut Vec<ActionId>,
-        bounds: &mut Vec<usize>,
-        scratch: &mut Scratch,
-    ) -> bool {
-        // Counting sort of the elements into their steps, in universe order.
+    /// Checks `plan` from step `from`, reusing `base` (a plan agreeing with it before `from`)
+    /// for the steps before; records what it learns in `out`.
+    fn run(&mut self, plan: &PlanState, from: usize, base: Option<&Prefix>, out: &mut Prefix) -> bool {
+        let ground = self.ground.as_ref().expect("checked with a PDDL prior");
         let k = plan.num_steps();
-        bounds.clear();
-        bounds.push(0);
+        // Counting sort of the elements into their steps, in universe order.
+        self.bounds.clear();
+        self.bounds.push(0);
         for j in 0..k {
-            let last = bounds[j];
-            bounds.push(last + plan.size(j));
+            let last = self.bounds[j];
+            self.bounds.push(last + plan.size(j));
         }
-        flat.clear();
-        flat.resize(plan.len(), ActionId::default());
-        let mut fill: [usize; 64] = [0; 64];
-        let mut fill_vec;
-        let fill: &mut [usize] = if k <= 64 {
-            fill[..k].copy_from_slice(&bounds[..k]);
-            &mut fill[..k]
-        } else {
-            fill_vec = bounds[..k].to_vec();
-            &mut fill_vec
-        };
+        self.flat.clear();
+        self.flat.resize(plan.len(), ActionId::default());
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.bounds[..k]);
+        let mut applicable = true;
         for (x, &s) in plan.raw_steps().iter().enumerate() {
             if s >= 0 {
-                let Some(id) = ids[x] else { return false };
-                flat[fill[s as usize]] = id;
-                fill[s as usize] += 1;
+                match self.ids[x] {
+                    Some(id) => {
+                        self.flat[self.fill[s as usize]] = id;
+                        self.fill[s as usize] += 1;
+                    }
+                    None => applicable = false,
+                }
             }
         }
-        ground.check_steps((0..k).map(|j| &flat[bounds[j]..bounds[j + 1]]), scratch)
+        out.failed_at = None;
+        out.states.clear();
+        if !applicable {
+            // An action the task cannot apply: invalid whatever the order; nothing learnt
+            // about the steps.
+            out.known = false;
+            return false;
+        }
+        out.known = true;
+        // Where to start: the latest step boundary the base knows and shares with the plan.
+        let mut start = 0;
+        match base {
+            Some(b) if b.known => {
+                if let Some(f) = b.failed_at {
+                    if f < from {
+                        // Same first f+1 steps as a plan that fails at step f.
+                        out.failed_at = Some(f);
+                        out.states.extend_from_slice(&b.states);
+                        return false;
+                    }
+                }
+                let words_per = self.words(ground);
+                let have = b.states.len() / words_per; // boundaries known: 0..have
+                start = from.min(have.saturating_sub(1));
+                out.states.extend_from_slice(&b.states[..(start + 1) * words_per]);
+                ground.resume(&b.states[start * words_per..(start + 1) * words_per], &mut self.scratch);
+            }
+            _ => {
+                ground.begin(&mut self.scratch);
+                out.states.extend_from_slice(self.scratch.state());
+            }
+        }
+        for j in start..k {
+            let step = &self.flat[self.bounds[j]..self.bounds[j + 1]];
+            if !ground.advance(step, &mut self.scratch) {
+                out.failed_at = Some(j);
+                return false;
+            }
+            out.states.extend_from_slice(self.scratch.state());
+        }
+        ground.goal_holds(&self.scratch)
+    }
+
+    fn words(&self, ground: &GroundTask) -> usize {
+        ground.num_facts().div_ceil(64).max(1)
     }
 
     /// The validator's report on a plan, for people.

@@ -16,20 +16,24 @@ use rand::Rng;
 
 use crate::plan_state::PlanState;
 
-/// A proposed plan with `ln q(new | old)` and `ln q(old | new)`.
-#[derive(Debug, Clone)]
-pub struct Proposal {
-    pub plan: PlanState,
+/// `ln q(new | old)` and `ln q(old | new)` of a proposal.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ratio {
     pub log_forward: f64,
     pub log_reverse: f64,
+}
+
+impl Ratio {
+    pub const SYMMETRIC: Ratio = Ratio { log_forward: 0.0, log_reverse: 0.0 };
 }
 
 /// A proposal distribution over plans.
 pub trait Move: Send + Sync {
     fn name(&self) -> &'static str;
 
-    /// A proposal, or `None` when the move does not apply to this plan (the chain stays).
-    fn propose(&self, plan: &PlanState, rng: &mut dyn rand::RngCore) -> Option<Proposal>;
+    /// Writes a proposed plan into `out` (whose allocation is reused) and returns its
+    /// proposal probabilities, or `None` when the move does not apply (the chain stays).
+    fn propose(&self, plan: &PlanState, out: &mut PlanState, rng: &mut dyn rand::RngCore) -> Option<Ratio>;
 
     /// Every plan the move can propose from `plan`, with its total probability (the rest of
     /// the mass stays put). For checking proposals on tiny problems.
@@ -50,6 +54,11 @@ fn merge_outcomes(list: Vec<(PlanState, f64)>) -> Vec<(PlanState, f64)> {
 
 // ---- the paper's moves ----
 
+thread_local! {
+    /// A plan to try candidate moves in, so proposing allocates nothing once warm.
+    static SCRATCH: std::cell::RefCell<PlanState> = std::cell::RefCell::new(PlanState::empty(0));
+}
+
 /// The paper's predicate move.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct PaperPredicate;
@@ -62,12 +71,12 @@ enum Shift {
 }
 
 impl PaperPredicate {
-    /// The plan after one predicate move of `x`.
-    fn apply_shift(plan: &PlanState, x: usize, shift: Shift) -> PlanState {
+    /// The plan after one predicate move of `x`, written into `p`.
+    fn shift_into(plan: &PlanState, x: usize, shift: Shift, p: &mut PlanState) {
         let i = plan.step_of(x).expect("x is in the plan");
         let alone = plan.size(i) == 1;
         let last = plan.num_steps() - 1;
-        let mut p = plan.clone();
+        p.clone_from(plan);
         p.remove(x);
         match shift {
             Shift::Remove => {}
@@ -80,6 +89,11 @@ impl PaperPredicate {
             Shift::Prev if i == 0 => p.insert_new(x, 0),
             Shift::Prev => p.insert_into(x, i - 1),
         }
+    }
+
+    fn apply_shift(plan: &PlanState, x: usize, shift: Shift) -> PlanState {
+        let mut p = plan.clone();
+        Self::shift_into(plan, x, shift, &mut p);
         p
     }
 
@@ -125,14 +139,35 @@ impl PaperPredicate {
         out
     }
 
-    /// `q(to | from)`, summed over the moves of the candidate elements.
-    fn probability(from: &PlanState, to: &PlanState, candidates: &[usize]) -> f64 {
-        candidates
-            .iter()
-            .flat_map(|&c| Self::outcomes_of(from, c))
-            .filter(|(p, _)| p == to)
-            .map(|(_, q)| q)
-            .sum()
+    /// `q(to | from)`, summed over the moves of the candidate elements (`tmp` is scratch).
+    fn probability(from: &PlanState, to: &PlanState, candidates: &[usize], tmp: &mut PlanState) -> f64 {
+        let n = from.universe_len() as f64;
+        let mut total = 0.0;
+        for &c in candidates {
+            match from.step_of(c) {
+                Some(_) => {
+                    for shift in [Shift::Next, Shift::Prev, Shift::Remove] {
+                        Self::shift_into(from, c, shift, tmp);
+                        if tmp == to {
+                            total += 1.0 / (3.0 * n);
+                        }
+                    }
+                }
+                None => {
+                    // Only an insertion into the step `c` holds in `to` can make `to`.
+                    if let Some(j) = to.step_of(c) {
+                        if j < from.num_steps() {
+                            tmp.clone_from(from);
+                            tmp.insert_into(c, j);
+                            if tmp == to {
+                                total += 1.0 / (n * from.num_steps() as f64);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        total
     }
 }
 
@@ -141,34 +176,34 @@ impl Move for PaperPredicate {
         "paper-predicate"
     }
 
-    fn propose(&self, plan: &PlanState, rng: &mut dyn rand::RngCore) -> Option<Proposal> {
+    fn propose(&self, plan: &PlanState, out: &mut PlanState, rng: &mut dyn rand::RngCore) -> Option<Ratio> {
         let n = plan.universe_len();
         if n == 0 {
             return None;
         }
         let x = rng.random_range(0..n);
-        let new = match plan.step_of(x) {
+        match plan.step_of(x) {
             Some(_) => {
                 let shift = [Shift::Next, Shift::Prev, Shift::Remove][rng.random_range(0..3)];
-                Self::apply_shift(plan, x, shift)
+                Self::shift_into(plan, x, shift, out);
             }
             None => {
                 let k = plan.num_steps();
                 if k == 0 {
                     return None;
                 }
-                let mut p = plan.clone();
-                p.insert_into(x, rng.random_range(0..k));
-                p
+                out.clone_from(plan);
+                out.insert_into(x, rng.random_range(0..k));
             }
-        };
-        if new == *plan {
+        }
+        if out == plan {
             return None; // x alone in the last step moved "next": nothing changes
         }
-        let candidates = Self::candidates(plan, &new, x);
-        let forward = Self::probability(plan, &new, &candidates);
-        let reverse = Self::probability(&new, plan, &candidates);
-        Some(Proposal { plan: new, log_forward: forward.ln(), log_reverse: reverse.ln() })
+        let candidates = Self::candidates(plan, out, x);
+        let (forward, reverse) = SCRATCH.with_borrow_mut(|tmp| {
+            (Self::probability(plan, out, &candidates, tmp), Self::probability(out, plan, &candidates, tmp))
+        });
+        Some(Ratio { log_forward: forward.ln(), log_reverse: reverse.ln() })
     }
 
     fn outcomes(&self, plan: &PlanState) -> Vec<(PlanState, f64)> {
@@ -186,7 +221,7 @@ impl Move for PaperSwap {
         "swap"
     }
 
-    fn propose(&self, plan: &PlanState, rng: &mut dyn rand::RngCore) -> Option<Proposal> {
+    fn propose(&self, plan: &PlanState, out: &mut PlanState, rng: &mut dyn rand::RngCore) -> Option<Ratio> {
         let k = plan.num_steps();
         if k < 2 {
             return None;
@@ -196,10 +231,9 @@ impl Move for PaperSwap {
         if j >= i {
             j += 1;
         }
-        let mut p = plan.clone();
-        p.swap(i, j);
-        let q = (2.0 / (k * (k - 1)) as f64).ln();
-        Some(Proposal { plan: p, log_forward: q, log_reverse: q })
+        out.clone_from(plan);
+        out.swap(i, j);
+        Some(Ratio::SYMMETRIC)
     }
 
     fn outcomes(&self, plan: &PlanState) -> Vec<(PlanState, f64)> {
@@ -254,27 +288,27 @@ impl Move for Relocate {
         "relocate"
     }
 
-    fn propose(&self, plan: &PlanState, rng: &mut dyn rand::RngCore) -> Option<Proposal> {
+    fn propose(&self, plan: &PlanState, out: &mut PlanState, rng: &mut dyn rand::RngCore) -> Option<Ratio> {
         let n = plan.universe_len();
         if n == 0 {
             return None;
         }
         let x = rng.random_range(0..n);
-        let mut p = plan.clone();
-        if p.step_of(x).is_some() {
-            p.remove(x);
+        out.clone_from(plan);
+        if out.step_of(x).is_some() {
+            out.remove(x);
         }
-        let k = p.num_steps();
+        let k = out.num_steps();
         let choice = rng.random_range(0..2 * k + 2);
         if choice < k {
-            p.insert_into(x, choice);
+            out.insert_into(x, choice);
         } else if choice < 2 * k + 1 {
-            p.insert_new(x, choice - k);
+            out.insert_new(x, choice - k);
         }
-        if p == *plan {
+        if out == plan {
             return None;
         }
-        Some(Proposal { plan: p, log_forward: 0.0, log_reverse: 0.0 })
+        Some(Ratio::SYMMETRIC)
     }
 
     fn outcomes(&self, plan: &PlanState) -> Vec<(PlanState, f64)> {
@@ -311,7 +345,7 @@ impl Move for MergeSplit {
         "merge-split"
     }
 
-    fn propose(&self, plan: &PlanState, rng: &mut dyn rand::RngCore) -> Option<Proposal> {
+    fn propose(&self, plan: &PlanState, out: &mut PlanState, rng: &mut dyn rand::RngCore) -> Option<Ratio> {
         let k = plan.num_steps();
         if rng.random_bool(0.5) {
             if k < 2 {
@@ -319,9 +353,9 @@ impl Move for MergeSplit {
             }
             let i = rng.random_range(0..k - 1);
             let m = plan.size(i) + plan.size(i + 1);
-            let mut p = plan.clone();
-            p.merge(i);
-            Some(Proposal { plan: p, log_forward: Self::log_merge(k), log_reverse: Self::log_split(k - 1, m) })
+            out.clone_from(plan);
+            out.merge(i);
+            Some(Ratio { log_forward: Self::log_merge(k), log_reverse: Self::log_split(k - 1, m) })
         } else {
             if k == 0 {
                 return None;
@@ -341,9 +375,9 @@ impl Move for MergeSplit {
                     break bits;
                 }
             };
-            let mut p = plan.clone();
-            p.split(j, |x| members.iter().position(|&y| y == x).is_some_and(|i| first[i]));
-            Some(Proposal { plan: p, log_forward: Self::log_split(k, m), log_reverse: Self::log_merge(k + 1) })
+            out.clone_from(plan);
+            out.split(j, |x| members.iter().position(|&y| y == x).is_some_and(|i| first[i]));
+            Some(Ratio { log_forward: Self::log_split(k, m), log_reverse: Self::log_merge(k + 1) })
         }
     }
 
@@ -426,19 +460,18 @@ mod tests {
             let outcomes = m.outcomes(&plan);
             let total: f64 = outcomes.iter().map(|o| o.1).sum();
             assert!(total <= 1.0 + 1e-12, "{} from {plan:?}: mass {total}", m.name());
+            let mut new = plan.clone();
             for _ in 0..40 {
-                let Some(p) = m.propose(&plan, &mut rng) else { continue };
-                let fwd = outcomes.iter().find(|o| o.0 == p.plan).map(|o| o.1).unwrap_or(0.0);
-                let rev = m.outcomes(&p.plan).iter().find(|o| o.0 == plan).map(|o| o.1).unwrap_or(0.0);
-                assert!(fwd > 0.0, "{}: proposed {:?} from {plan:?}, not an outcome", m.name(), p.plan);
-                let same = |a: f64, b: f64| (a - b).abs() < 1e-9 || (a == f64::NEG_INFINITY && b == f64::NEG_INFINITY);
-                if m.name() == "relocate" {
-                    // Relocate reports the ratio only: it is symmetric.
-                    assert!((fwd - rev).abs() < 1e-12, "relocate not symmetric: {plan:?} -> {:?}", p.plan);
-                } else {
-                    assert!(same(p.log_forward, fwd.ln()), "{} forward {plan:?} -> {:?}: {} vs {}", m.name(), p.plan, p.log_forward.exp(), fwd);
-                    assert!(same(p.log_reverse, rev.ln()), "{} reverse {plan:?} -> {:?}: {} vs {}", m.name(), p.plan, p.log_reverse.exp(), rev);
-                }
+                let Some(p) = m.propose(&plan, &mut new, &mut rng) else { continue };
+                let fwd = outcomes.iter().find(|o| o.0 == new).map(|o| o.1).unwrap_or(0.0);
+                let rev = m.outcomes(&new).iter().find(|o| o.0 == plan).map(|o| o.1).unwrap_or(0.0);
+                assert!(fwd > 0.0, "{}: proposed {new:?} from {plan:?}, not an outcome", m.name());
+                // The kernel uses ln q(old|new) − ln q(new|old): that must be the
+                // enumerated ratio (and −∞ exactly when no move leads back).
+                let reported = p.log_reverse - p.log_forward;
+                let truth = rev.ln() - fwd.ln();
+                let agree = (reported == f64::NEG_INFINITY && rev == 0.0) || (reported - truth).abs() < 1e-9;
+                assert!(agree, "{} {plan:?} -> {new:?}: reported ratio {reported}, enumerated {truth}", m.name());
             }
         }
     }
@@ -460,7 +493,8 @@ mod tests {
         let a = PlanState::from_steps(4, &[vec![0], vec![1], vec![2], vec![3]]);
         let b = PlanState::from_steps(4, &[vec![0], vec![1, 2], vec![3]]);
         let candidates = PaperPredicate::candidates(&a, &b, 1);
-        assert!(PaperPredicate::probability(&a, &b, &candidates) > 0.0);
-        assert_eq!(PaperPredicate::probability(&b, &a, &candidates), 0.0);
+        let mut tmp = a.clone();
+        assert!(PaperPredicate::probability(&a, &b, &candidates, &mut tmp) > 0.0);
+        assert_eq!(PaperPredicate::probability(&b, &a, &candidates, &mut tmp), 0.0);
     }
 }

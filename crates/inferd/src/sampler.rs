@@ -163,6 +163,7 @@ pub fn random_plan(n: usize, rng: &mut impl Rng) -> PlanState {
 #[derive(Debug, Clone)]
 pub struct MarginalChain {
     pub state: ChainState,
+    proposal: PlanState,
     rng: Pcg64,
     checker: PlanChecker,
     buf: LikelihoodBuf,
@@ -179,7 +180,7 @@ impl MarginalChain {
         let log_lik = model.log_marginal(&plan, &mut buf);
         let state = ChainState::new(plan, log_lik, &mut checker);
         let best = (state.plan.clone(), state.log_density(model));
-        MarginalChain { state, rng, checker, buf, best, stats: Stats::default() }
+        MarginalChain { proposal: state.plan.clone(), state, rng, checker, buf, best, stats: Stats::default() }
     }
 
     /// Picks up a changed model (an utterance added, the universe grown): the plan keeps its
@@ -191,7 +192,7 @@ impl MarginalChain {
             self.state.plan = random_plan(model.universe_len(), &mut self.rng);
         }
         self.state.log_lik = model.log_marginal(&self.state.plan, &mut self.buf);
-        self.state.valid = self.checker.is_valid(&self.state.plan);
+        self.state.valid = self.checker.set_current(&self.state.plan);
         self.best.0.grow(model.universe_len());
         let best_lik = model.log_marginal(&self.best.0, &mut self.buf);
         let best_valid = self.checker.is_valid(&self.best.0);
@@ -214,7 +215,8 @@ impl MarginalChain {
         let before = (self.checker.misses, self.checker.hits);
         for i in 1..=steps {
             let mv = mix.choose(&mut self.rng);
-            let outcome = mh_step(&mut self.state, mv, model, &mut self.checker, &mut log_lik, &mut self.rng);
+            let outcome =
+                mh_step(&mut self.state, &mut self.proposal, mv, model, &mut self.checker, &mut log_lik, &mut self.rng);
             self.stats.mh_steps += 1;
             match outcome {
                 StepOutcome::Accepted => {
@@ -299,6 +301,7 @@ pub fn run_marginal_with(model: &Model, schedule: &Schedule, seed: u64, mix: &Mo
 #[derive(Debug, Clone)]
 pub struct PaperChain {
     pub state: ChainState,
+    proposal: PlanState,
     pub latents: Latents,
     rng: Pcg64,
     checker: PlanChecker,
@@ -317,7 +320,7 @@ impl PaperChain {
         let state = ChainState::new(plan, log_lik, &mut checker);
         let mut buf = LikelihoodBuf::default();
         let d = model.log_prior(state.valid) + model.log_marginal(&state.plan, &mut buf);
-        PaperChain { best: (state.plan.clone(), d), state, latents, rng, checker, buf, stats: Stats::default() }
+        PaperChain { best: (state.plan.clone(), d), proposal: state.plan.clone(), state, latents, rng, checker, buf, stats: Stats::default() }
     }
 
     /// One Gibbs sweep: the latent steps given the plan, then `mh` MH steps on the plan given
@@ -330,7 +333,8 @@ impl PaperChain {
         let before = (self.checker.misses, self.checker.hits);
         for _ in 0..mh {
             let mv = mix.choose(&mut self.rng);
-            let outcome = mh_step(&mut self.state, mv, model, &mut self.checker, &mut log_lik, &mut self.rng);
+            let outcome =
+                mh_step(&mut self.state, &mut self.proposal, mv, model, &mut self.checker, &mut log_lik, &mut self.rng);
             self.stats.mh_steps += 1;
             match outcome {
                 StepOutcome::Accepted => {

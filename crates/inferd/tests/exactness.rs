@@ -17,7 +17,7 @@ use std::sync::Arc;
 use inferd::diagnostics::ess;
 use inferd::model::{LikelihoodBuf, Model, Params, PlanChecker, Prior};
 use inferd::plan_state::PlanState;
-use inferd::moves::{Move, MoveMix, PaperPredicate, PaperSwap, Proposal};
+use inferd::moves::{Move, MoveMix, PaperPredicate, PaperSwap, Ratio};
 use inferd::sampler::{self, Run, SamplerKind, Schedule};
 use mission::Mission;
 use protocol::Dialogue;
@@ -119,8 +119,8 @@ impl<M: Move> Move for AssumedSymmetric<M> {
     fn name(&self) -> &'static str {
         "assumed-symmetric"
     }
-    fn propose(&self, plan: &PlanState, rng: &mut dyn rand::RngCore) -> Option<Proposal> {
-        self.0.propose(plan, rng).map(|p| Proposal { log_forward: 0.0, log_reverse: 0.0, ..p })
+    fn propose(&self, plan: &PlanState, out: &mut PlanState, rng: &mut dyn rand::RngCore) -> Option<Ratio> {
+        self.0.propose(plan, out, rng).map(|_| Ratio::SYMMETRIC)
     }
     fn outcomes(&self, plan: &PlanState) -> Vec<(PlanState, f64)> {
         self.0.outcomes(plan)
@@ -145,4 +145,62 @@ fn the_paper_moves_need_their_hastings_correction() {
     let (tv, bound, _) = tv_and_bound(&exact, &run);
     eprintln!("uncorrected: TV {tv:.4} vs bound {bound:.4}");
     assert!(tv > bound, "without the correction the chain should miss the posterior: TV {tv:.4} ≤ {bound:.4}");
+}
+
+/// `log_marginal` (the dynamic programme) and `log_conditional` against the paper's formulas
+/// summed by brute force over every latent assignment, for every plan of the tiny mission.
+#[test]
+fn the_marginal_likelihood_is_the_brute_force_sum_over_latent_steps() {
+    for params in [Params::default(), Params { w_p: 0.6, alpha: 3.0, beta: 2.0 }] {
+        let model = tiny(true, params);
+        let n = model.universe_len() as f64;
+        let mut buf = LikelihoodBuf::default();
+        for plan in PlanState::enumerate(model.universe_len()) {
+            let fast = model.log_marginal(&plan, &mut buf);
+            if plan.is_empty() {
+                assert_eq!(fast, f64::NEG_INFINITY);
+                continue;
+            }
+            let k = plan.num_steps();
+            let t = plan.len() as f64;
+            let mut brute = 0.0;
+            for obs in model.observations() {
+                let mentions: Vec<&inferd::model::Mention> = obs.mentions().collect();
+                let relative: Vec<usize> = obs.levels.iter().enumerate().flat_map(|(r, l)| std::iter::repeat_n(r, l.len())).collect();
+                let mut sum = 0.0;
+                let mut s = vec![0usize; mentions.len()];
+                loop {
+                    // p(s'|s) ∝ e^β when the dense ranking of s is the utterance's order.
+                    let mut sorted: Vec<usize> = s.clone();
+                    sorted.sort();
+                    sorted.dedup();
+                    let ranks: Vec<usize> = s.iter().map(|x| sorted.iter().position(|y| y == x).unwrap()).collect();
+                    let mut term = if ranks == relative { params.beta.exp() } else { 1.0 };
+                    for (m, &j) in mentions.iter().zip(&s) {
+                        let size = plan.size(j) as f64;
+                        let here = m.elements.iter().filter(|&&x| plan.step_of(x as usize) == Some(j)).count() as f64;
+                        let p_s = size / t;
+                        let p_p = params.w_p * here / size + (1.0 - params.w_p) * m.elements.len() as f64 / n;
+                        term *= p_s * p_p;
+                    }
+                    sum += term;
+                    // next assignment
+                    let mut i = 0;
+                    while i < s.len() {
+                        s[i] += 1;
+                        if s[i] < k {
+                            break;
+                        }
+                        s[i] = 0;
+                        i += 1;
+                    }
+                    if i == s.len() {
+                        break;
+                    }
+                }
+                brute += sum.ln();
+            }
+            assert!((fast - brute).abs() < 1e-9 * brute.abs().max(1.0), "{plan:?}: dp {fast} vs brute force {brute}");
+        }
+    }
 }

@@ -283,6 +283,16 @@ impl Mission {
         self.world.as_ref()
     }
 
+    /// The name the mission prints for a PDDL object: its first alias, else its own name.
+    pub fn alias(&self, object: &str) -> String {
+        self.preferred.get(object).cloned().unwrap_or_else(|| object.to_string())
+    }
+
+    /// The wildcards and the PDDL type each ranges over.
+    pub fn wildcards(&self) -> impl Iterator<Item = (&str, &str)> {
+        self.wildcards.iter().map(|(w, t)| (w.as_str(), t.as_str()))
+    }
+
     /// Whether `name` is a wildcard (`r`, `m`).
     pub fn is_wildcard(&self, name: &str) -> bool {
         self.wildcards.contains_key(&name.to_ascii_lowercase())

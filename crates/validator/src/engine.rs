@@ -116,6 +116,11 @@ impl Scratch {
         self.invariants.clear();
     }
 
+    /// The current state, one bit per fact, to save at a step boundary.
+    pub fn state(&self) -> &[u64] {
+        &self.state
+    }
+
     #[inline]
     pub(crate) fn test(state: &[u64], f: FactId) -> bool {
         let i = f.index();

@@ -240,44 +240,73 @@ impl GroundTask {
         s: &mut Scratch,
     ) -> Result<(), RunError> {
         s.reset(&self.init, self.facts.len());
-        let threshold = self.tolerance / 10.0;
-        let mut keyed = std::mem::take(&mut s.keyed);
         let mut t = 0.0;
         for (k, step) in steps.into_iter().enumerate() {
-            // Starts and instants at offset 0, then ends at their durations; sequence numbers
-            // follow VAL's tie order (listed order, each start before its end).
-            keyed.clear();
-            for (i, &a) in step.iter().enumerate() {
-                let kind = match self.actions[a.index()].parts {
-                    Parts::Instant(_) => EventKind::Instant,
-                    Parts::Durative { .. } => EventKind::Start,
-                };
-                let d = self.actions[a.index()].step_duration();
-                keyed.push((0.0, 2 * i as u32, Event { action: a, kind, source: k as u32, duration: d }));
-            }
-            let starts = keyed.len();
-            let mut in_order = true;
-            for (i, &a) in step.iter().enumerate() {
-                if let Parts::Durative { .. } = self.actions[a.index()].parts {
-                    let d = self.actions[a.index()].step_duration();
-                    in_order &= d > threshold && keyed.last().is_none_or(|l| l.0 <= d);
-                    keyed.push((d, 2 * i as u32 + 1, Event { action: a, kind: EventKind::End, source: k as u32, duration: d }));
-                }
-            }
-            if !in_order && keyed.len() > starts {
-                keyed.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-            }
-            if let Err((stop, offset, events)) = self.run_happenings(&keyed, s) {
-                s.keyed = keyed;
+            if let Err((stop, offset, events)) = self.run_step(k, step, s) {
                 return Err(RunError::Stop { stop, step: Some(k), time: t + offset, events });
             }
             t += step_span(&self.actions, step) + self.tolerance;
         }
-        s.keyed = keyed;
         if !s.holds(&self.goal) {
             return Err(RunError::Goal);
         }
         Ok(())
+    }
+
+    /// Runs step `k` of a step plan from the scratch's state.
+    fn run_step(&self, k: usize, step: &[ActionId], s: &mut Scratch) -> Result<(), (Stop, f64, Vec<Event>)> {
+        let threshold = self.tolerance / 10.0;
+        let mut keyed = std::mem::take(&mut s.keyed);
+        // Starts and instants at offset 0, then ends at their durations; sequence numbers
+        // follow VAL's tie order (listed order, each start before its end).
+        keyed.clear();
+        for (i, &a) in step.iter().enumerate() {
+            let kind = match self.actions[a.index()].parts {
+                Parts::Instant(_) => EventKind::Instant,
+                Parts::Durative { .. } => EventKind::Start,
+            };
+            let d = self.actions[a.index()].step_duration();
+            keyed.push((0.0, 2 * i as u32, Event { action: a, kind, source: k as u32, duration: d }));
+        }
+        let starts = keyed.len();
+        let mut in_order = true;
+        for (i, &a) in step.iter().enumerate() {
+            if let Parts::Durative { .. } = self.actions[a.index()].parts {
+                let d = self.actions[a.index()].step_duration();
+                in_order &= d > threshold && keyed.last().is_none_or(|l| l.0 <= d);
+                keyed.push((d, 2 * i as u32 + 1, Event { action: a, kind: EventKind::End, source: k as u32, duration: d }));
+            }
+        }
+        if !in_order && keyed.len() > starts {
+            keyed.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        }
+        let result = self.run_happenings(&keyed, s);
+        s.keyed = keyed;
+        result
+    }
+
+    // ---- step by step, for incremental checks ----
+
+    /// Puts the initial state in `s`: the start of a step-by-step check ([`GroundTask::advance`]).
+    pub fn begin(&self, s: &mut Scratch) {
+        s.reset(&self.init, self.facts.len());
+    }
+
+    /// Restores a state saved from [`Scratch::state`] (a step boundary of this task).
+    pub fn resume(&self, state: &[u64], s: &mut Scratch) {
+        s.reset(state, self.facts.len());
+    }
+
+    /// Runs one step of a step plan from the state in `s`; false if it fails (the state is
+    /// then unspecified). A step plan's steps never overlap, so the state at a step boundary
+    /// is all that carries over to the next step.
+    pub fn advance(&self, step: &[ActionId], s: &mut Scratch) -> bool {
+        self.run_step(0, step, s).is_ok()
+    }
+
+    /// Whether the goal holds in the state in `s`.
+    pub fn goal_holds(&self, s: &Scratch) -> bool {
+        s.holds(&self.goal)
     }
 
     /// Groups time-sorted events into happenings and runs them.

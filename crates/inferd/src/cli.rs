@@ -1,0 +1,293 @@
+//! The `inferd` command line: what each subcommand reads and prints. `main.rs` only parses.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, Parser, Subcommand};
+use mission::Mission;
+use protocol::Dialogue;
+
+use crate::corpus;
+use crate::eval::{self, Condition};
+use crate::model::{Model, Params};
+use crate::sampler::{self, SamplerKind, Schedule};
+use crate::summary::summarize;
+
+#[derive(Parser, Debug)]
+#[command(name = "inferd", version, about = "Infer a team's final plan from its planning conversation")]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Infer the final plan of one dialogue file.
+    Infer(InferArgs),
+    /// Generate a synthetic corpus of planning sessions with their true final plans.
+    Corpus(CorpusArgs),
+    /// Evaluate a sampler on a corpus under the paper's four conditions.
+    Eval(EvalArgs),
+    /// Measure sampler speed (JSON lines).
+    Bench(BenchArgs),
+}
+
+/// The model and sampler settings shared by `infer` and `eval`.
+#[derive(Args, Debug, Clone)]
+pub struct SamplingArgs {
+    /// Which sampler: the paper's, or the marginal sampler (default).
+    #[arg(long, value_enum, default_value_t = SamplerKind::Marginal)]
+    pub sampler: SamplerKind,
+    /// Seed of every random choice; the same seed gives the same result.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Multiplies the number of MH steps (the paper's schedule is 1.2 M, `--budget 1`).
+    #[arg(long, default_value_t = 1.0)]
+    pub budget: f64,
+    /// w_p: probability that a mention comes from its own step.
+    #[arg(long, default_value_t = Params::default().w_p)]
+    pub w_p: f64,
+    /// α: log prior weight of a valid plan.
+    #[arg(long, default_value_t = Params::default().alpha)]
+    pub alpha: f64,
+    /// β: log weight of an utterance's order agreeing with the plan.
+    #[arg(long, default_value_t = Params::default().beta)]
+    pub beta: f64,
+}
+
+impl SamplingArgs {
+    pub fn params(&self) -> Params {
+        Params { w_p: self.w_p, alpha: self.alpha, beta: self.beta }
+    }
+
+    pub fn schedule(&self) -> Schedule {
+        Schedule::for_kind(self.sampler).scaled(self.budget)
+    }
+}
+
+#[derive(Args, Debug)]
+pub struct InferArgs {
+    /// The mission directory.
+    #[arg(long, default_value = "missions/rescue")]
+    pub mission: PathBuf,
+    /// The dialogue file: one utterance per line in the paper's notation.
+    pub dialogue: PathBuf,
+    /// The prior: pddl, a condition named in the mission (pddl-1, pddl-2), or none.
+    #[arg(long, default_value = "pddl")]
+    pub condition: String,
+    /// Print the plan, marginals and diagnostics as JSON.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    pub sampling: SamplingArgs,
+}
+
+#[derive(Args, Debug)]
+pub struct CorpusArgs {
+    #[arg(long, default_value = "missions/rescue")]
+    pub mission: PathBuf,
+    /// How many sessions.
+    #[arg(long, default_value_t = 23)]
+    pub sessions: usize,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Where to write them.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+#[derive(Args, Debug)]
+pub struct EvalArgs {
+    /// A corpus directory made by `inferd corpus`.
+    #[arg(long)]
+    pub corpus: PathBuf,
+    #[arg(long, default_value = "missions/rescue")]
+    pub mission: PathBuf,
+    /// Conditions to run (default: the paper's four).
+    #[arg(long, value_delimiter = ',')]
+    pub conditions: Vec<String>,
+    /// One JSON line per session and condition instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+    #[command(flatten)]
+    pub sampling: SamplingArgs,
+}
+
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    #[arg(long, default_value = "missions/rescue")]
+    pub mission: PathBuf,
+    /// The dialogue to sample (default: the paper's Table 1 excerpt).
+    #[arg(long)]
+    pub dialogue: Option<PathBuf>,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Only this sampler (default: both).
+    #[arg(long, value_enum)]
+    pub sampler: Option<SamplerKind>,
+}
+
+/// Runs a command, writing its output to `out`.
+pub fn run(cli: Cli, out: &mut impl Write) -> Result<()> {
+    match cli.command {
+        Command::Infer(a) => infer(a, out),
+        Command::Corpus(a) => corpus_cmd(a, out),
+        Command::Eval(a) => eval_cmd(a, out),
+        Command::Bench(a) => bench(a, out),
+    }
+}
+
+pub fn load_mission(dir: &Path) -> Result<Arc<Mission>> {
+    Ok(Arc::new(Mission::load(dir).with_context(|| format!("cannot load the mission in {}", dir.display()))?))
+}
+
+pub fn load_dialogue(path: &Path) -> Result<Dialogue> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    text.parse::<Dialogue>().map_err(|e| {
+        anyhow::anyhow!(e.diagnostics().iter().map(|d| d.in_file(&path.display().to_string())).collect::<Vec<_>>().join("\n"))
+    })
+}
+
+/// The model of a dialogue under a condition.
+pub fn build_model(mission: &Arc<Mission>, dialogue: &Dialogue, condition: &Condition, params: Params, source: &Path) -> Result<Model> {
+    let prior = condition.prior(mission).map_err(anyhow::Error::msg)?;
+    let mut model = Model::new(mission.clone(), prior, params);
+    for line in dialogue.lines() {
+        model
+            .add_utterance(&line.utterance)
+            .map_err(|e| anyhow::anyhow!("{}:{}: {e}", source.display(), line.line))?;
+    }
+    Ok(model)
+}
+
+fn infer(a: InferArgs, out: &mut impl Write) -> Result<()> {
+    let mission = load_mission(&a.mission)?;
+    let dialogue = load_dialogue(&a.dialogue)?;
+    if dialogue.is_empty() {
+        bail!("{}: the dialogue has no utterances", a.dialogue.display());
+    }
+    let condition: Condition = a.condition.parse().map_err(anyhow::Error::msg)?;
+    let model = build_model(&mission, &dialogue, &condition, a.sampling.params(), &a.dialogue)?;
+    let run = sampler::run(a.sampling.sampler, &model, &a.sampling.schedule(), a.sampling.seed);
+    let s = summarize(&model, &run, a.sampling.sampler, mission.name(), 1);
+    if a.json {
+        writeln!(out, "{}", serde_json::to_string(&s.summary)?)?;
+    } else {
+        writeln!(out, "{}", s.summary.plan)?;
+    }
+    Ok(())
+}
+
+fn corpus_cmd(a: CorpusArgs, out: &mut impl Write) -> Result<()> {
+    let mission = load_mission(&a.mission)?;
+    let sessions = corpus::generate(&mission, a.sessions, a.seed).map_err(anyhow::Error::msg)?;
+    corpus::write(&a.out, &sessions, mission.name(), a.seed).with_context(|| format!("cannot write {}", a.out.display()))?;
+    // Report the corpus's shape, for comparison with the paper's 19% of discussed
+    // predicates absent from the final plan.
+    let mut absent = Vec::new();
+    for s in &sessions {
+        let model = build_model(&mission, &s.dialogue, &Condition::NoPddl, Params::default(), &a.out)?;
+        let truth: std::collections::BTreeSet<_> = s
+            .truth
+            .steps()
+            .iter()
+            .flatten()
+            .flat_map(|p| mission.resolve(p).unwrap_or_default())
+            .collect();
+        let noise = model.universe().iter().filter(|c| !truth.contains(*c)).count();
+        absent.push(noise as f64 / model.universe_len() as f64);
+    }
+    let invalid = sessions.iter().filter(|s| !s.truth_valid).count();
+    writeln!(
+        out,
+        "wrote {} sessions to {} ({:.0}% of discussed predicates absent from the final plan on average; {} final plans invalid)",
+        sessions.len(),
+        a.out.display(),
+        100.0 * absent.iter().sum::<f64>() / absent.len().max(1) as f64,
+        invalid
+    )?;
+    Ok(())
+}
+
+fn eval_cmd(a: EvalArgs, out: &mut impl Write) -> Result<()> {
+    let mission = load_mission(&a.mission)?;
+    let (_, sessions) = corpus::read(&a.corpus).map_err(anyhow::Error::msg)?;
+    let conditions: Vec<Condition> = if a.conditions.is_empty() {
+        Condition::paper()
+    } else {
+        a.conditions.iter().map(|c| c.parse()).collect::<Result<_, _>>().map_err(anyhow::Error::msg)?
+    };
+    let schedule = a.sampling.schedule();
+    let bar = if a.quiet || a.json {
+        indicatif::ProgressBar::hidden()
+    } else {
+        indicatif::ProgressBar::new((sessions.len() * conditions.len()) as u64).with_style(
+            indicatif::ProgressStyle::with_template("{msg:>12} [{bar:30}] {pos}/{len} sessions × conditions, {elapsed} (eta {eta})")
+                .expect("a valid template")
+                .progress_chars("=> "),
+        )
+    };
+    let mut rows = Vec::new();
+    for (ci, condition) in conditions.iter().enumerate() {
+        bar.set_message(condition.to_string());
+        let mut outcomes = Vec::new();
+        for (si, session) in sessions.iter().enumerate() {
+            let seed = a.sampling.seed.wrapping_mul(1_000_003).wrapping_add((ci * 10_000 + si) as u64);
+            let o = eval::evaluate(&mission, session, condition, a.sampling.sampler, &schedule, a.sampling.params(), seed)
+                .map_err(anyhow::Error::msg)?;
+            if a.json {
+                writeln!(out, "{}", serde_json::to_string(&o)?)?;
+            }
+            outcomes.push(o);
+            bar.inc(1);
+        }
+        rows.push((condition.clone(), outcomes));
+    }
+    bar.finish_and_clear();
+    if !a.json {
+        write!(out, "{}", eval::table(a.sampling.sampler, sessions.len(), &rows))?;
+    }
+    Ok(())
+}
+
+fn bench(a: BenchArgs, out: &mut impl Write) -> Result<()> {
+    let mission = load_mission(&a.mission)?;
+    let path = a.dialogue.unwrap_or_else(|| a.mission.join("dialogues/table1.dialogue"));
+    let dialogue = load_dialogue(&path)?;
+    let model = build_model(&mission, &dialogue, &Condition::Pddl, Params::default(), &path)?;
+    let kinds = match a.sampler {
+        Some(k) => vec![k],
+        None => vec![SamplerKind::Paper, SamplerKind::Marginal],
+    };
+    for kind in kinds {
+        // The paper's full schedule, on one core.
+        let schedule = Schedule { threads: 1, ..Schedule::for_kind(kind) };
+        let run = sampler::run(kind, &model, &schedule, a.seed);
+        let secs = run.elapsed.as_secs_f64();
+        writeln!(
+            out,
+            "{}",
+            serde_json::json!({
+                "bench": "sampler",
+                "sampler": kind.to_string(),
+                "dialogue": path.display().to_string(),
+                "universe": model.universe_len(),
+                "utterances": model.observations().len(),
+                "mh_steps": run.stats.mh_steps,
+                "seconds": secs,
+                "mh_steps_per_second": run.stats.mh_steps as f64 / secs,
+                "threads": 1,
+                "acceptance": run.stats.acceptance(),
+                "validations": run.stats.validations,
+                "validity_cache_hits": run.stats.cache_hits,
+                "target_seconds": if kind == SamplerKind::Marginal { Some(1.0) } else { None },
+            })
+        )?;
+    }
+    Ok(())
+}

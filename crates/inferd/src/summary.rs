@@ -1,0 +1,199 @@
+//! Posterior summaries from a run's samples: the MAP plan seen, per-predicate inclusion and
+//! step distributions, pairwise order probabilities, and a consensus plan built from them.
+
+use protocol::messages::{BestKind, Diagnostics, PairOrder, PosteriorSummary, PredicateMarginal};
+
+use crate::diagnostics::{ess, split_rhat};
+use crate::model::{Model, PlanChecker};
+use crate::plan_state::PlanState;
+use crate::sampler::{Run, SamplerKind};
+
+/// Marginals of the samples, over universe elements.
+#[derive(Debug, Clone)]
+pub struct Marginals {
+    /// Share of samples holding each element.
+    pub inclusion: Vec<f64>,
+    /// `steps[x][j]`: share of the samples holding `x` that hold it at step `j`.
+    pub steps: Vec<Vec<f64>>,
+    /// `order[x][y] = (before, same, after)` of `x` relative to `y`, over samples holding both.
+    pub order: Vec<Vec<(f64, f64, f64)>>,
+    /// How many samples hold both `x` and `y`.
+    pub both: Vec<Vec<u32>>,
+}
+
+impl Marginals {
+    pub fn of(samples: &[&PlanState], n: usize) -> Marginals {
+        let count = samples.len().max(1) as f64;
+        let mut inclusion = vec![0.0; n];
+        let mut steps: Vec<Vec<f64>> = vec![Vec::new(); n];
+        let mut order = vec![vec![(0.0, 0.0, 0.0); n]; n];
+        let mut both = vec![vec![0u32; n]; n];
+        for p in samples {
+            for x in 0..n.min(p.universe_len()) {
+                let Some(sx) = p.step_of(x) else { continue };
+                inclusion[x] += 1.0;
+                if steps[x].len() <= sx {
+                    steps[x].resize(sx + 1, 0.0);
+                }
+                steps[x][sx] += 1.0;
+                for y in 0..n.min(p.universe_len()) {
+                    let Some(sy) = p.step_of(y) else { continue };
+                    if x == y {
+                        continue;
+                    }
+                    both[x][y] += 1;
+                    let o = &mut order[x][y];
+                    match sx.cmp(&sy) {
+                        std::cmp::Ordering::Less => o.0 += 1.0,
+                        std::cmp::Ordering::Equal => o.1 += 1.0,
+                        std::cmp::Ordering::Greater => o.2 += 1.0,
+                    }
+                }
+            }
+        }
+        for x in 0..n {
+            let held = inclusion[x];
+            if held > 0.0 {
+                steps[x].iter_mut().for_each(|s| *s /= held);
+            }
+            inclusion[x] /= count;
+            for y in 0..n {
+                let b = both[x][y] as f64;
+                if b > 0.0 {
+                    let o = &mut order[x][y];
+                    *o = (o.0 / b, o.1 / b, o.2 / b);
+                }
+            }
+        }
+        Marginals { inclusion, steps, order, both }
+    }
+
+    /// The consensus plan: the elements in more than half the samples; ordered by how often
+    /// each comes after the others minus before them; consecutive elements share a step
+    /// when "same step" is, on average over the step so far, their likeliest relation.
+    pub fn consensus(&self, n: usize) -> PlanState {
+        let included: Vec<usize> = (0..n).filter(|&x| self.inclusion[x] > 0.5).collect();
+        let score = |x: usize| -> f64 {
+            included.iter().filter(|&&y| y != x).map(|&y| self.order[x][y].2 - self.order[x][y].0).sum()
+        };
+        let mut sorted = included.clone();
+        sorted.sort_by(|&a, &b| score(a).total_cmp(&score(b)).then(a.cmp(&b)));
+        let mut steps: Vec<Vec<usize>> = Vec::new();
+        for x in sorted {
+            let join = steps.last().is_some_and(|step| {
+                let (mut before, mut same, mut after) = (0.0, 0.0, 0.0);
+                for &y in step {
+                    let o = self.order[x][y];
+                    before += o.0;
+                    same += o.1;
+                    after += o.2;
+                }
+                same > before && same > after
+            });
+            match steps.last_mut() {
+                Some(step) if join => step.push(x),
+                _ => steps.push(vec![x]),
+            }
+        }
+        PlanState::from_steps(n, &steps)
+    }
+}
+
+/// The summary of a run: what `infer` prints and the daemon publishes.
+pub struct Summarized {
+    pub summary: PosteriorSummary,
+    pub best: PlanState,
+    pub map: PlanState,
+    pub consensus: PlanState,
+    pub marginals: Marginals,
+}
+
+/// The estimate `infer` returns. Measured on the evaluation corpus (see the README), the
+/// MAP plan scores higher than the consensus plan on the paper's metrics, chiefly on
+/// sequencing: the consensus orders predicates one pair at a time, the MAP is one coherent
+/// (and usually valid) plan.
+pub const BEST: BestKind = BestKind::Map;
+
+pub fn summarize(model: &Model, run: &Run, kind: SamplerKind, mission: &str, seq: u64) -> Summarized {
+    let n = model.universe_len();
+    let plans: Vec<&PlanState> = run.samples.iter().map(|s| &s.plan).collect();
+    let marginals = Marginals::of(&plans, n);
+    let consensus = marginals.consensus(n);
+    let map = run.map.0.clone();
+    let map_probability = if plans.is_empty() {
+        0.0
+    } else {
+        plans.iter().filter(|p| ***p == map).count() as f64 / plans.len() as f64
+    };
+    let best = match BEST {
+        BestKind::Map => map.clone(),
+        BestKind::Consensus => consensus.clone(),
+    };
+    let rhat = split_rhat(&run.traces);
+    let ess_value = ess(&run.traces);
+    let diagnostics = Diagnostics {
+        sampler: kind.to_string(),
+        chains: run.traces.len(),
+        samples: run.samples.len(),
+        mh_steps: run.stats.mh_steps,
+        acceptance: run.stats.acceptance(),
+        rhat,
+        ess: ess_value,
+        converged: rhat.is_some_and(|r| r < 1.05) && ess_value.is_some_and(|e| e >= 100.0),
+        seconds: run.elapsed.as_secs_f64(),
+    };
+    let marginal_rows = (0..n)
+        .map(|x| PredicateMarginal {
+            predicate: model.notation(x),
+            action: model.universe()[x].to_string(),
+            inclusion: marginals.inclusion[x],
+            steps: marginals.steps[x].clone(),
+        })
+        .collect();
+    let mut pairs = Vec::new();
+    for a in 0..n {
+        for b in a + 1..n {
+            if marginals.both[a][b] > 0 {
+                let (before, same, after) = marginals.order[a][b];
+                pairs.push(PairOrder { a: model.notation(a), b: model.notation(b), before, same, after });
+            }
+        }
+    }
+    let checker = PlanChecker::new(model);
+    let summary = PosteriorSummary {
+        mission: mission.to_string(),
+        seq,
+        utterances: model.observations().len(),
+        plan: model.to_plan(&best),
+        plan_kind: BEST,
+        actions: model.to_actions(&best).iter().map(|s| s.iter().map(ToString::to_string).collect()).collect(),
+        map: model.to_plan(&map),
+        map_log_posterior: run.map.1,
+        map_probability,
+        consensus: model.to_plan(&consensus),
+        marginals: marginal_rows,
+        pairs,
+        diagnostics,
+        validation: checker.report(model, &best),
+    };
+    Summarized { summary, best, map, consensus, marginals }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn consensus_keeps_what_most_samples_hold_in_their_order() {
+        let n = 4;
+        let a = PlanState::from_steps(n, &[vec![0], vec![1, 2]]);
+        let b = PlanState::from_steps(n, &[vec![0], vec![1, 2], vec![3]]);
+        let c = PlanState::from_steps(n, &[vec![0, 1], vec![2]]);
+        let samples = [&a, &a, &b, &c];
+        let m = Marginals::of(&samples, n);
+        assert_eq!(m.inclusion, [1.0, 1.0, 1.0, 0.25]);
+        assert_eq!(m.steps[1], [0.25, 0.75]);
+        assert_eq!(m.order[0][1], (0.75, 0.25, 0.0));
+        assert_eq!(m.consensus(n), PlanState::from_steps(n, &[vec![0], vec![1, 2]]));
+    }
+}
