@@ -188,50 +188,56 @@ fn session(sc: &Scenario, name: &str, rng: &mut Pcg64) -> Session {
         }
     };
     let wild = |agent: &str, rng: &mut Pcg64| -> String {
-        let w = if sc.robots.iter().any(|r| r == agent) { &sc.robot_wildcard } else if sc.medics.iter().any(|m| m == agent) { &sc.medic_wildcard } else { &None };
+        let w = if sc.robots.iter().any(|r| r == agent) {
+            &sc.robot_wildcard
+        } else if sc.medics.iter().any(|m| m == agent) {
+            &sc.medic_wildcard
+        } else {
+            &None
+        };
         match w {
             Some(w) if rng.random_bool(0.5) => w.clone(),
             _ => agent.to_string(),
         }
     };
+    let is_robot = |a: &str| sc.robots.iter().any(|r| r == a);
+    let crew_acts: Vec<&Act> = acts.iter().filter(|a| !is_robot(&a.agent)).collect();
 
-    // U1: bulk allocation of rooms to robots, every order lost; sometimes with a room given
-    // to the wrong robot (dropped later).
+    // U1: bulk allocation of rooms to robots, every order lost; sometimes a room given to
+    // the wrong robot (dropped later).
     if rng.random_bool(0.8) {
-        let mut set: Vec<Predicate> = Vec::new();
-        for r in 0..nr {
-            for a in robot_seq(r) {
-                set.push(p(&a));
-            }
-        }
+        let mut set: Vec<Predicate> = (0..nr).flat_map(|r| robot_seq(r)).map(|a| p(&a)).collect();
         if nr > 1 && rng.random_bool(0.4) {
             let i = rng.random_range(0..set.len());
-            let wrong_robot = sc.robots.iter().find(|r| **r != set[i].args()[0]).unwrap().clone();
-            set[i] = sc.pred(&wrong_robot, &set[i].args()[1]);
+            let wrong = sc.robots.iter().find(|r| **r != set[i].args()[0]).unwrap().clone();
+            set[i] = sc.pred(&wrong, &set[i].args()[1]);
         }
+        set.shuffle(rng);
+        utts.push(vec![set]);
+    }
+    // The crews' allocation in bulk, now and then.
+    if !crew_acts.is_empty() && rng.random_bool(0.4) {
+        let mut set: Vec<Predicate> = crew_acts.iter().map(|a| p(a)).collect();
         set.shuffle(rng);
         utts.push(vec![set]);
     }
     // U2: the first step.
     if rng.random_bool(0.7) {
-        utts.push(vec![steps[0].iter().filter(|a| sc.robots.contains(&a.agent)).map(p).collect()]);
+        utts.push(vec![steps[0].iter().filter(|a| is_robot(&a.agent)).map(p).collect()]);
     }
-    // U3/U4: orders of inspection, a revision now and then, not placed in context.
-    let joint = nr > 1 && rng.random_bool(0.5);
-    if joint {
+    // U3/U4: orders of inspection, a revision now and then, not placed in context; agreed
+    // orders are often repeated back.
+    if nr > 1 && rng.random_bool(0.5) {
         let depth = robot_rooms.iter().map(Vec::len).max().unwrap_or(0).min(rng.random_range(2..=4));
-        let mut tuple: Vec<Vec<Predicate>> = Vec::new();
-        for k in 0..depth {
-            let set: Vec<Predicate> = (0..nr).filter_map(|r| robot_seq(r).get(k).map(|a| typo(p(a), rng))).collect();
-            if !set.is_empty() {
-                tuple.push(set);
-            }
-        }
+        let tuple: Vec<Vec<Predicate>> = (0..depth)
+            .map(|k| (0..nr).filter_map(|r| robot_seq(r).get(k).map(|a| typo(p(a), rng))).collect::<Vec<_>>())
+            .filter(|s| !s.is_empty())
+            .collect();
         utts.push(tuple);
     }
     for r in 0..nr {
         let seq = robot_seq(r);
-        if seq.len() < 2 || (joint && rng.random_bool(0.6)) {
+        if seq.len() < 2 {
             continue;
         }
         if rng.random_bool(0.35) {
@@ -244,50 +250,68 @@ fn session(sc: &Scenario, name: &str, rng: &mut Pcg64) -> Session {
         if rng.random_bool(0.85) {
             utts.push(seq.iter().map(|a| vec![typo(p(a), rng)]).collect());
         }
-    }
-    // A room discussed for the other robot and dropped.
-    if nr > 1 && rng.random_bool(0.3) {
-        let a = robot_seq(0).choose(rng).cloned();
-        if let Some(a) = a {
-            utts.push(vec![vec![sc.pred(&sc.robots[1], &a.room)]]);
+        if rng.random_bool(0.3) {
+            let from = rng.random_range(0..seq.len() - 1);
+            utts.push(seq[from..(from + 2).min(seq.len())].iter().map(|a| vec![p(a)]).collect());
         }
     }
-    // Crew and mechanic routes; a crew sometimes proposed for a room it does not take.
-    let crews: BTreeSet<String> = acts.iter().filter(|a| !sc.robots.contains(&a.agent)).map(|a| a.agent.clone()).collect();
+    // Crew and mechanic routes.
+    let crews: BTreeSet<String> = crew_acts.iter().map(|a| a.agent.clone()).collect();
     for c in &crews {
-        let route: Vec<&Act> = acts.iter().filter(|a| &a.agent == c).collect();
-        if !route.is_empty() && rng.random_bool(0.65) {
+        let route: Vec<&&Act> = crew_acts.iter().filter(|a| &a.agent == c).collect();
+        if !route.is_empty() && rng.random_bool(0.7) {
             utts.push(route.iter().map(|a| vec![typo(p(a), rng)]).collect());
-        }
-    }
-    if sc.medics.len() > 1 && rng.random_bool(0.5) {
-        let medic_acts: Vec<&Act> = acts.iter().filter(|a| sc.medics.contains(&a.agent)).collect();
-        if let Some(a) = medic_acts.choose(rng) {
-            let other = sc.medics.iter().find(|m| **m != a.agent).unwrap();
-            utts.push(vec![vec![sc.pred(other, &a.room)]]);
         }
     }
     // U5: a crew sent while a robot inspects another room, agents often as wildcards.
     for _ in 0..rng.random_range(1..=3) {
         let s = rng.random_range(0..steps.len());
-        let crew: Vec<&Act> = steps[s].iter().filter(|a| !sc.robots.contains(&a.agent)).collect();
-        let robots: Vec<&Act> = steps[s].iter().filter(|a| sc.robots.contains(&a.agent)).collect();
+        let crew: Vec<&Act> = steps[s].iter().filter(|a| !is_robot(&a.agent)).collect();
+        let robots: Vec<&Act> = steps[s].iter().filter(|a| is_robot(&a.agent)).collect();
         if let (Some(c), Some(r)) = (crew.choose(rng), robots.choose(rng)) {
-            utts.push(vec![vec![
-                sc.pred(&wild(&c.agent, rng), &c.room),
-                sc.pred(&wild(&r.agent, rng), &r.room),
-            ]]);
+            utts.push(vec![vec![sc.pred(&wild(&c.agent, rng), &c.room), sc.pred(&wild(&r.agent, rng), &r.room)]]);
         }
     }
-    // U6–U7: a step-by-step walkthrough of a stretch of the plan, one utterance a step.
-    if rng.random_bool(0.7) {
-        let from = if rng.random_bool(0.5) { 0 } else { rng.random_range(0..steps.len()) };
-        let len = rng.random_range(2..=5);
-        for s in from..(from + len).min(steps.len()) {
-            let mut set: Vec<&Act> = steps[s].iter().collect();
-            set.shuffle(rng);
-            set.truncate(rng.random_range(1..=3));
-            utts.push(vec![set.iter().map(|a| typo(sc.pred(&wild(&a.agent, rng), &a.room), rng)).collect()]);
+    // U6–U7: a step-by-step walkthrough of much of the plan, usually one utterance a step,
+    // sometimes "… and then …" across two.
+    if rng.random_bool(0.8) {
+        let from = if rng.random_bool(0.6) { 0 } else { rng.random_range(0..steps.len()) };
+        let to = rng.random_range(from + 1..=steps.len());
+        let mut s = from;
+        while s < to {
+            let pick = |st: &Vec<Act>, rng: &mut Pcg64| -> Vec<Predicate> {
+                let mut set: Vec<&Act> = st.iter().collect();
+                set.shuffle(rng);
+                set.truncate(rng.random_range(1..=3));
+                set.iter().map(|a| typo(sc.pred(&wild(&a.agent, rng), &a.room), rng)).collect()
+            };
+            if s + 1 < to && rng.random_bool(0.3) {
+                utts.push(vec![pick(&steps[s], rng), pick(&steps[s + 1], rng)]);
+                s += 2;
+            } else {
+                utts.push(vec![pick(&steps[s], rng)]);
+                s += 1;
+            }
+        }
+    }
+    // Alternatives discussed and dropped: a room for the other robot, a patient for the
+    // other crew, a task for an agent that cannot do it.
+    if nr > 1 && rng.random_bool(0.5) {
+        if let Some(a) = robot_seq(0).choose(rng) {
+            utts.push(vec![vec![sc.pred(&sc.robots[1], &a.room)]]);
+        }
+    }
+    if sc.medics.len() > 1 && rng.random_bool(0.5) {
+        let medic_acts: Vec<&&Act> = crew_acts.iter().filter(|a| sc.medics.contains(&a.agent)).collect();
+        if let Some(a) = medic_acts.choose(rng) {
+            let other = sc.medics.iter().find(|m| **m != a.agent).unwrap();
+            utts.push(vec![vec![sc.pred(other, &a.room)]]);
+        }
+    }
+    if rng.random_bool(0.3) {
+        // "Can the mechanic look at the patient in B?" — not a task a mechanic can do.
+        if let (Some(m), Some(room)) = (sc.mechanics.first(), sc.patients.choose(rng)) {
+            utts.push(vec![vec![sc.pred(m, room)]]);
         }
     }
     // Every predicate of the final plan is discussed at least once.

@@ -121,8 +121,8 @@ pub struct Model {
 #[derive(Debug, Clone, Default)]
 struct Flat {
     utterances: Vec<(u32, u32)>,
-    /// (first mention, mentions, Π_n |G_n|)
-    levels: Vec<(u32, u32, f64)>,
+    /// (first mention, mentions, Π_n |G_n|, index of the level's size in `level_sizes`)
+    levels: Vec<(u32, u32, f64, u32)>,
     /// (first element, elements)
     mentions: Vec<(u32, u32)>,
     elements: Vec<u32>,
@@ -141,10 +141,14 @@ impl Flat {
                 self.elements.extend_from_slice(&m.elements);
                 groundings *= m.elements.len() as f64;
             }
-            self.levels.push((first_mention, level.len() as u32, groundings));
-            if !self.level_sizes.contains(&level.len()) {
-                self.level_sizes.push(level.len());
-            }
+            let size_index = match self.level_sizes.iter().position(|&e| e == level.len()) {
+                Some(i) => i,
+                None => {
+                    self.level_sizes.push(level.len());
+                    self.level_sizes.len() - 1
+                }
+            };
+            self.levels.push((first_mention, level.len() as u32, groundings, size_index as u32));
         }
         self.utterances.push((first_level, obs.levels.len() as u32));
     }
@@ -315,8 +319,8 @@ impl Model {
             let consistent = if levels as usize > k {
                 0.0
             } else {
-                for (r, &(mf, mlen, groundings)) in f.levels[l0..l1].iter().enumerate() {
-                    buf.level_row(mlen as usize, groundings);
+                for (r, &(mf, mlen, groundings, size_index)) in f.levels[l0..l1].iter().enumerate() {
+                    buf.level_row(size_index as usize, groundings);
                     for &(e0, len) in &f.mentions[mf as usize..(mf + mlen) as usize] {
                         buf.apply_mention(&f.elements[e0 as usize..(e0 + len) as usize], steps);
                     }
@@ -429,18 +433,23 @@ impl LikelihoodBuf {
             let ks = noise * plan.size(j) as f64;
             self.boost.push(w_t / ks);
             for (i, &e) in sizes.iter().enumerate() {
-                self.pow[i * k + j] = ks.powi(e as i32);
+                // Small integer powers: a few multiplications beat powi.
+                let mut p = ks;
+                for _ in 1..e {
+                    p *= ks;
+                }
+                self.pow[i * k + j] = if e == 0 { 1.0 } else { p };
             }
         }
         self.row.resize(k, 0.0);
         self.prev.resize(k, 0.0);
     }
 
-    /// Starts `Q_r`: every step as if it held none of the level's predicates.
+    /// Starts `Q_r`: every step as if it held none of the level's predicates (`i`: the
+    /// level's size, as an index into the sizes given to `prepare`).
     #[inline]
-    fn level_row(&mut self, size: usize, groundings: f64) {
+    fn level_row(&mut self, i: usize, groundings: f64) {
         let k = self.k;
-        let i = self.sizes.iter().position(|&s| s == size).expect("level sizes are known");
         for j in 0..k {
             self.row[j] = groundings * self.pow[i * k + j];
         }
@@ -511,6 +520,8 @@ pub struct PlanChecker {
     cache: FxHashMap<u64, bool>,
     current: Prefix,
     proposal: Prefix,
+    /// Whether to remember verdicts by plan (worth it for chains that revisit plans).
+    caching: bool,
     pub hits: u64,
     pub misses: u64,
 }
@@ -545,6 +556,7 @@ impl PlanChecker {
             cache: FxHashMap::default(),
             current: Prefix::default(),
             proposal: Prefix::default(),
+            caching: true,
             hits: 0,
             misses: 0,
         };
@@ -601,13 +613,19 @@ impl PlanChecker {
         valid
     }
 
+    /// Turns the verdict cache off (on by default).
+    pub fn without_cache(mut self) -> Self {
+        self.caching = false;
+        self
+    }
+
     /// The validity of a proposal made from the current plan `current`.
     pub fn check_proposal(&mut self, current: &PlanState, proposal: &PlanState) -> bool {
         if self.ground.is_none() {
             return true;
         }
-        let key = Self::key(proposal);
-        if let Some(&v) = self.cache.get(&key) {
+        let key = if self.caching { Self::key(proposal) } else { 0 };
+        if let Some(&v) = self.caching.then(|| self.cache.get(&key)).flatten() {
             self.hits += 1;
             self.proposal.known = false;
             return v;
@@ -631,6 +649,9 @@ impl PlanChecker {
     }
 
     fn remember(&mut self, key: u64, valid: bool) {
+        if !self.caching {
+            return;
+        }
         if self.cache.len() >= CACHE_LIMIT {
             self.cache.clear();
         }

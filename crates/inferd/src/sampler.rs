@@ -174,7 +174,8 @@ pub struct MarginalChain {
 impl MarginalChain {
     pub fn new(model: &Model, seed: u64) -> MarginalChain {
         let mut rng = Pcg64::seed_from_u64(seed);
-        let mut checker = PlanChecker::new(model);
+        // Incremental checks make revisits cheap already; a cache would cost more than it saves.
+        let mut checker = PlanChecker::new(model).without_cache();
         let mut buf = LikelihoodBuf::default();
         let plan = random_plan(model.universe_len(), &mut rng);
         let log_lik = model.log_marginal(&plan, &mut buf);

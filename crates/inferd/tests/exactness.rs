@@ -204,3 +204,53 @@ fn the_marginal_likelihood_is_the_brute_force_sum_over_latent_steps() {
         }
     }
 }
+
+/// The checker's incremental verdicts (from the first changed step, reusing the current
+/// plan's step states) agree with checking each plan from scratch, along a long chain of
+/// proposals on the rescue mission.
+#[test]
+fn incremental_validity_agrees_with_checking_from_scratch() {
+    use rand::SeedableRng;
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let mission = Arc::new(Mission::load(root.join("missions/rescue")).unwrap());
+    let mut model = Model::new(mission.clone(), Prior::Pddl(mission.task().clone()), Params::default());
+    let d: Dialogue = std::fs::read_to_string(root.join("missions/rescue/dialogues/table1.dialogue")).unwrap().parse().unwrap();
+    for u in d.utterances() {
+        model.add_utterance(u).unwrap();
+    }
+    // Add the crews and the mechanic, so that valid plans exist.
+    for u in ["({ST(rm,C)}, {ST(bm,F)}, {ST(bm,H)})", "({ST(mech,A)}, {ST(mech,D)}, {ST(mech,E)}, {ST(mech,G)})"] {
+        model.add_utterance(&u.parse().unwrap()).unwrap();
+    }
+    let mut incremental = PlanChecker::new(&model).without_cache();
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(5);
+    let mix = MoveMix::marginal();
+    let full = "({ST(rr,B), ST(br,G)}, {ST(rr,D), ST(br,F), ST(rm,B), ST(mech,G)}, {ST(rr,C), ST(br,E), ST(bm,F), ST(mech,D)}, \
+                {ST(rr,A), ST(br,H), ST(rm,C), ST(mech,E)}, {ST(bm,H), ST(mech,A)})";
+    let start = model.from_plan(&full.parse().unwrap()).unwrap();
+    let mut current = start.clone();
+    assert!(incremental.set_current(&current), "the full rescue plan is valid");
+    let mut proposal = current.clone();
+    let (mut valid_seen, mut checked) = (0, 0);
+    for i in 0..20_000 {
+        if i % 100 == 0 {
+            current = start.clone();
+            incremental.set_current(&current);
+        }
+        let mv = mix.choose(&mut rng);
+        if mv.propose(&current, &mut proposal, &mut rng).is_none() {
+            continue;
+        }
+        let fast = incremental.check_proposal(&current, &proposal);
+        let slow = PlanChecker::new(&model).without_cache().is_valid(&proposal);
+        assert_eq!(fast, slow, "{proposal:?} from {current:?}");
+        checked += 1;
+        valid_seen += usize::from(slow);
+        // Walk near the valid plans, so that both kinds are current and proposed.
+        if rand::Rng::random_bool(&mut rng, if slow { 0.9 } else { 0.1 }) {
+            std::mem::swap(&mut current, &mut proposal);
+            incremental.accept();
+        }
+    }
+    assert!(checked > 10_000 && valid_seen > 200, "{valid_seen} valid of {checked}");
+}

@@ -1,0 +1,65 @@
+//! `inferd corpus` and `inferd eval` end to end on a small corpus.
+
+use std::path::Path;
+
+use clap::Parser;
+use inferd::cli::{Cli, run};
+
+fn cmd(args: &[&str]) -> String {
+    let mut out = Vec::new();
+    run(Cli::parse_from(args), &mut out).unwrap();
+    String::from_utf8(out).unwrap()
+}
+
+fn mission() -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../missions/rescue").display().to_string()
+}
+
+#[test]
+fn the_corpus_is_reproducible_from_its_seed_and_reads_back() {
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let m = mission();
+    for dir in [&a, &b] {
+        let said = cmd(&["inferd", "corpus", "--mission", &m, "--sessions", "5", "--seed", "9", "--out", dir.path().to_str().unwrap()]);
+        assert!(said.starts_with("wrote 5 sessions"), "{said}");
+    }
+    for f in ["corpus.json", "session-01.dialogue", "session-05.plan"] {
+        assert_eq!(std::fs::read(a.path().join(f)).unwrap(), std::fs::read(b.path().join(f)).unwrap(), "{f}");
+    }
+    let (name, sessions) = inferd::corpus::read(a.path()).unwrap();
+    assert_eq!(name, "rescue");
+    assert_eq!(sessions.len(), 5);
+    let mission = mission::Mission::load(&m).unwrap();
+    for s in &sessions {
+        // Every predicate of the true plan is discussed, and every utterance resolves.
+        let mut model = inferd::model::Model::new(mission.clone().into(), inferd::model::Prior::Uniform, Default::default());
+        for u in s.dialogue.utterances() {
+            model.add_utterance(u).unwrap();
+        }
+        for p in s.truth.steps().iter().flatten() {
+            let call = mission.resolve(p).unwrap().remove(0);
+            assert!(model.element_of(&call).is_some(), "{}: {p} never discussed", s.name);
+        }
+    }
+}
+
+#[test]
+fn eval_prints_the_four_conditions_with_the_papers_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = mission();
+    let d = dir.path().to_str().unwrap();
+    cmd(&["inferd", "corpus", "--mission", &m, "--sessions", "2", "--seed", "4", "--out", d]);
+    for sampler in ["marginal", "paper"] {
+        let table = cmd(&["inferd", "eval", "--mission", &m, "--corpus", d, "--sampler", sampler, "--budget", "0.01", "--quiet"]);
+        assert!(table.contains(&format!("sampler: {sampler}, 2 sessions")), "{table}");
+        for (row, paper) in [("PDDL ", "83.0"), ("PDDL-1", "81.1"), ("PDDL-2", "81.1"), ("No PDDL", "76.8")] {
+            let line = table.lines().find(|l| l.starts_with(row)).unwrap_or_else(|| panic!("no {row} row:\n{table}"));
+            assert!(line.contains(paper), "{row} row without the paper's average: {line}");
+        }
+        assert!(table.contains("recall") && table.contains("exact"));
+    }
+    let json = cmd(&["inferd", "eval", "--mission", &m, "--corpus", d, "--budget", "0.01", "--json", "--conditions", "pddl"]);
+    let lines: Vec<serde_json::Value> = json.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    assert_eq!(lines.len(), 2, "one line per session");
+    assert!(lines[0]["returned"]["recall"].as_f64().is_some());
+}
