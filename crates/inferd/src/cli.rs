@@ -32,6 +32,103 @@ pub enum Command {
     Eval(EvalArgs),
     /// Measure sampler speed (JSON lines).
     Bench(BenchArgs),
+    /// Run the live daemon: utterances in over Zenoh, posteriors out over Zenoh and to Rerun.
+    Run(RunArgs),
+}
+
+/// `inferd run`. With no options: a peer on tcp/127.0.0.1:7447 serving every mission.
+#[derive(Args, Debug, Clone)]
+pub struct RunArgs {
+    /// The mission definition for missions without their own directory under --missions-root.
+    #[arg(long, default_value = "missions/rescue")]
+    pub mission: PathBuf,
+    /// A mission named M uses the definition in DIR/M when that has a mission.toml.
+    #[arg(long, default_value = "missions")]
+    pub missions_root: PathBuf,
+    /// Which missions to serve: a key expression over huddle/<mission> (e.g. "huddle/a*").
+    #[arg(long, default_value = "huddle/*")]
+    pub missions: String,
+    /// Zenoh mode: a peer (embedded default) or a client of a router.
+    #[arg(long, value_enum, default_value_t = bus::Mode::Peer)]
+    pub mode: bus::Mode,
+    /// Zenoh endpoints to listen on (peers; default tcp/127.0.0.1:7447).
+    #[arg(long)]
+    pub listen: Vec<String>,
+    /// Zenoh endpoints to connect to (tcp/HOST:PORT), or a Rerun viewer to stream to
+    /// (rerun+http://HOST:PORT/proxy).
+    #[arg(long)]
+    pub connect: Vec<String>,
+    /// A Zenoh config file (JSON5) to start from; the options above override it.
+    #[arg(long)]
+    pub zenoh_config: Option<PathBuf>,
+    /// Credentials for a router that authenticates: USER:PASSWORD.
+    #[arg(long)]
+    pub user: Option<String>,
+    /// Where to journal accepted utterances (default: the user's data directory).
+    #[arg(long)]
+    pub journal: Option<PathBuf>,
+    /// Record to this .rrd file.
+    #[arg(long)]
+    pub save: Option<PathBuf>,
+    /// Serve the recording over gRPC on 127.0.0.1 for viewers to join (default port 9876).
+    #[arg(long, num_args = 0..=1, default_missing_value = "9876")]
+    pub serve: Option<u16>,
+    /// A Rerun recording id, to merge with another process's recording (the simulator's).
+    #[arg(long)]
+    pub recording_id: Option<String>,
+    /// Chains per mission.
+    #[arg(long, default_value_t = 4)]
+    pub chains: usize,
+    /// Sampler threads (default: every core).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+}
+
+impl RunArgs {
+    pub fn config(&self) -> Result<crate::daemon::Config> {
+        let (rerun_urls, endpoints): (Vec<&String>, Vec<&String>) =
+            self.connect.iter().partition(|c| c.starts_with("rerun+") || c.starts_with("rerun://"));
+        if rerun_urls.len() > 1 {
+            bail!("one Rerun viewer to --connect to, not {}", rerun_urls.len());
+        }
+        let user = match &self.user {
+            Some(u) => {
+                let (name, pw) = u.split_once(':').ok_or_else(|| anyhow::anyhow!("--user is USER:PASSWORD"))?;
+                Some((name.to_string(), pw.to_string()))
+            }
+            None => None,
+        };
+        let listen = if self.listen.is_empty() && self.mode == bus::Mode::Peer && self.zenoh_config.is_none() {
+            vec![bus::DEFAULT_ENDPOINT.to_string()]
+        } else {
+            self.listen.clone()
+        };
+        let mut c = crate::daemon::Config::embedded(self.journal.clone().unwrap_or_else(crate::daemon::default_journal_dir));
+        c.bus = bus::BusConfig {
+            mode: self.mode,
+            listen,
+            connect: endpoints.into_iter().cloned().collect(),
+            file: self.zenoh_config.clone(),
+            user,
+        };
+        c.missions = self.missions.clone();
+        c.definition = self.mission.clone();
+        c.missions_root = Some(self.missions_root.clone());
+        c.rerun = crate::daemon::recording::RerunSinks {
+            save: self.save.clone(),
+            connect: rerun_urls.first().map(|s| s.to_string()),
+            serve: self.serve,
+            recording_id: self.recording_id.clone(),
+        };
+        c.sampling.chains = self.chains.max(1);
+        c.sampling.seed = self.seed;
+        if let Some(t) = self.threads {
+            c.threads = t.max(1);
+        }
+        Ok(c)
+    }
 }
 
 /// The model and sampler settings shared by `infer` and `eval`.
@@ -139,6 +236,11 @@ pub fn run(cli: Cli, out: &mut impl Write) -> Result<()> {
         Command::Corpus(a) => corpus_cmd(a, out),
         Command::Eval(a) => eval_cmd(a, out),
         Command::Bench(a) => bench(a, out),
+        Command::Run(a) => {
+            let config = a.config()?;
+            let rt = tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build()?;
+            rt.block_on(crate::daemon::run(config, shutdown_signal()))
+        }
     }
 }
 
@@ -290,4 +392,20 @@ fn bench(a: BenchArgs, out: &mut impl Write) -> Result<()> {
         )?;
     }
     Ok(())
+}
+
+/// Completes on SIGINT or SIGTERM.
+pub async fn shutdown_signal() {
+    #[cfg(unix)]
+    {
+        let mut term = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()).expect("a SIGTERM handler");
+        tokio::select! {
+            _ = tokio::signal::ctrl_c() => {}
+            _ = term.recv() => {}
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = tokio::signal::ctrl_c().await;
+    }
 }

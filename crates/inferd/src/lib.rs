@@ -13,6 +13,7 @@
 
 pub mod cli;
 pub mod corpus;
+pub mod daemon;
 pub mod diagnostics;
 pub mod eval;
 pub mod kernel;

@@ -200,6 +200,20 @@ impl Model {
         Ok(())
     }
 
+    /// What [`Model::add_utterance`] would do, without doing it: the number of new
+    /// universe elements, or why the utterance does not fit the mission.
+    pub fn preview(&self, u: &Utterance) -> Result<usize, ResolveError> {
+        let mut new = std::collections::HashSet::new();
+        for p in u.steps().iter().flatten() {
+            for call in self.mission.resolve(p)? {
+                if !self.index.contains_key(&call) {
+                    new.insert(call);
+                }
+            }
+        }
+        Ok(new.len())
+    }
+
     fn element(&mut self, call: ActionCall) -> u32 {
         if let Some(&i) = self.index.get(&call) {
             return i;

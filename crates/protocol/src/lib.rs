@@ -6,6 +6,7 @@
 //! invent their own wire formats.
 
 pub mod diagnostic;
+pub mod keys;
 pub mod messages;
 pub mod dialogue;
 pub mod notation;

@@ -125,3 +125,208 @@ mod tests {
         assert_eq!(serde_json::from_str::<PosteriorSummary>(&json).unwrap(), s);
     }
 }
+
+// ---- the daemon's inputs and outputs (see `crate::keys`) ----
+
+/// An utterance put on `huddle/<mission>/utterance`. The payload may also be plain text in
+/// the paper's notation, optionally labelled: `U4: ({ST(rr,B)}, {ST(rr,D)})`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UtteranceMessage {
+    /// Chosen by the sender; a second utterance with the same id is ignored, so replays
+    /// after a reconnect are harmless.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub id: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub label: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speaker: Option<String>,
+    pub utterance: crate::notation::Utterance,
+}
+
+/// Why a payload could not be read, and where.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum DecodeError {
+    #[error("the payload is not UTF-8 text (byte {0})")]
+    NotText(usize),
+    #[error("malformed JSON at line {line}, column {column}: {message}")]
+    Json { line: usize, column: usize, message: String },
+    #[error("bad notation at {0}")]
+    Notation(crate::diagnostic::Diagnostic),
+}
+
+impl DecodeError {
+    /// A short machine-readable kind, for [`ErrorMessage::reason`].
+    pub fn kind(&self) -> &'static str {
+        match self {
+            DecodeError::NotText(_) => "not_text",
+            DecodeError::Json { .. } => "malformed_json",
+            DecodeError::Notation(_) => "bad_notation",
+        }
+    }
+}
+
+fn text(payload: &[u8]) -> Result<&str, DecodeError> {
+    std::str::from_utf8(payload).map_err(|e| DecodeError::NotText(e.valid_up_to()))
+}
+
+fn json_error(e: serde_json::Error) -> DecodeError {
+    // serde_json's message ends with " at line L column C"; the position is given apart.
+    let full = e.to_string();
+    let message = match full.rfind(" at line ") {
+        Some(i) => full[..i].to_string(),
+        None => full,
+    };
+    DecodeError::Json { line: e.line(), column: e.column(), message }
+}
+
+impl UtteranceMessage {
+    /// Reads a payload: JSON when it starts with `{`, else notation text.
+    pub fn decode(payload: &[u8]) -> Result<UtteranceMessage, DecodeError> {
+        let s = text(payload)?;
+        if s.trim_start().starts_with('{') {
+            return serde_json::from_str(s).map_err(json_error);
+        }
+        let (dialogue, diags) = crate::dialogue::Dialogue::parse_lenient(s);
+        if let Some(d) = diags.into_iter().next() {
+            return Err(DecodeError::Notation(d));
+        }
+        match dialogue.lines() {
+            [line] => Ok(UtteranceMessage { id: None, label: line.label.clone(), speaker: None, utterance: line.utterance.clone() }),
+            [] => Err(DecodeError::Notation(crate::diagnostic::Diagnostic::new(
+                crate::diagnostic::Position::START,
+                "expected an utterance, found nothing".into(),
+            ))),
+            _ => Err(DecodeError::Notation(crate::diagnostic::Diagnostic::new(
+                crate::diagnostic::Position { line: dialogue.lines()[1].line, column: 1 },
+                "one utterance per message: found another on this line".into(),
+            ))),
+        }
+    }
+}
+
+/// A request on `huddle/<mission>/commit`: commit the current best plan (no `plan`), or an
+/// operator's edited plan. An empty payload commits the best plan; a text payload is a plan
+/// in notation.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CommitRequest {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub id: Option<String>,
+    /// Who commits (for the record).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub by: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub plan: Option<Plan>,
+    /// Commit even if the validator rejects the plan.
+    #[serde(default)]
+    pub force: bool,
+}
+
+impl CommitRequest {
+    pub fn decode(payload: &[u8]) -> Result<CommitRequest, DecodeError> {
+        let s = text(payload)?;
+        let t = s.trim();
+        if t.is_empty() {
+            return Ok(CommitRequest::default());
+        }
+        if t.starts_with('{') {
+            return serde_json::from_str(t).map_err(json_error);
+        }
+        let plan: Plan = t.parse().map_err(|e: crate::notation::NotationError| {
+            DecodeError::Notation(e.diagnostics()[0].clone())
+        })?;
+        Ok(CommitRequest { plan: Some(plan), ..Default::default() })
+    }
+}
+
+/// Where a committed plan came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PlanSource {
+    /// The posterior's best plan at the moment of the commit.
+    Posterior,
+    /// A plan the operator wrote or edited.
+    Operator,
+}
+
+/// Published on `huddle/<mission>/committed`: the plan robots are to execute.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CommittedPlan {
+    pub mission: String,
+    /// Increases with every commit of this mission.
+    pub seq: u64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub id: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub by: Option<String>,
+    pub source: PlanSource,
+    pub plan: Plan,
+    /// The plan's PDDL actions, step by step: what the simulator dispatches.
+    pub actions: Vec<Vec<String>>,
+    pub report: ValidationReport,
+    /// Utterances the posterior reflected when the plan was committed.
+    pub utterances: usize,
+    pub committed_at_unix_ms: u64,
+}
+
+/// Published on `huddle/<mission>/errors` for every rejected input.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ErrorMessage {
+    /// The key the input came on.
+    pub key: String,
+    /// A machine-readable kind: `malformed_json`, `bad_notation`, `unknown_predicate`,
+    /// `oversize`, `bad_key`, `invalid_plan`, `no_plan`, `limit`, `journal`, …
+    pub reason: String,
+    /// A sentence saying what was wrong and where.
+    pub detail: String,
+    /// Who sent it, when the sender said (the sample's attachment).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub source: Option<String>,
+    /// The start of the offending payload.
+    pub payload: String,
+    pub at_unix_ms: u64,
+}
+
+/// Published on `huddle/<mission>/samples`: one plan drawn from the posterior.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlanSample {
+    pub mission: String,
+    pub seq: u64,
+    pub chain: usize,
+    pub plan: Plan,
+    pub log_posterior: f64,
+}
+
+#[cfg(test)]
+mod decode_tests {
+    use super::*;
+
+    fn check(payload: &str, expected: Result<&str, &str>) {
+        let got = UtteranceMessage::decode(payload.as_bytes()).map(|m| format!("{:?} {}", m.label, m.utterance)).map_err(|e| e.to_string());
+        assert_eq!(got, expected.map(str::to_string).map_err(str::to_string), "{payload:?}");
+    }
+
+    #[test]
+    fn utterance_payloads_in_json_or_notation() {
+        check(r#"{"id":"u1","utterance":[["ST(rr,B)"],["ST(rm,B)"]]}"#, Ok("None ({ST(rr,B)}, {ST(rm,B)})"));
+        check("U4: ({ST(rr,B)}, {ST(rr,D)})", Ok("Some(\"U4\") ({ST(rr,B)}, {ST(rr,D)})"));
+        check("  ({ST(rr,B)})\n", Ok("None ({ST(rr,B)})"));
+        check(r#"{"utterance":[["ST(rr,B"]]}"#, Err("malformed JSON at line 1, column 25: bad predicate \"ST(rr,B\": 1:8: expected ',' or ')' after a predicate argument, found end of input"));
+        check(r#"{"utterance": [["ST(rr,B)"]], "colour": 1}"#, Err("malformed JSON at line 1, column 38: unknown field `colour`, expected one of `id`, `label`, `speaker`, `utterance`"));
+        check("({ST(rr,B)}", Err("bad notation at 1:12: expected ',' or ')' after a set, found end of input"));
+        check("({ST(rr,B)})\n({ST(rm,B)})", Err("bad notation at 2:1: one utterance per message: found another on this line"));
+        check("", Err("bad notation at 1:1: expected an utterance, found nothing"));
+        assert_eq!(UtteranceMessage::decode(&[0x28, 0xff]).unwrap_err(), DecodeError::NotText(1));
+    }
+
+    #[test]
+    fn commit_payloads() {
+        assert_eq!(CommitRequest::decode(b"").unwrap(), CommitRequest::default());
+        let r = CommitRequest::decode(br#"{"by":"ops","plan":[["ST(rr,B)"]]}"#).unwrap();
+        assert_eq!(r.by.as_deref(), Some("ops"));
+        assert_eq!(r.plan.unwrap().to_string(), "({ST(rr,B)})");
+        assert_eq!(CommitRequest::decode(b"({ST(rr,B)}, {ST(rm,B)})").unwrap().plan.unwrap().len(), 2);
+        assert!(CommitRequest::decode(b"({ST(rr,B)").is_err());
+    }
+}

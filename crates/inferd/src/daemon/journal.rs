@@ -1,0 +1,194 @@
+//! The per-mission journal: every accepted input, appended and fsync'd before it is applied,
+//! so that a restarted daemon replays it and resumes.
+//!
+//! One file per mission, `<mission>.journal`, one record per line: `CRC JSON\n` where CRC is
+//! the CRC-32 of the JSON, in hex. A crash in the middle of a write leaves a torn last line
+//! (no newline, or a CRC that does not match): replay drops it and truncates the file there,
+//! keeping every record before it.
+
+use std::collections::BTreeMap;
+use std::fs::{File, OpenOptions};
+use std::io::{BufRead, BufReader, Seek, SeekFrom, Write};
+use std::path::{Path, PathBuf};
+
+use protocol::keys::MissionName;
+use protocol::{Plan, Utterance};
+use serde::{Deserialize, Serialize};
+
+/// One journalled input.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Record {
+    Utterance {
+        /// 1-based position in the mission's dialogue.
+        seq: u64,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        id: Option<String>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        label: Option<String>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        speaker: Option<String>,
+        utterance: Utterance,
+        at_unix_ms: u64,
+    },
+    /// A plan committed to the robots (kept so the commit count survives a restart).
+    Commit { seq: u64, plan: Plan, at_unix_ms: u64 },
+}
+
+/// What replay found for one mission.
+#[derive(Debug, Clone, Default)]
+pub struct Replayed {
+    pub records: Vec<Record>,
+    /// Bytes of a torn or corrupt tail that were dropped, if any.
+    pub dropped_bytes: u64,
+}
+
+#[derive(Debug)]
+pub struct Journal {
+    dir: PathBuf,
+    files: BTreeMap<MissionName, File>,
+}
+
+impl Journal {
+    pub fn open(dir: &Path) -> std::io::Result<Journal> {
+        std::fs::create_dir_all(dir)?;
+        Ok(Journal { dir: dir.to_path_buf(), files: BTreeMap::new() })
+    }
+
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    fn path(&self, mission: &MissionName) -> PathBuf {
+        self.dir.join(format!("{mission}.journal"))
+    }
+
+    /// Reads every mission's journal, dropping (and truncating away) torn tails.
+    pub fn replay(&mut self) -> std::io::Result<BTreeMap<MissionName, Replayed>> {
+        let mut out = BTreeMap::new();
+        let mut entries: Vec<PathBuf> = std::fs::read_dir(&self.dir)?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|x| x == "journal"))
+            .collect();
+        entries.sort();
+        for path in entries {
+            let Some(name) = path.file_stem().and_then(|s| s.to_str()).and_then(|s| MissionName::new(s).ok()) else {
+                continue;
+            };
+            out.insert(name, replay_file(&path)?);
+        }
+        Ok(out)
+    }
+
+    /// Appends records and fsyncs them: when this returns Ok they survive a crash.
+    pub fn append(&mut self, mission: &MissionName, records: &[Record]) -> std::io::Result<()> {
+        let path = self.path(mission);
+        let file = match self.files.entry(mission.clone()) {
+            std::collections::btree_map::Entry::Occupied(e) => e.into_mut(),
+            std::collections::btree_map::Entry::Vacant(e) => {
+                e.insert(OpenOptions::new().create(true).append(true).open(&path)?)
+            }
+        };
+        let mut buf = Vec::new();
+        for r in records {
+            let json = serde_json::to_vec(r).expect("records serialize");
+            write!(buf, "{:08x} ", crc32fast::hash(&json))?;
+            buf.extend_from_slice(&json);
+            buf.push(b'\n');
+        }
+        file.write_all(&buf)?;
+        file.sync_data()
+    }
+}
+
+fn replay_file(path: &Path) -> std::io::Result<Replayed> {
+    let mut reader = BufReader::new(File::open(path)?);
+    let mut records = Vec::new();
+    let mut good_end = 0u64;
+    let mut line = Vec::new();
+    loop {
+        line.clear();
+        let n = reader.read_until(b'\n', &mut line)?;
+        if n == 0 {
+            break;
+        }
+        match parse_line(&line) {
+            Some(r) => {
+                records.push(r);
+                good_end += n as u64;
+            }
+            None => break,
+        }
+    }
+    let len = std::fs::metadata(path)?.len();
+    let dropped = len - good_end;
+    if dropped > 0 {
+        let f = OpenOptions::new().write(true).open(path)?;
+        f.set_len(good_end)?;
+        let mut f = f;
+        f.seek(SeekFrom::End(0))?;
+        f.sync_all()?;
+    }
+    Ok(Replayed { records, dropped_bytes: dropped })
+}
+
+/// A complete, intact line, or `None`.
+fn parse_line(line: &[u8]) -> Option<Record> {
+    let body = line.strip_suffix(b"\n")?;
+    let (crc, json) = (body.get(..8)?, body.get(9..)?);
+    if body.get(8) != Some(&b' ') {
+        return None;
+    }
+    let crc = u32::from_str_radix(std::str::from_utf8(crc).ok()?, 16).ok()?;
+    if crc32fast::hash(json) != crc {
+        return None;
+    }
+    serde_json::from_slice(json).ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn utt(seq: u64, text: &str) -> Record {
+        Record::Utterance { seq, id: Some(format!("u{seq}")), label: None, speaker: None, utterance: text.parse().unwrap(), at_unix_ms: 1 }
+    }
+
+    #[test]
+    fn appended_records_replay_in_order() {
+        let dir = tempfile::tempdir().unwrap();
+        let m = MissionName::new("alpha").unwrap();
+        let mut j = Journal::open(dir.path()).unwrap();
+        j.append(&m, &[utt(1, "({ST(rr,B)})"), utt(2, "({ST(rm,B)})")]).unwrap();
+        j.append(&m, &[utt(3, "({ST(br,G)})")]).unwrap();
+        let mut j2 = Journal::open(dir.path()).unwrap();
+        let r = j2.replay().unwrap();
+        assert_eq!(r[&m].records, vec![utt(1, "({ST(rr,B)})"), utt(2, "({ST(rm,B)})"), utt(3, "({ST(br,G)})")]);
+        assert_eq!(r[&m].dropped_bytes, 0);
+    }
+
+    #[test]
+    fn a_torn_last_record_is_dropped_and_nothing_before_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let m = MissionName::new("alpha").unwrap();
+        let mut j = Journal::open(dir.path()).unwrap();
+        j.append(&m, &[utt(1, "({ST(rr,B)})"), utt(2, "({ST(rm,B)})")]).unwrap();
+        let path = dir.path().join("alpha.journal");
+        let good = std::fs::metadata(&path).unwrap().len();
+        // A crash halfway through the third record.
+        let mut f = OpenOptions::new().append(true).open(&path).unwrap();
+        f.write_all(b"1234abcd {\"kind\":\"utterance\",\"seq\":3,\"utter").unwrap();
+        drop(f);
+        let r = Journal::open(dir.path()).unwrap().replay().unwrap();
+        assert_eq!(r[&m].records.len(), 2);
+        assert!(r[&m].dropped_bytes > 0);
+        assert_eq!(std::fs::metadata(&path).unwrap().len(), good, "truncated back to the last good record");
+        // A flipped byte is caught by the CRC.
+        let mut bytes = std::fs::read(&path).unwrap();
+        let last = bytes.len() - 3;
+        bytes[last] ^= 1;
+        std::fs::write(&path, &bytes).unwrap();
+        let r = Journal::open(dir.path()).unwrap().replay().unwrap();
+        assert_eq!(r[&m].records.len(), 1);
+    }
+}

@@ -1,0 +1,677 @@
+//! `inferd run`: the live daemon.
+//!
+//! ```text
+//!  zenoh subscriber ──► ingest thread ──► journal (fsync) ──► Live mission ──► work queue
+//!   (async task)        decode, limits,                                            │
+//!                       group commit                                   sampler pool threads
+//!                                                                     (slices of MH steps)
+//!  zenoh publisher ◄──────────────── summaries, samples, errors, commits ◄────────┘
+//!   (async task)                                         └──► Rerun thread
+//! ```
+//!
+//! Sampling never runs on the async executor: the pool's threads run each mission in slices,
+//! round robin, and stop a mission once its chains have converged (or hit the step cap) until
+//! a new utterance arrives. Every accepted utterance is journalled, fsync'd, before it is
+//! applied — and so before any summary reflects it; on start the journals are replayed.
+
+pub mod journal;
+pub mod live;
+pub mod recording;
+
+use std::collections::{HashMap, HashSet, VecDeque};
+use std::future::Future;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Condvar, Mutex};
+use std::time::{SystemTime, UNIX_EPOCH};
+
+use anyhow::{Context, Result, anyhow};
+use bus::BusConfig;
+use mission::Mission;
+use protocol::keys::{self, MissionName, Topic};
+use protocol::messages::{CommitRequest, CommittedPlan, ErrorMessage, PlanSource, UtteranceMessage};
+use validator::{ActionCall, StepPlan};
+use zenoh::bytes::Encoding;
+use zenoh::sample::Locality;
+
+use self::journal::{Journal, Record};
+use self::live::{Live, SamplingSettings};
+use self::recording::{Gantt, RecEvent, Recorder, RerunSinks};
+use crate::moves::MoveMix;
+
+/// Bounds on what the daemon accepts; each is checked with a clear error.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Limits {
+    pub max_payload_bytes: usize,
+    pub max_predicates_per_utterance: usize,
+    pub max_utterances_per_mission: usize,
+    pub max_missions: usize,
+    pub max_universe: usize,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits {
+            max_payload_bytes: 64 * 1024,
+            max_predicates_per_utterance: 64,
+            max_utterances_per_mission: 2_000,
+            max_missions: 1_000,
+            max_universe: 256,
+        }
+    }
+}
+
+/// Everything `inferd run` needs.
+#[derive(Debug, Clone)]
+pub struct Config {
+    pub bus: BusConfig,
+    /// Which missions this daemon serves: a key expression over `huddle/<mission>`.
+    pub missions: String,
+    /// The mission definition for a mission without its own directory under `missions_root`.
+    pub definition: PathBuf,
+    pub missions_root: Option<PathBuf>,
+    pub journal: PathBuf,
+    pub rerun: RerunSinks,
+    pub sampling: SamplingSettings,
+    pub threads: usize,
+    pub limits: Limits,
+}
+
+impl Config {
+    /// The embedded default: a loopback peer on 7447 serving every mission.
+    pub fn embedded(journal: PathBuf) -> Config {
+        Config {
+            bus: BusConfig::peer_listening(bus::DEFAULT_ENDPOINT),
+            missions: "huddle/*".into(),
+            definition: PathBuf::from("missions/rescue"),
+            missions_root: Some(PathBuf::from("missions")),
+            journal,
+            rerun: RerunSinks::default(),
+            sampling: SamplingSettings::default(),
+            threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
+            limits: Limits::default(),
+        }
+    }
+}
+
+/// The default journal directory: `<user data dir>/huddle/journal`.
+pub fn default_journal_dir() -> PathBuf {
+    directories::ProjectDirs::from("", "", "huddle")
+        .map(|d| d.data_dir().join("journal"))
+        .unwrap_or_else(|| PathBuf::from(".huddle/journal"))
+}
+
+/// Locks a mutex even if a thread panicked while holding it: the daemon keeps serving (a
+/// mission whose sampler failed is left idle, see `sampler_loop`).
+fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+fn now_ms() -> u64 {
+    SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_millis() as u64)
+}
+
+/// A message for the bus.
+struct Out {
+    key: String,
+    payload: Vec<u8>,
+}
+
+/// What the async side hands the ingest thread.
+enum Inbound {
+    Utterance { key: String, mission: MissionName, payload: Vec<u8>, source: Option<String> },
+    Commit {
+        key: String,
+        mission: MissionName,
+        payload: Vec<u8>,
+        source: Option<String>,
+        reply: Option<tokio::sync::oneshot::Sender<Result<CommittedPlan, ErrorMessage>>>,
+    },
+}
+
+/// State shared by the ingest thread, the sampler pool and the async side.
+struct Shared {
+    missions: Mutex<HashMap<MissionName, Arc<Mutex<Live>>>>,
+    /// The latest summary of each mission, as JSON, for `plan` queries without waiting on a
+    /// slice in progress.
+    latest: Mutex<HashMap<MissionName, Arc<Vec<u8>>>>,
+    queue: Mutex<(VecDeque<MissionName>, HashSet<MissionName>)>,
+    wake: Condvar,
+    stop: AtomicBool,
+    out: tokio::sync::mpsc::UnboundedSender<Out>,
+    rec: Mutex<Option<std::sync::mpsc::Sender<RecEvent>>>,
+    definitions: Mutex<HashMap<PathBuf, Arc<Mission>>>,
+    config: Config,
+}
+
+trait LockRobust<T> {
+    fn lock_robust(&self) -> std::sync::MutexGuard<'_, T>;
+}
+
+impl<T> LockRobust<T> for Mutex<T> {
+    fn lock_robust(&self) -> std::sync::MutexGuard<'_, T> {
+        lock(self)
+    }
+}
+
+impl Shared {
+    fn enqueue(&self, m: &MissionName) {
+        let mut q = self.queue.lock_robust();
+        if q.1.insert(m.clone()) {
+            q.0.push_back(m.clone());
+            self.wake.notify_one();
+        }
+    }
+
+    fn put(&self, key: String, value: &impl serde::Serialize) {
+        let payload = serde_json::to_vec(value).expect("messages serialize");
+        let _ = self.out.send(Out { key, payload });
+    }
+
+    fn error(&self, key: &str, mission: Option<&MissionName>, reason: &str, detail: String, payload: &[u8], source: Option<String>) -> ErrorMessage {
+        let e = ErrorMessage {
+            key: key.to_string(),
+            reason: reason.to_string(),
+            detail,
+            source,
+            payload: String::from_utf8_lossy(&payload[..payload.len().min(200)]).into_owned(),
+            at_unix_ms: now_ms(),
+        };
+        let to = match mission {
+            Some(m) => m.key(Topic::Errors),
+            None => format!("{}/errors", keys::DAEMONS),
+        };
+        self.put(to, &e);
+        e
+    }
+
+    fn record(&self, ev: RecEvent) {
+        if let Some(tx) = self.rec.lock_robust().as_ref() {
+            let _ = tx.send(ev);
+        }
+    }
+
+    /// The definition a mission uses: its own directory under the missions root, else the
+    /// default.
+    fn definition(&self, name: &MissionName) -> Result<Arc<Mission>, String> {
+        let dir = self
+            .config
+            .missions_root
+            .as_ref()
+            .map(|r| r.join(name.as_str()))
+            .filter(|d| d.join(mission::MISSION_FILE).exists())
+            .unwrap_or_else(|| self.config.definition.clone());
+        let mut defs = self.definitions.lock_robust();
+        if let Some(m) = defs.get(&dir) {
+            return Ok(m.clone());
+        }
+        let m = Arc::new(Mission::load(&dir).map_err(|e| e.to_string())?);
+        defs.insert(dir, m.clone());
+        Ok(m)
+    }
+
+    /// The live mission, created on first use.
+    fn live(&self, name: &MissionName) -> Result<Arc<Mutex<Live>>, (String, String)> {
+        let mut missions = self.missions.lock_robust();
+        if let Some(l) = missions.get(name) {
+            return Ok(l.clone());
+        }
+        if missions.len() >= self.config.limits.max_missions {
+            return Err(("limit".into(), format!("this daemon already serves {} missions, its limit", missions.len())));
+        }
+        let def = self.definition(name).map_err(|e| ("mission".to_string(), format!("cannot load the mission definition: {e}")))?;
+        let live = Arc::new(Mutex::new(Live::new(name.clone(), def, self.config.sampling.clone())));
+        missions.insert(name.clone(), live.clone());
+        Ok(live)
+    }
+}
+
+/// The lanes of a mission's Gantt charts: its problem's objects, in order.
+fn lane_order(m: &Mission) -> Vec<String> {
+    let model = m.task().model();
+    model.objects.ids().map(|o| model.objects.name(o).to_string()).collect()
+}
+
+/// Runs the daemon until `shutdown` completes.
+pub async fn run(config: Config, shutdown: impl Future<Output = ()>) -> Result<()> {
+    // The bus first: if it cannot be joined, nothing else has been started.
+    let session = bus::open(&config.bus).await?;
+    let (out_tx, mut out_rx) = tokio::sync::mpsc::unbounded_channel::<Out>();
+    let recorder = Recorder::start(&config.rerun)?;
+    let mut journal = Journal::open(&config.journal).with_context(|| format!("cannot open the journal in {}", config.journal.display()))?;
+    let replayed = journal.replay().context("cannot replay the journal")?;
+    let served = zenoh::key_expr::KeyExpr::try_from(config.missions.clone())
+        .map_err(|e| anyhow!("--missions {}: {e}", config.missions))?;
+
+    let shared = Arc::new(Shared {
+        missions: Mutex::new(HashMap::new()),
+        latest: Mutex::new(HashMap::new()),
+        queue: Mutex::new((VecDeque::new(), HashSet::new())),
+        wake: Condvar::new(),
+        stop: AtomicBool::new(false),
+        out: out_tx,
+        rec: Mutex::new(None),
+        definitions: Mutex::new(HashMap::new()),
+        config: config.clone(),
+    });
+    if let Some(r) = &recorder {
+        *shared.rec.lock_robust() = Some(r.sender());
+    }
+
+    // Resume every journalled mission this daemon serves.
+    for (name, rep) in replayed {
+        let key = zenoh::key_expr::KeyExpr::try_from(format!("{}/{name}", keys::ROOT)).map_err(|e| anyhow!("{e}"))?;
+        if !served.intersects(&key) {
+            continue;
+        }
+        if rep.dropped_bytes > 0 {
+            eprintln!("inferd: {name}: dropped a torn last journal record ({} bytes)", rep.dropped_bytes);
+        }
+        let live = shared.live(&name).map_err(|(_, e)| anyhow!("{name}: {e}"))?;
+        let mut l = live.lock_robust();
+        for r in rep.records {
+            match r {
+                Record::Utterance { id, label, utterance, .. } => {
+                    if let Err(e) = l.apply(&utterance, id.as_deref()) {
+                        eprintln!("inferd: {name}: journalled utterance no longer fits the mission: {e}");
+                        continue;
+                    }
+                    shared.record(RecEvent::Utterance { mission: name.to_string(), n: l.utterances(), label, text: utterance.to_string() });
+                }
+                Record::Commit { seq, .. } => l.commits = l.commits.max(seq),
+            }
+        }
+        drop(l);
+        shared.enqueue(&name);
+    }
+
+    // The sampler pool.
+    let mut workers = Vec::new();
+    for i in 0..config.threads.max(1) {
+        let shared = shared.clone();
+        workers.push(std::thread::Builder::new().name(format!("sampler-{i}")).spawn(move || sampler_loop(&shared))?);
+    }
+    // The ingest thread.
+    let (in_tx, in_rx) = std::sync::mpsc::channel::<Inbound>();
+    let ingest = {
+        let shared = shared.clone();
+        std::thread::Builder::new().name("ingest".into()).spawn(move || ingest_loop(&shared, journal, in_rx))?
+    };
+
+    let zerr = |e: zenoh::Error| anyhow!("zenoh: {e}");
+    let subscriber = session
+        .declare_subscriber(format!("{}/**", config.missions))
+        .allowed_origin(Locality::Remote)
+        .await
+        .map_err(zerr)?;
+    let plan_queries = session.declare_queryable(format!("{}/{}", config.missions, Topic::Plan)).await.map_err(zerr)?;
+    let commit_queries = session.declare_queryable(format!("{}/{}", config.missions, Topic::Commit)).await.map_err(zerr)?;
+    let token = session
+        .liveliness()
+        .declare_token(format!("{}/inferd/{}", keys::DAEMONS, session.zid()))
+        .await
+        .map_err(zerr)?;
+
+    tokio::pin!(shutdown);
+    loop {
+        tokio::select! {
+            _ = &mut shutdown => break,
+            Some(out) = out_rx.recv() => {
+                if let Err(e) = session.put(out.key.clone(), out.payload).encoding(Encoding::APPLICATION_JSON).await {
+                    eprintln!("inferd: cannot publish on {}: {e}", out.key);
+                }
+            }
+            Ok(sample) = subscriber.recv_async() => {
+                let key = sample.key_expr().as_str().to_string();
+                let payload = sample.payload().to_bytes().into_owned();
+                let source = sample.attachment().and_then(|a| a.try_to_string().ok().map(|s| s.into_owned()));
+                route(&shared, &in_tx, key, payload, source, None);
+            }
+            Ok(query) = plan_queries.recv_async() => {
+                let key = query.key_expr().as_str().to_string();
+                let reply = match keys::parse(&key) {
+                    Ok((m, _)) => shared.latest.lock_robust().get(&m).cloned().ok_or_else(|| format!("no summary of mission {m} yet")),
+                    Err(e) => Err(e.to_string()),
+                };
+                let sent = match reply {
+                    Ok(json) => query.reply(query.key_expr().clone(), json.as_slice()).encoding(Encoding::APPLICATION_JSON).await,
+                    Err(e) => query.reply_err(e).await,
+                };
+                if let Err(e) = sent {
+                    eprintln!("inferd: cannot reply to {key}: {e}");
+                }
+            }
+            Ok(query) = commit_queries.recv_async() => {
+                let key = query.key_expr().as_str().to_string();
+                let payload = query.payload().map(|p| p.to_bytes().into_owned()).unwrap_or_default();
+                let (tx, rx) = tokio::sync::oneshot::channel();
+                route(&shared, &in_tx, key.clone(), payload, None, Some(tx));
+                let answer = rx.await;
+                let sent = match answer {
+                    Ok(Ok(c)) => query.reply(query.key_expr().clone(), serde_json::to_vec(&c)?).encoding(Encoding::APPLICATION_JSON).await,
+                    Ok(Err(e)) => query.reply_err(serde_json::to_vec(&e)?).encoding(Encoding::APPLICATION_JSON).await,
+                    Err(_) => query.reply_err("the daemon is shutting down").await,
+                };
+                if let Err(e) = sent {
+                    eprintln!("inferd: cannot reply to {key}: {e}");
+                }
+            }
+        }
+    }
+
+    // Shut down: no more input, stop sampling, let the ingest thread finish what it holds
+    // (journalled records are already on disk), flush what is queued for the bus, close the
+    // recording and the session.
+    drop(subscriber);
+    drop(plan_queries);
+    drop(commit_queries);
+    drop(in_tx);
+    let _ = ingest.join();
+    shared.stop.store(true, Ordering::SeqCst);
+    shared.wake.notify_all();
+    for w in workers {
+        let _ = w.join();
+    }
+    while let Ok(out) = out_rx.try_recv() {
+        let _ = session.put(out.key, out.payload).encoding(Encoding::APPLICATION_JSON).await;
+    }
+    *shared.rec.lock_robust() = None;
+    if let Some(r) = recorder {
+        r.finish();
+    }
+    drop(token);
+    session.close().await.map_err(zerr)?;
+    Ok(())
+}
+
+/// Sorts an input by its key: utterances and commits go to the ingest thread; the daemon's
+/// own output topics (from other daemons) are not inputs; anything else is an error.
+fn route(
+    shared: &Shared,
+    in_tx: &std::sync::mpsc::Sender<Inbound>,
+    key: String,
+    payload: Vec<u8>,
+    source: Option<String>,
+    reply: Option<tokio::sync::oneshot::Sender<Result<CommittedPlan, ErrorMessage>>>,
+) {
+    let bad = |detail: String, mission: Option<&MissionName>| {
+        let e = shared.error(&key, mission, "bad_key", detail, &payload, source.clone());
+        e
+    };
+    if zenoh::key_expr::nonwild_keyexpr::new(key.as_str()).is_err() {
+        let e = bad(format!("`{key}` is a wildcard key expression; put on one mission's key"), None);
+        if let Some(r) = reply {
+            let _ = r.send(Err(e));
+        }
+        return;
+    }
+    match keys::parse(&key) {
+        Ok((mission, Topic::Utterance)) => {
+            let _ = in_tx.send(Inbound::Utterance { key, mission, payload, source });
+        }
+        Ok((mission, Topic::Commit)) => {
+            let _ = in_tx.send(Inbound::Commit { key, mission, payload, source, reply });
+        }
+        Ok((_, _)) => {} // outputs: posterior, samples, committed, errors, sim events
+        Err(e) => {
+            let mission = key.split('/').nth(1).and_then(|m| MissionName::new(m).ok());
+            let e = bad(e.to_string(), mission.as_ref());
+            if let Some(r) = reply {
+                let _ = r.send(Err(e));
+            }
+        }
+    }
+}
+
+/// An utterance accepted and about to be journalled.
+struct Staged {
+    mission: MissionName,
+    live: Arc<Mutex<Live>>,
+    msg: UtteranceMessage,
+    key: String,
+    payload: Vec<u8>,
+    source: Option<String>,
+}
+
+fn ingest_loop(shared: &Shared, mut journal: Journal, rx: std::sync::mpsc::Receiver<Inbound>) {
+    while let Ok(first) = rx.recv() {
+        // Group commit: take what is already waiting, journal it with one fsync per mission.
+        let mut batch = vec![first];
+        while batch.len() < 256 {
+            match rx.try_recv() {
+                Ok(m) => batch.push(m),
+                Err(_) => break,
+            }
+        }
+        let mut staged: Vec<Staged> = Vec::new();
+        let mut commits = Vec::new();
+        let mut batch_ids: HashSet<(MissionName, String)> = HashSet::new();
+        for m in batch {
+            match m {
+                Inbound::Utterance { key, mission, payload, source } => {
+                    if let Some(s) = stage(shared, key, mission, payload, source, &staged, &mut batch_ids) {
+                        staged.push(s);
+                    }
+                }
+                c @ Inbound::Commit { .. } => commits.push(c),
+            }
+        }
+        // Journal, mission by mission (records in arrival order within a mission).
+        let mut failed: HashSet<MissionName> = HashSet::new();
+        let mut by_mission: Vec<(MissionName, Vec<Record>)> = Vec::new();
+        let mut next_seq: HashMap<MissionName, u64> = HashMap::new();
+        for s in &staged {
+            let base = *next_seq.entry(s.mission.clone()).or_insert_with(|| s.live.lock_robust().utterances() as u64);
+            let seq = base + 1;
+            next_seq.insert(s.mission.clone(), seq);
+            let rec = Record::Utterance {
+                seq,
+                id: s.msg.id.clone(),
+                label: s.msg.label.clone(),
+                speaker: s.msg.speaker.clone(),
+                utterance: s.msg.utterance.clone(),
+                at_unix_ms: now_ms(),
+            };
+            match by_mission.iter_mut().find(|(m, _)| *m == s.mission) {
+                Some((_, v)) => v.push(rec),
+                None => by_mission.push((s.mission.clone(), vec![rec])),
+            }
+        }
+        for (m, records) in &by_mission {
+            if let Err(e) = journal.append(m, records) {
+                failed.insert(m.clone());
+                for s in staged.iter().filter(|s| s.mission == *m) {
+                    shared.error(&s.key, Some(m), "journal", format!("cannot journal the utterance, so it was not accepted: {e}"), &s.payload, s.source.clone());
+                }
+            }
+        }
+        // Apply what is on disk, in order.
+        for s in staged.into_iter().filter(|s| !failed.contains(&s.mission)) {
+            let mut live = s.live.lock_robust();
+            if let Err(e) = live.apply(&s.msg.utterance, s.msg.id.as_deref()) {
+                // Checked before journalling; only a definition change could get here.
+                shared.error(&s.key, Some(&s.mission), "unknown_predicate", e.to_string(), &s.payload, s.source.clone());
+                continue;
+            }
+            let n = live.utterances();
+            drop(live);
+            shared.record(RecEvent::Utterance { mission: s.mission.to_string(), n, label: s.msg.label.clone(), text: s.msg.utterance.to_string() });
+            shared.enqueue(&s.mission);
+        }
+        for c in commits {
+            if let Inbound::Commit { key, mission, payload, source, reply } = c {
+                let result = commit(shared, &mut journal, &key, &mission, &payload, source);
+                if let Some(r) = reply {
+                    let _ = r.send(result);
+                }
+            }
+        }
+    }
+}
+
+/// Decodes and checks an utterance against its mission and the limits; errors are published.
+fn stage(
+    shared: &Shared,
+    key: String,
+    mission: MissionName,
+    payload: Vec<u8>,
+    source: Option<String>,
+    staged: &[Staged],
+    batch_ids: &mut HashSet<(MissionName, String)>,
+) -> Option<Staged> {
+    let limits = shared.config.limits;
+    let fail = |reason: &str, detail: String| {
+        shared.error(&key, Some(&mission), reason, detail, &payload, source.clone());
+        None
+    };
+    if payload.len() > limits.max_payload_bytes {
+        return fail("oversize", format!("the payload has {} bytes; the limit is {}", payload.len(), limits.max_payload_bytes));
+    }
+    let msg = match UtteranceMessage::decode(&payload) {
+        Ok(m) => m,
+        Err(e) => return fail(e.kind(), e.to_string()),
+    };
+    if msg.utterance.len() > limits.max_predicates_per_utterance {
+        return fail("limit", format!("the utterance has {} predicates; the limit is {}", msg.utterance.len(), limits.max_predicates_per_utterance));
+    }
+    let live = match shared.live(&mission) {
+        Ok(l) => l,
+        Err((reason, detail)) => return fail(&reason, detail),
+    };
+    {
+        let l = live.lock_robust();
+        if let Some(id) = &msg.id {
+            if l.seen_ids.contains(id) || batch_ids.contains(&(mission.clone(), id.clone())) {
+                return None; // a replay of an utterance already accepted: idempotent
+            }
+        }
+        let pending = staged.iter().filter(|s| s.mission == mission).count();
+        if l.utterances() + pending >= limits.max_utterances_per_mission {
+            return fail("limit", format!("mission {mission} has {} utterances, its limit", l.utterances() + pending));
+        }
+        match l.model.preview(&msg.utterance) {
+            Ok(new) if l.model.universe_len() + new > limits.max_universe => {
+                return fail("limit", format!("the universe would grow to {} predicates; the limit is {}", l.model.universe_len() + new, limits.max_universe));
+            }
+            Ok(_) => {}
+            Err(e) => return fail("unknown_predicate", e.to_string()),
+        }
+    }
+    if let Some(id) = &msg.id {
+        batch_ids.insert((mission.clone(), id.clone()));
+    }
+    Some(Staged { mission, live, msg, key, payload, source })
+}
+
+/// Commits the best plan or an operator's plan, after validating it.
+fn commit(
+    shared: &Shared,
+    journal: &mut Journal,
+    key: &str,
+    mission: &MissionName,
+    payload: &[u8],
+    source: Option<String>,
+) -> Result<CommittedPlan, ErrorMessage> {
+    let err = |reason: &str, detail: String| Err(shared.error(key, Some(mission), reason, detail, payload, source.clone()));
+    if payload.len() > shared.config.limits.max_payload_bytes {
+        return err("oversize", format!("the payload has {} bytes; the limit is {}", payload.len(), shared.config.limits.max_payload_bytes));
+    }
+    let req = match CommitRequest::decode(payload) {
+        Ok(r) => r,
+        Err(e) => return err(e.kind(), e.to_string()),
+    };
+    let live = match shared.live(mission) {
+        Ok(l) => l,
+        Err((reason, detail)) => return err(&reason, detail),
+    };
+    let mut l = live.lock_robust();
+    let (plan, plan_source) = match (&req.plan, &l.latest) {
+        (Some(p), _) => (p.clone(), PlanSource::Operator),
+        (None, Some(s)) => (s.plan.clone(), PlanSource::Posterior),
+        (None, None) => return err("no_plan", format!("mission {mission} has no posterior yet: send utterances first, or a plan")),
+    };
+    let mut steps: Vec<Vec<ActionCall>> = Vec::new();
+    for step in plan.steps() {
+        let mut calls = Vec::new();
+        for p in step {
+            match l.mission.resolve(p) {
+                Ok(c) if c.len() == 1 => calls.push(c.into_iter().next().unwrap()),
+                Ok(_) => return err("invalid_plan", format!("{p} stands for several actions; a committed plan names one")),
+                Err(e) => return err("unknown_predicate", e.to_string()),
+            }
+        }
+        if !calls.is_empty() {
+            steps.push(calls);
+        }
+    }
+    let report = l.mission.task().ground().validate_steps(&StepPlan { steps: steps.clone() });
+    if !report.is_valid() && !req.force {
+        return err("invalid_plan", format!("not committed: {report}"));
+    }
+    let seq = l.commits + 1;
+    let at = now_ms();
+    if let Err(e) = journal.append(mission, &[Record::Commit { seq, plan: plan.clone(), at_unix_ms: at }]) {
+        return err("journal", format!("cannot journal the commit, so it was not made: {e}"));
+    }
+    l.commits = seq;
+    let committed = CommittedPlan {
+        mission: mission.to_string(),
+        seq,
+        id: req.id.clone(),
+        by: req.by.clone(),
+        source: plan_source,
+        plan: plan.clone(),
+        actions: steps.iter().map(|s| s.iter().map(ToString::to_string).collect()).collect(),
+        report,
+        utterances: l.utterances(),
+        committed_at_unix_ms: at,
+    };
+    let gantt = Gantt::of(&committed.plan, &committed.actions, &lane_order(&l.mission));
+    drop(l);
+    shared.put(mission.key(Topic::Committed), &committed);
+    shared.record(RecEvent::Committed { mission: mission.to_string(), committed: Box::new(committed.clone()), gantt });
+    Ok(committed)
+}
+
+fn sampler_loop(shared: &Shared) {
+    let mix = MoveMix::marginal();
+    loop {
+        let name = {
+            let mut q = shared.queue.lock_robust();
+            loop {
+                if shared.stop.load(Ordering::SeqCst) {
+                    return;
+                }
+                if let Some(n) = q.0.pop_front() {
+                    q.1.remove(&n);
+                    break n;
+                }
+                q = shared.wake.wait(q).unwrap_or_else(|p| p.into_inner());
+            }
+        };
+        let Some(live) = shared.missions.lock_robust().get(&name).cloned() else { continue };
+        let slice = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            let mut l = live.lock_robust();
+            let out = l.slice(&mix);
+            (out, lane_order(&l.mission), l.sample_count)
+        }));
+        let Ok((out, lanes, samples_so_far)) = slice else {
+            // A bug, not an input: report it, leave the mission idle, keep serving the rest.
+            shared.error(&name.key(Topic::Posterior), Some(&name), "internal", "sampling this mission failed; it is paused until its next utterance".into(), b"", None);
+            continue;
+        };
+        if let Some(summary) = out.summary {
+            let json = Arc::new(serde_json::to_vec(&summary).expect("summaries serialize"));
+            shared.latest.lock_robust().insert(name.clone(), json.clone());
+            let _ = shared.out.send(Out { key: name.key(Topic::Posterior), payload: json.as_ref().clone() });
+            let gantt = Gantt::of(&summary.plan, &summary.actions, &lanes);
+            shared.record(RecEvent::Summary { mission: name.to_string(), summary: Box::new(summary), sample_count: samples_so_far, gantt });
+            for s in &out.samples {
+                shared.put(name.key(Topic::Samples), s);
+            }
+        }
+        if !out.idle {
+            shared.enqueue(&name);
+        }
+    }
+}

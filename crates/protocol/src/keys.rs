@@ -1,0 +1,169 @@
+//! The Zenoh key space. Everything huddle puts on the bus lives under `huddle/<mission>/…`:
+//!
+//! | key | direction (from inferd's side) | payload |
+//! |---|---|---|
+//! | `huddle/<mission>/utterance` | in | [`crate::messages::UtteranceMessage`] JSON, or the paper's notation as text (`U4: ({ST(rr,B)}, …)`) |
+//! | `huddle/<mission>/posterior` | out | [`crate::messages::PosteriorSummary`] |
+//! | `huddle/<mission>/samples` | out | [`crate::messages::PlanSample`], thinned |
+//! | `huddle/<mission>/plan` | queryable | replies with the latest [`crate::messages::PosteriorSummary`] |
+//! | `huddle/<mission>/commit` | in (put), and queryable | [`crate::messages::CommitRequest`]; the query's reply is the [`crate::messages::CommittedPlan`] |
+//! | `huddle/<mission>/committed` | out | [`crate::messages::CommittedPlan`] |
+//! | `huddle/<mission>/errors` | out | [`crate::messages::ErrorMessage`] for every rejected input |
+//! | `huddle/<mission>/sim/<event>` | robot-sim out | [`crate::messages::SimEvent`]; `sim/report` the [`crate::messages::SimReport`] |
+//! | `huddle/@daemons/inferd/<id>` | liveliness token | — |
+//!
+//! A mission name is one key chunk of letters, digits, `_`, `-` and `.`. `@daemons` is a
+//! verbatim chunk, so `huddle/*/…` never matches it.
+
+use std::fmt;
+
+pub const ROOT: &str = "huddle";
+
+/// The key inferd's liveliness tokens live under.
+pub const DAEMONS: &str = "huddle/@daemons";
+
+/// The last chunk(s) of a mission key: what the message is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Topic {
+    Utterance,
+    Posterior,
+    Samples,
+    Plan,
+    Commit,
+    Committed,
+    Errors,
+    /// `sim/<event>`: the simulator's events.
+    Sim,
+}
+
+impl Topic {
+    pub const ALL: [Topic; 8] = [
+        Topic::Utterance,
+        Topic::Posterior,
+        Topic::Samples,
+        Topic::Plan,
+        Topic::Commit,
+        Topic::Committed,
+        Topic::Errors,
+        Topic::Sim,
+    ];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Topic::Utterance => "utterance",
+            Topic::Posterior => "posterior",
+            Topic::Samples => "samples",
+            Topic::Plan => "plan",
+            Topic::Commit => "commit",
+            Topic::Committed => "committed",
+            Topic::Errors => "errors",
+            Topic::Sim => "sim",
+        }
+    }
+}
+
+impl fmt::Display for Topic {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// A valid mission name.
+#[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct MissionName(String);
+
+impl MissionName {
+    pub fn new(name: &str) -> Result<MissionName, KeyError> {
+        let ok = !name.is_empty()
+            && name.len() <= 64
+            && !name.starts_with(['@', '.'])
+            && name.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'));
+        if ok {
+            Ok(MissionName(name.to_string()))
+        } else {
+            Err(KeyError::BadMission(name.to_string()))
+        }
+    }
+
+    pub fn as_str(&self) -> &str {
+        &self.0
+    }
+
+    /// `huddle/<mission>/<topic>`
+    pub fn key(&self, topic: Topic) -> String {
+        format!("{ROOT}/{}/{}", self.0, topic.as_str())
+    }
+
+    /// `huddle/<mission>/sim/<event>`
+    pub fn sim_key(&self, event: &str) -> String {
+        format!("{ROOT}/{}/sim/{event}", self.0)
+    }
+}
+
+impl fmt::Display for MissionName {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum KeyError {
+    #[error("key `{0}` is not under `huddle/<mission>/`")]
+    OutsideKeySpace(String),
+    #[error("`{0}` is not a mission name (letters, digits, `_`, `-`, `.`; at most 64)")]
+    BadMission(String),
+    #[error("key `{key}`: no topic `{topic}` (topics: utterance, posterior, samples, plan, commit, committed, errors, sim/…)")]
+    UnknownTopic { key: String, topic: String },
+}
+
+/// Splits `huddle/<mission>/<topic>[/…]` into its mission and topic.
+pub fn parse(key: &str) -> Result<(MissionName, Topic), KeyError> {
+    let mut parts = key.splitn(3, '/');
+    let (Some(ROOT), Some(mission), Some(rest)) = (parts.next(), parts.next(), parts.next()) else {
+        return Err(KeyError::OutsideKeySpace(key.to_string()));
+    };
+    let mission = MissionName::new(mission)?;
+    let topic = match rest {
+        "utterance" => Topic::Utterance,
+        "posterior" => Topic::Posterior,
+        "samples" => Topic::Samples,
+        "plan" => Topic::Plan,
+        "commit" => Topic::Commit,
+        "committed" => Topic::Committed,
+        "errors" => Topic::Errors,
+        s if s.starts_with("sim/") && s.len() > 4 => Topic::Sim,
+        other => return Err(KeyError::UnknownTopic { key: key.to_string(), topic: other.to_string() }),
+    };
+    Ok((mission, topic))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn check(key: &str, expected: Result<(&str, Topic), &str>) {
+        let got = parse(key).map(|(m, t)| (m.to_string(), t)).map_err(|e| e.to_string());
+        assert_eq!(got, expected.map(|(m, t)| (m.to_string(), t)).map_err(str::to_string), "{key}");
+    }
+
+    #[test]
+    fn keys_name_a_mission_and_a_topic() {
+        check("huddle/rescue/utterance", Ok(("rescue", Topic::Utterance)));
+        check("huddle/alpha-2.b/commit", Ok(("alpha-2.b", Topic::Commit)));
+        check("huddle/rescue/sim/done", Ok(("rescue", Topic::Sim)));
+        check("huddle/rescue/bogus", Err("key `huddle/rescue/bogus`: no topic `bogus` (topics: utterance, posterior, samples, plan, commit, committed, errors, sim/…)"));
+        check("huddle/rescue", Err("key `huddle/rescue` is not under `huddle/<mission>/`"));
+        check("other/rescue/utterance", Err("key `other/rescue/utterance` is not under `huddle/<mission>/`"));
+        check("huddle/@daemons/inferd", Err("`@daemons` is not a mission name (letters, digits, `_`, `-`, `.`; at most 64)"));
+        check("huddle/**", Err("key `huddle/**` is not under `huddle/<mission>/`"));
+        check("huddle/*/utterance", Err("`*` is not a mission name (letters, digits, `_`, `-`, `.`; at most 64)"));
+        let m = MissionName::new("rescue").unwrap();
+        assert_eq!(m.key(Topic::Posterior), "huddle/rescue/posterior");
+        assert_eq!(m.sim_key("report"), "huddle/rescue/sim/report");
+        for t in Topic::ALL {
+            if t != Topic::Sim {
+                assert_eq!(parse(&m.key(t)).unwrap().1, t);
+            }
+        }
+    }
+}
