@@ -21,7 +21,7 @@ use std::thread::JoinHandle;
 use anyhow::{Context, Result};
 use protocol::messages::{CommittedPlan, PosteriorSummary};
 use rerun::blueprint::{
-    BarChartView, Blueprint, BlueprintActivation, Horizontal, Spatial2DView, Tabs, TensorView, TextDocumentView,
+    BarChartView, Blueprint, BlueprintActivation, Grid, Horizontal, Spatial2DView, Tabs, TensorView, TextDocumentView,
     TextLogView, TimePanel, TimeSeriesView, Vertical,
 };
 
@@ -215,7 +215,14 @@ pub fn blueprint(missions: &BTreeSet<String>) -> Blueprint {
                 .with_column_shares([1.0, 2.0, 1.0])
                 .into(),
                 Horizontal::new([
-                    TimeSeriesView::new("Sampler").with_origin(p("trace")).into(),
+                    Grid::new([
+                        TimeSeriesView::new("Log posterior (MAP)").with_origin(p("trace/log_posterior")).into(),
+                        TimeSeriesView::new("Split R-hat").with_origin(p("trace/rhat")).into(),
+                        TimeSeriesView::new("Effective sample size").with_origin(p("trace/ess")).into(),
+                        TimeSeriesView::new("Acceptance rate").with_origin(p("trace/acceptance")).into(),
+                    ])
+                    .with_grid_columns(2)
+                    .into(),
                     Vertical::new([
                         BarChartView::new("Inclusion probability").with_origin(p("inclusion")).into(),
                         TextDocumentView::new("Predicates").with_origin(p("predicates")).into(),
@@ -257,6 +264,10 @@ pub fn log_gantt(rec: &rerun::RecordingStream, path: &str, g: &Gantt) -> Result<
         format!("{path}/lanes"),
         &rerun::Points2D::new(lane_pos).with_labels(g.lanes.clone()).with_radii([0.05]),
     )?;
+    let steps = g.boxes.iter().map(|b| b.step + 1).max().unwrap_or(0);
+    let step_pos: Vec<(f32, f32)> = (0..steps).map(|j| (j as f32 + 0.46, -0.4)).collect();
+    let step_labels: Vec<String> = (0..steps).map(|j| format!("step {}", j + 1)).collect();
+    rec.log(format!("{path}/steps"), &rerun::Points2D::new(step_pos).with_labels(step_labels).with_radii([0.02]))?;
     Ok(())
 }
 

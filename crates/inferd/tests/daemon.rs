@@ -1,0 +1,296 @@
+//! The daemon over real Zenoh sessions on loopback: dialogues in, summaries and commits out,
+//! bad input reported without harm, missions kept apart, the recording readable.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use inferd::daemon::{self, Config};
+use inferd::model::{LikelihoodBuf, Model, Params, PlanChecker, Prior};
+use mission::Mission;
+use protocol::Dialogue;
+use protocol::messages::{CommittedPlan, ErrorMessage, PosteriorSummary};
+use zenoh::Session;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+struct Daemon {
+    endpoint: String,
+    stop: Option<tokio::sync::oneshot::Sender<()>>,
+    task: Option<tokio::task::JoinHandle<anyhow::Result<()>>>,
+    journal: tempfile::TempDir,
+}
+
+impl Daemon {
+    async fn start(tweak: impl FnOnce(&mut Config)) -> Daemon {
+        let journal = tempfile::tempdir().unwrap();
+        let port = bus::free_loopback_port();
+        let endpoint = format!("tcp/127.0.0.1:{port}");
+        let mut config = Config::embedded(journal.path().to_path_buf());
+        config.bus = bus::BusConfig::peer_listening(&endpoint);
+        config.definition = root().join("missions/rescue");
+        config.missions_root = None;
+        tweak(&mut config);
+        let (tx, rx) = tokio::sync::oneshot::channel::<()>();
+        let task = tokio::spawn(daemon::run(config, async move {
+            let _ = rx.await;
+        }));
+        // Give the listener a moment.
+        tokio::time::sleep(Duration::from_millis(300)).await;
+        Daemon { endpoint, stop: Some(tx), task: Some(task), journal }
+    }
+
+    async fn client(&self) -> Session {
+        bus::open(&bus::BusConfig::peer_connecting(&self.endpoint)).await.unwrap()
+    }
+
+    async fn stop(mut self) {
+        let _ = self.stop.take().unwrap().send(());
+        self.task.take().unwrap().await.unwrap().unwrap();
+    }
+
+    fn journal_lines(&self, mission: &str) -> usize {
+        std::fs::read_to_string(self.journal.path().join(format!("{mission}.journal"))).map_or(0, |s| s.lines().count())
+    }
+}
+
+/// Collects JSON messages from a key.
+struct Inbox<T> {
+    rx: std::sync::mpsc::Receiver<T>,
+    _sub: zenoh::pubsub::Subscriber<()>,
+}
+
+async fn inbox<T: serde::de::DeserializeOwned + Send + 'static>(s: &Session, key: &str) -> Inbox<T> {
+    let (tx, rx) = std::sync::mpsc::channel();
+    let sub = s
+        .declare_subscriber(key)
+        .callback(move |sample| {
+            if let Ok(v) = serde_json::from_slice::<T>(&sample.payload().to_bytes()) {
+                let _ = tx.send(v);
+            }
+        })
+        .await
+        .unwrap();
+    Inbox { rx, _sub: sub }
+}
+
+impl<T> Inbox<T> {
+    /// Waits until a message satisfies `f`, returning it.
+    async fn wait_for(&self, what: &str, timeout: Duration, mut f: impl FnMut(&T) -> bool) -> T {
+        let end = Instant::now() + timeout;
+        loop {
+            while let Ok(v) = self.rx.try_recv() {
+                if f(&v) {
+                    return v;
+                }
+            }
+            assert!(Instant::now() < end, "timed out waiting for {what}");
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        }
+    }
+
+    fn drain(&self) -> Vec<T> {
+        self.rx.try_iter().collect()
+    }
+}
+
+async fn put(s: &Session, key: &str, payload: &str) {
+    s.put(key, payload.as_bytes().to_vec()).await.unwrap();
+}
+
+fn corpus_session() -> (Dialogue, protocol::Plan) {
+    let mission = Mission::load(root().join("missions/rescue")).unwrap();
+    let s = inferd::corpus::generate(&mission, 1, 3).unwrap().remove(0);
+    (s.dialogue, s.truth)
+}
+
+/// The log posterior of a plan under the whole dialogue (full PDDL prior).
+fn log_posterior(dialogue: &Dialogue, plan: &protocol::Plan) -> f64 {
+    let mission = Arc::new(Mission::load(root().join("missions/rescue")).unwrap());
+    let mut m = Model::new(mission.clone(), Prior::Pddl(mission.task().clone()), Params::default());
+    for u in dialogue.utterances() {
+        m.add_utterance(u).unwrap();
+    }
+    let p = m.from_plan(plan).unwrap();
+    let valid = PlanChecker::new(&m).is_valid(&p);
+    m.log_prior(valid) + m.log_marginal(&p, &mut LikelihoodBuf::default())
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_dialogue_in_gives_the_batch_answer_out_then_a_commit() {
+    let d = Daemon::start(|_| {}).await;
+    let s = d.client().await;
+    let summaries: Inbox<PosteriorSummary> = inbox(&s, "huddle/alpha/posterior").await;
+    let committed: Inbox<CommittedPlan> = inbox(&s, "huddle/alpha/committed").await;
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    let (dialogue, _truth) = corpus_session();
+    for (i, line) in dialogue.lines().iter().enumerate() {
+        let msg = serde_json::json!({ "id": format!("u{i}"), "label": line.label, "utterance": line.utterance });
+        put(&s, "huddle/alpha/utterance", &msg.to_string()).await;
+        summaries.wait_for("a summary reflecting it", Duration::from_secs(10), |x| x.utterances == i + 1).await;
+    }
+    let last = summaries
+        .wait_for("a converged summary", Duration::from_secs(60), |x| x.utterances == dialogue.len() && x.diagnostics.converged)
+        .await;
+    // The batch answer on the whole dialogue, with the same model.
+    let mission = Arc::new(Mission::load(root().join("missions/rescue")).unwrap());
+    let mut model = Model::new(mission.clone(), Prior::Pddl(mission.task().clone()), Params::default());
+    for u in dialogue.utterances() {
+        model.add_utterance(u).unwrap();
+    }
+    let run = inferd::sampler::run_marginal(&model, &inferd::sampler::Schedule::marginal(), 1);
+    let batch = model.to_plan(&run.map.0);
+    let (live_lp, batch_lp) = (log_posterior(&dialogue, &last.plan), log_posterior(&dialogue, &batch));
+    assert!(
+        last.plan == batch || (live_lp - batch_lp).abs() < 1.0,
+        "live {} ({live_lp:.2}) vs batch {batch} ({batch_lp:.2})",
+        last.plan
+    );
+    // The plan can be queried.
+    let replies = s.get("huddle/alpha/plan").await.unwrap();
+    let reply = replies.recv_async().await.unwrap();
+    let queried: PosteriorSummary = serde_json::from_slice(&reply.result().unwrap().payload().to_bytes()).unwrap();
+    assert_eq!(queried.utterances, dialogue.len());
+    // Commit the best plan, as a query that answers with the commit.
+    let replies = s.get("huddle/alpha/commit").payload(r#"{"by":"test","force":true}"#).await.unwrap();
+    let reply = replies.recv_async().await.unwrap();
+    let c: CommittedPlan = serde_json::from_slice(&reply.result().unwrap().payload().to_bytes()).unwrap();
+    assert_eq!(c.plan, queried.plan);
+    assert_eq!(c.by.as_deref(), Some("test"));
+    let published = committed.wait_for("committed", Duration::from_secs(5), |x| x.seq == c.seq).await;
+    assert_eq!(published.actions.len(), c.plan.steps().len());
+    s.close().await.unwrap();
+    d.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn two_missions_at_once_stay_apart() {
+    let d = Daemon::start(|_| {}).await;
+    let s = d.client().await;
+    let a: Inbox<PosteriorSummary> = inbox(&s, "huddle/alpha/posterior").await;
+    let b: Inbox<PosteriorSummary> = inbox(&s, "huddle/bravo/posterior").await;
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    put(&s, "huddle/alpha/utterance", "({ST(rr,B)}, {ST(rm,B)})").await;
+    put(&s, "huddle/bravo/utterance", "({ST(br,G)})").await;
+    put(&s, "huddle/bravo/utterance", "({ST(br,F)}, {ST(mech,G)})").await;
+    let sa = a.wait_for("alpha", Duration::from_secs(10), |x| x.utterances == 1).await;
+    let sb = b.wait_for("bravo", Duration::from_secs(10), |x| x.utterances == 2).await;
+    let names = |s: &PosteriorSummary| s.marginals.iter().map(|m| m.predicate.to_string()).collect::<Vec<_>>();
+    assert_eq!(names(&sa), ["ST(rr,B)", "ST(rm,B)"]);
+    assert_eq!(names(&sb), ["ST(br,G)", "ST(br,F)", "ST(mech,G)"]);
+    assert_eq!((sa.mission.as_str(), sb.mission.as_str()), ("alpha", "bravo"));
+    s.close().await.unwrap();
+    d.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn every_kind_of_bad_input_gets_an_error_and_changes_nothing() {
+    let d = Daemon::start(|c| c.limits.max_payload_bytes = 2048).await;
+    let s = d.client().await;
+    let errors: Inbox<ErrorMessage> = inbox(&s, "huddle/**/errors").await;
+    let summaries: Inbox<PosteriorSummary> = inbox(&s, "huddle/alpha/posterior").await;
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    put(&s, "huddle/alpha/utterance", "({ST(rr,B)})").await;
+    let before = summaries.wait_for("the first summary", Duration::from_secs(10), |x| x.utterances == 1).await;
+    let journal_before = d.journal_lines("alpha");
+    let big = format!("({{{}}})", vec!["ST(rr,B)"; 400].join(", "));
+    let cases: &[(&str, &str, &str)] = &[
+        ("huddle/alpha/utterance", r#"{"utterance": [["ST(rr,B)"]"#, "malformed_json"),
+        ("huddle/alpha/utterance", r#"{"utterance": [["ST(rr,B)"]], "extra": 1}"#, "malformed_json"),
+        ("huddle/alpha/utterance", "({ST(rr,B)}", "bad_notation"),
+        ("huddle/alpha/utterance", "({GO(rr,B)})", "unknown_predicate"),
+        ("huddle/alpha/utterance", "({ST(zz,B)})", "unknown_predicate"),
+        ("huddle/alpha/utterance", &big, "oversize"),
+        ("huddle/alpha/utternace", "({ST(rr,B)})", "bad_key"),
+        ("huddle/alpha/commit", "({ST(rr,Q)})", "unknown_predicate"),
+        ("huddle/alpha/commit", "({ST(rm,B)})", "invalid_plan"),
+    ];
+    for (key, payload, reason) in cases {
+        put(&s, key, payload).await;
+        let e = errors.wait_for(reason, Duration::from_secs(5), |e| e.reason == *reason).await;
+        assert_eq!(e.key, *key);
+        assert!(!e.detail.is_empty());
+    }
+    // The daemon goes on: a good utterance is still taken, and nothing bad was journalled.
+    assert_eq!(d.journal_lines("alpha"), journal_before);
+    put(&s, "huddle/alpha/utterance", "({ST(rm,B)})").await;
+    let after = summaries.wait_for("the next summary", Duration::from_secs(10), |x| x.utterances == 2).await;
+    assert!(after.seq > before.seq);
+    assert_eq!(d.journal_lines("alpha"), journal_before + 1);
+    s.close().await.unwrap();
+    d.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_replayed_utterance_id_is_applied_once() {
+    let d = Daemon::start(|_| {}).await;
+    let s = d.client().await;
+    let summaries: Inbox<PosteriorSummary> = inbox(&s, "huddle/alpha/posterior").await;
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    for _ in 0..3 {
+        put(&s, "huddle/alpha/utterance", r#"{"id":"same","utterance":[["ST(rr,B)"]]}"#).await;
+    }
+    put(&s, "huddle/alpha/utterance", r#"{"id":"other","utterance":[["ST(br,G)"]]}"#).await;
+    summaries.wait_for("two utterances", Duration::from_secs(10), |x| x.utterances == 2).await;
+    tokio::time::sleep(Duration::from_millis(500)).await;
+    assert!(summaries.drain().iter().all(|x| x.utterances <= 2));
+    assert_eq!(d.journal_lines("alpha"), 2);
+    s.close().await.unwrap();
+    d.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_recording_holds_the_operators_entities_and_timelines() {
+    let rrd = tempfile::tempdir().unwrap();
+    let path = rrd.path().join("live.rrd");
+    let p2 = path.clone();
+    let d = Daemon::start(move |c| c.rerun.save = Some(p2)).await;
+    let s = d.client().await;
+    let summaries: Inbox<PosteriorSummary> = inbox(&s, "huddle/alpha/posterior").await;
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    put(&s, "huddle/alpha/utterance", "U1: ({ST(rr,B), ST(br,G)}, {ST(rm,B)})").await;
+    put(&s, "huddle/alpha/utterance", "U2: ({ST(rr,D)})").await;
+    summaries.wait_for("a summary", Duration::from_secs(10), |x| x.utterances == 2).await;
+    put(&s, "huddle/alpha/commit", r#"{"force": true}"#).await;
+    tokio::time::sleep(Duration::from_millis(800)).await;
+    s.close().await.unwrap();
+    d.stop().await;
+    let (entities, has_footer) = read_rrd(&path);
+    assert!(has_footer, "the recording is complete");
+    for (entity, timeline) in [
+        ("/missions/alpha/dialogue", "utterance"),
+        ("/missions/alpha/trace/log_posterior", "sample"),
+        ("/missions/alpha/trace/acceptance", "wall_time"),
+        ("/missions/alpha/inclusion", "utterance"),
+        ("/missions/alpha/step_marginal", "sample"),
+        ("/missions/alpha/plan/actions", "utterance"),
+        ("/missions/alpha/plan_text", "utterance"),
+        ("/missions/alpha/committed/actions", "utterance"),
+        ("/missions/alpha/committed_text", "utterance"),
+    ] {
+        let tl = entities.get(&(false, entity.to_string())).unwrap_or_else(|| panic!("no {entity} in {:?}", entities.keys()));
+        assert!(tl.contains(timeline), "{entity} lacks timeline {timeline}: {tl:?}");
+    }
+    assert!(entities.keys().any(|(blueprint, _)| *blueprint), "a blueprint is in the recording");
+}
+
+/// (is blueprint, entity path) → timeline names, and whether the footer is there.
+fn read_rrd(path: &Path) -> (std::collections::BTreeMap<(bool, String), std::collections::BTreeSet<String>>, bool) {
+    use rerun::external::re_log_encoding::DecoderApp;
+    use rerun::log::{Chunk, LogMsg};
+    let mut out: std::collections::BTreeMap<(bool, String), std::collections::BTreeSet<String>> = Default::default();
+    let file = std::io::BufReader::new(std::fs::File::open(path).unwrap());
+    let mut it = DecoderApp::decode_eager(file).unwrap();
+    for msg in &mut it {
+        if let LogMsg::ArrowMsg(store, arrow) = msg.unwrap() {
+            let chunk = Chunk::from_arrow_msg(&arrow).unwrap();
+            out.entry((store.is_blueprint(), chunk.entity_path().to_string()))
+                .or_default()
+                .extend(chunk.timelines().keys().map(|t| t.as_str().to_string()));
+        }
+    }
+    let footer = !it.rrd_manifests().unwrap().is_empty();
+    (out, footer)
+}
