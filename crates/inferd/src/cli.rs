@@ -227,6 +227,16 @@ pub struct BenchArgs {
     /// Only this sampler (default: both).
     #[arg(long, value_enum)]
     pub sampler: Option<SamplerKind>,
+    /// Measure the live daemon instead: latency from an utterance's put to the first summary
+    /// reflecting it, and time to convergence after the last utterance, on corpus sessions.
+    #[arg(long)]
+    pub live: bool,
+    /// Live: corpus sessions to replay.
+    #[arg(long, default_value_t = 10)]
+    pub sessions: usize,
+    /// Live: milliseconds between utterances.
+    #[arg(long, default_value_t = 200)]
+    pub pace_ms: u64,
 }
 
 /// Runs a command, writing its output to `out`.
@@ -358,6 +368,12 @@ fn eval_cmd(a: EvalArgs, out: &mut impl Write) -> Result<()> {
 }
 
 fn bench(a: BenchArgs, out: &mut impl Write) -> Result<()> {
+    if a.live {
+        let rt = tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build()?;
+        let line = rt.block_on(crate::livebench::run(&a.mission, a.sessions, a.pace_ms, a.seed))?;
+        writeln!(out, "{line}")?;
+        return Ok(());
+    }
     let mission = load_mission(&a.mission)?;
     let path = a.dialogue.unwrap_or_else(|| a.mission.join("dialogues/table1.dialogue"));
     let dialogue = load_dialogue(&path)?;

@@ -42,7 +42,8 @@ pub fn ess(chains: &[Vec<f64>]) -> Option<f64> {
     let mut tau = -1.0; // τ = −1 + 2 Σ_{pairs} (ρ_{2k} + ρ_{2k+1})
     let mut last_pair = f64::INFINITY;
     let mut t = 0;
-    while t + 1 < n {
+    // Lags beyond half the sequence are too noisy to use (and would make this quadratic).
+    while t + 1 < n / 2 {
         let pair = rho(t) + rho(t + 1);
         if pair <= 0.0 {
             break;

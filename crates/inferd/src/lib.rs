@@ -17,6 +17,7 @@ pub mod daemon;
 pub mod diagnostics;
 pub mod eval;
 pub mod kernel;
+pub mod livebench;
 pub mod latent;
 pub mod model;
 pub mod moves;

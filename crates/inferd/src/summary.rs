@@ -115,11 +115,36 @@ pub struct Summarized {
 pub const BEST: BestKind = BestKind::Map;
 
 pub fn summarize(model: &Model, run: &Run, kind: SamplerKind, mission: &str, seq: u64) -> Summarized {
-    let n = model.universe_len();
     let plans: Vec<&PlanState> = run.samples.iter().map(|s| &s.plan).collect();
-    let marginals = Marginals::of(&plans, n);
+    let input = SummaryInput {
+        plans: &plans,
+        map: &run.map,
+        chains: run.traces.len(),
+        rhat: split_rhat(&run.traces),
+        ess: ess(&run.traces),
+        stats: run.stats,
+        seconds: run.elapsed.as_secs_f64(),
+    };
+    summarize_input(model, &input, kind, mission, seq)
+}
+
+/// What a summary is made from, borrowed (the daemon summarizes its window in place).
+pub struct SummaryInput<'a> {
+    pub plans: &'a [&'a PlanState],
+    pub map: &'a (PlanState, f64),
+    pub chains: usize,
+    pub rhat: Option<f64>,
+    pub ess: Option<f64>,
+    pub stats: crate::sampler::Stats,
+    pub seconds: f64,
+}
+
+pub fn summarize_input(model: &Model, input: &SummaryInput<'_>, kind: SamplerKind, mission: &str, seq: u64) -> Summarized {
+    let n = model.universe_len();
+    let plans = input.plans;
+    let marginals = Marginals::of(plans, n);
     let consensus = marginals.consensus(n);
-    let map = run.map.0.clone();
+    let map = input.map.0.clone();
     let map_probability = if plans.is_empty() {
         0.0
     } else {
@@ -129,18 +154,17 @@ pub fn summarize(model: &Model, run: &Run, kind: SamplerKind, mission: &str, seq
         BestKind::Map => map.clone(),
         BestKind::Consensus => consensus.clone(),
     };
-    let rhat = split_rhat(&run.traces);
-    let ess_value = ess(&run.traces);
+    let (rhat, ess_value) = (input.rhat, input.ess);
     let diagnostics = Diagnostics {
         sampler: kind.to_string(),
-        chains: run.traces.len(),
-        samples: run.samples.len(),
-        mh_steps: run.stats.mh_steps,
-        acceptance: run.stats.acceptance(),
+        chains: input.chains,
+        samples: plans.len(),
+        mh_steps: input.stats.mh_steps,
+        acceptance: input.stats.acceptance(),
         rhat,
         ess: ess_value,
         converged: rhat.is_some_and(|r| r < 1.05) && ess_value.is_some_and(|e| e >= 100.0),
-        seconds: run.elapsed.as_secs_f64(),
+        seconds: input.seconds,
     };
     let marginal_rows = (0..n)
         .map(|x| PredicateMarginal {
@@ -168,7 +192,7 @@ pub fn summarize(model: &Model, run: &Run, kind: SamplerKind, mission: &str, seq
         plan_kind: BEST,
         actions: model.to_actions(&best).iter().map(|s| s.iter().map(ToString::to_string).collect()).collect(),
         map: model.to_plan(&map),
-        map_log_posterior: run.map.1,
+        map_log_posterior: input.map.1,
         map_probability,
         consensus: model.to_plan(&consensus),
         marginals: marginal_rows,

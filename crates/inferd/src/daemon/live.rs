@@ -1,7 +1,6 @@
 //! A live mission: its model, its chains, and the window of samples since the model last
 //! changed. The sampler pool runs it in slices; each slice may publish a summary.
 
-use std::collections::HashSet;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -12,8 +11,14 @@ use protocol::messages::{PlanSample, PosteriorSummary};
 use crate::diagnostics::{ess, split_rhat};
 use crate::model::{Model, Params, Prior};
 use crate::moves::MoveMix;
-use crate::sampler::{MarginalChain, Run, Sample, SamplerKind, Stats};
-use crate::summary::summarize;
+use crate::plan_state::PlanState;
+use crate::sampler::{MarginalChain, Sample, SamplerKind, Stats};
+use crate::summary::{SummaryInput, summarize_input};
+
+/// Samples per chain the convergence diagnostics look at.
+const DIAGNOSTIC_WINDOW: usize = 400;
+/// Samples a summary's marginals are computed from.
+const MARGINAL_SAMPLES: usize = 1_200;
 
 /// How the daemon samples.
 #[derive(Debug, Clone)]
@@ -43,7 +48,7 @@ impl Default for SamplingSettings {
             params: Params::default(),
             seed: 1,
             chains: 4,
-            slice: 2_500,
+            slice: 1_500,
             first_slice: 400,
             thin: 25,
             window: 2_000,
@@ -78,9 +83,6 @@ pub struct Live {
     stats: Stats,
     pub seq: u64,
     pub latest: Option<PosteriorSummary>,
-    /// Ids of the utterances applied, so a replayed message is applied once.
-    pub seen_ids: HashSet<String>,
-    pub commits: u64,
     /// Total samples kept since the mission started (Rerun's `sample` timeline).
     pub sample_count: u64,
     pub settings: SamplingSettings,
@@ -103,19 +105,14 @@ impl Live {
             stats: Stats::default(),
             seq: 0,
             latest: None,
-            seen_ids: HashSet::new(),
-            commits: 0,
             sample_count: 0,
             settings,
         }
     }
 
     /// Adds an utterance (already journalled); sampling restarts its window.
-    pub fn apply(&mut self, u: &protocol::Utterance, id: Option<&str>) -> Result<(), mission::ResolveError> {
+    pub fn apply(&mut self, u: &protocol::Utterance, _id: Option<&str>) -> Result<(), mission::ResolveError> {
         self.model.add_utterance(u)?;
-        if let Some(id) = id {
-            self.seen_ids.insert(id.to_string());
-        }
         self.changed = true;
         Ok(())
     }
@@ -180,20 +177,25 @@ impl Live {
         }
         self.sample_count += (steps / thin) * self.chains.len() as u64;
         self.steps_since_change += steps;
-        let traces: Vec<Vec<f64>> = self.window.iter().map(|w| w.iter().map(|s| s.log_post).collect()).collect();
+        // Diagnostics on the latest samples of each chain (bounded, so a long run stays cheap).
+        let traces: Vec<Vec<f64>> = self
+            .window
+            .iter()
+            .map(|w| w[w.len().saturating_sub(DIAGNOSTIC_WINDOW)..].iter().map(|s| s.log_post).collect())
+            .collect();
         let rhat = split_rhat(&traces);
         let ess_value = ess(&traces);
         let converged = rhat.is_some_and(|r| r < self.settings.rhat) && ess_value.is_some_and(|e| e >= self.settings.min_ess);
         out.idle = converged || self.steps_since_change >= self.settings.max_steps;
         let due = self.last_publish.is_none_or(|t| t.elapsed() >= self.settings.publish_every);
         if fresh || due || out.idle {
-            out.summary = Some(self.summary(traces));
+            out.summary = Some(self.summary(rhat, ess_value));
             self.last_publish = Some(Instant::now());
         }
         out
     }
 
-    fn summary(&mut self, traces: Vec<Vec<f64>>) -> PosteriorSummary {
+    fn summary(&mut self, rhat: Option<f64>, ess_value: Option<f64>) -> PosteriorSummary {
         let map = self
             .chains
             .iter()
@@ -201,15 +203,21 @@ impl Live {
             .max_by(|a, b| a.1.total_cmp(&b.1))
             .cloned()
             .expect("a live mission has chains");
-        let run = Run {
-            samples: self.window.iter().flatten().cloned().collect(),
-            traces,
-            map,
+        // Marginals from at most MARGINAL_SAMPLES samples, spread over the window.
+        let all: Vec<&PlanState> = self.window.iter().flatten().map(|s| &s.plan).collect();
+        let stride = all.len().div_ceil(MARGINAL_SAMPLES).max(1);
+        let plans: Vec<&PlanState> = all.into_iter().step_by(stride).collect();
+        let input = SummaryInput {
+            plans: &plans,
+            map: &map,
+            chains: self.chains.len(),
+            rhat,
+            ess: ess_value,
             stats: self.stats,
-            elapsed: self.since_change.elapsed(),
+            seconds: self.since_change.elapsed().as_secs_f64(),
         };
         self.seq += 1;
-        let s = summarize(&self.model, &run, SamplerKind::Marginal, self.name.as_str(), self.seq).summary;
+        let s = summarize_input(&self.model, &input, SamplerKind::Marginal, self.name.as_str(), self.seq).summary;
         self.latest = Some(s.clone());
         s
     }

@@ -129,9 +129,57 @@ enum Inbound {
     },
 }
 
+/// One mission as the threads share it. The ingest thread never waits on `live` (a sampler
+/// may hold it for a whole slice): it leaves accepted utterances in `inbox`, which the
+/// sampler applies at the start of its next slice.
+struct MissionHandle {
+    mission: Arc<Mission>,
+    live: Mutex<Live>,
+    inbox: Mutex<Vec<(protocol::Utterance, Option<String>)>>,
+    latest: Mutex<Option<protocol::messages::PosteriorSummary>>,
+}
+
+/// What the ingest thread knows of a mission to admit inputs without touching its sampler.
+struct Admission {
+    mission: Arc<Mission>,
+    universe: HashSet<ActionCall>,
+    utterances: usize,
+    seen_ids: HashSet<String>,
+    commits: u64,
+}
+
+impl Admission {
+    fn new(mission: Arc<Mission>) -> Admission {
+        Admission { mission, universe: HashSet::new(), utterances: 0, seen_ids: HashSet::new(), commits: 0 }
+    }
+
+    /// The new universe elements an utterance brings, or why it does not fit the mission.
+    fn new_elements(&self, u: &protocol::Utterance) -> Result<HashSet<ActionCall>, mission::ResolveError> {
+        let mut new = HashSet::new();
+        for p in u.steps().iter().flatten() {
+            for call in self.mission.resolve(p)? {
+                if !self.universe.contains(&call) {
+                    new.insert(call);
+                }
+            }
+        }
+        Ok(new)
+    }
+
+    fn admit(&mut self, u: &protocol::Utterance, id: Option<&str>) {
+        if let Ok(new) = self.new_elements(u) {
+            self.universe.extend(new);
+        }
+        self.utterances += 1;
+        if let Some(id) = id {
+            self.seen_ids.insert(id.to_string());
+        }
+    }
+}
+
 /// State shared by the ingest thread, the sampler pool and the async side.
 struct Shared {
-    missions: Mutex<HashMap<MissionName, Arc<Mutex<Live>>>>,
+    missions: Mutex<HashMap<MissionName, Arc<MissionHandle>>>,
     /// The latest summary of each mission, as JSON, for `plan` queries without waiting on a
     /// slice in progress.
     latest: Mutex<HashMap<MissionName, Arc<Vec<u8>>>>,
@@ -210,19 +258,24 @@ impl Shared {
         Ok(m)
     }
 
-    /// The live mission, created on first use.
-    fn live(&self, name: &MissionName) -> Result<Arc<Mutex<Live>>, (String, String)> {
+    /// The mission, created on first use.
+    fn handle(&self, name: &MissionName) -> Result<Arc<MissionHandle>, (String, String)> {
         let mut missions = self.missions.lock_robust();
-        if let Some(l) = missions.get(name) {
-            return Ok(l.clone());
+        if let Some(h) = missions.get(name) {
+            return Ok(h.clone());
         }
         if missions.len() >= self.config.limits.max_missions {
             return Err(("limit".into(), format!("this daemon already serves {} missions, its limit", missions.len())));
         }
         let def = self.definition(name).map_err(|e| ("mission".to_string(), format!("cannot load the mission definition: {e}")))?;
-        let live = Arc::new(Mutex::new(Live::new(name.clone(), def, self.config.sampling.clone())));
-        missions.insert(name.clone(), live.clone());
-        Ok(live)
+        let h = Arc::new(MissionHandle {
+            mission: def.clone(),
+            live: Mutex::new(Live::new(name.clone(), def, self.config.sampling.clone())),
+            inbox: Mutex::new(Vec::new()),
+            latest: Mutex::new(None),
+        });
+        missions.insert(name.clone(), h.clone());
+        Ok(h)
     }
 }
 
@@ -259,6 +312,7 @@ pub async fn run(config: Config, shutdown: impl Future<Output = ()>) -> Result<(
     }
 
     // Resume every journalled mission this daemon serves.
+    let mut admissions: HashMap<MissionName, Admission> = HashMap::new();
     for (name, rep) in replayed {
         let key = zenoh::key_expr::KeyExpr::try_from(format!("{}/{name}", keys::ROOT)).map_err(|e| anyhow!("{e}"))?;
         if !served.intersects(&key) {
@@ -267,21 +321,22 @@ pub async fn run(config: Config, shutdown: impl Future<Output = ()>) -> Result<(
         if rep.dropped_bytes > 0 {
             eprintln!("inferd: {name}: dropped a torn last journal record ({} bytes)", rep.dropped_bytes);
         }
-        let live = shared.live(&name).map_err(|(_, e)| anyhow!("{name}: {e}"))?;
-        let mut l = live.lock_robust();
+        let handle = shared.handle(&name).map_err(|(_, e)| anyhow!("{name}: {e}"))?;
+        let adm = admissions.entry(name.clone()).or_insert_with(|| Admission::new(handle.mission.clone()));
         for r in rep.records {
             match r {
                 Record::Utterance { id, label, utterance, .. } => {
-                    if let Err(e) = l.apply(&utterance, id.as_deref()) {
-                        eprintln!("inferd: {name}: journalled utterance no longer fits the mission: {e}");
+                    if let Err(e) = adm.new_elements(&utterance) {
+                        eprintln!("inferd: {name}: a journalled utterance no longer fits the mission: {e}");
                         continue;
                     }
-                    shared.record(RecEvent::Utterance { mission: name.to_string(), n: l.utterances(), label, text: utterance.to_string() });
+                    adm.admit(&utterance, id.as_deref());
+                    shared.record(RecEvent::Utterance { mission: name.to_string(), n: adm.utterances, label, text: utterance.to_string() });
+                    handle.inbox.lock_robust().push((utterance, id));
                 }
-                Record::Commit { seq, .. } => l.commits = l.commits.max(seq),
+                Record::Commit { seq, .. } => adm.commits = adm.commits.max(seq),
             }
         }
-        drop(l);
         shared.enqueue(&name);
     }
 
@@ -295,7 +350,7 @@ pub async fn run(config: Config, shutdown: impl Future<Output = ()>) -> Result<(
     let (in_tx, in_rx) = std::sync::mpsc::channel::<Inbound>();
     let ingest = {
         let shared = shared.clone();
-        std::thread::Builder::new().name("ingest".into()).spawn(move || ingest_loop(&shared, journal, in_rx))?
+        std::thread::Builder::new().name("ingest".into()).spawn(move || ingest_loop(&shared, journal, admissions, in_rx))?
     };
 
     let zerr = |e: zenoh::Error| anyhow!("zenoh: {e}");
@@ -426,14 +481,19 @@ fn route(
 /// An utterance accepted and about to be journalled.
 struct Staged {
     mission: MissionName,
-    live: Arc<Mutex<Live>>,
+    handle: Arc<MissionHandle>,
     msg: UtteranceMessage,
     key: String,
     payload: Vec<u8>,
     source: Option<String>,
 }
 
-fn ingest_loop(shared: &Shared, mut journal: Journal, rx: std::sync::mpsc::Receiver<Inbound>) {
+fn ingest_loop(
+    shared: &Shared,
+    mut journal: Journal,
+    mut admissions: HashMap<MissionName, Admission>,
+    rx: std::sync::mpsc::Receiver<Inbound>,
+) {
     while let Ok(first) = rx.recv() {
         // Group commit: take what is already waiting, journal it with one fsync per mission.
         let mut batch = vec![first];
@@ -445,11 +505,10 @@ fn ingest_loop(shared: &Shared, mut journal: Journal, rx: std::sync::mpsc::Recei
         }
         let mut staged: Vec<Staged> = Vec::new();
         let mut commits = Vec::new();
-        let mut batch_ids: HashSet<(MissionName, String)> = HashSet::new();
         for m in batch {
             match m {
                 Inbound::Utterance { key, mission, payload, source } => {
-                    if let Some(s) = stage(shared, key, mission, payload, source, &staged, &mut batch_ids) {
+                    if let Some(s) = stage(shared, &mut admissions, key, mission, payload, source, &staged) {
                         staged.push(s);
                     }
                 }
@@ -457,15 +516,13 @@ fn ingest_loop(shared: &Shared, mut journal: Journal, rx: std::sync::mpsc::Recei
             }
         }
         // Journal, mission by mission (records in arrival order within a mission).
-        let mut failed: HashSet<MissionName> = HashSet::new();
         let mut by_mission: Vec<(MissionName, Vec<Record>)> = Vec::new();
         let mut next_seq: HashMap<MissionName, u64> = HashMap::new();
         for s in &staged {
-            let base = *next_seq.entry(s.mission.clone()).or_insert_with(|| s.live.lock_robust().utterances() as u64);
-            let seq = base + 1;
-            next_seq.insert(s.mission.clone(), seq);
+            let seq = next_seq.entry(s.mission.clone()).or_insert_with(|| admissions[&s.mission].utterances as u64);
+            *seq += 1;
             let rec = Record::Utterance {
-                seq,
+                seq: *seq,
                 id: s.msg.id.clone(),
                 label: s.msg.label.clone(),
                 speaker: s.msg.speaker.clone(),
@@ -477,6 +534,7 @@ fn ingest_loop(shared: &Shared, mut journal: Journal, rx: std::sync::mpsc::Recei
                 None => by_mission.push((s.mission.clone(), vec![rec])),
             }
         }
+        let mut failed: HashSet<MissionName> = HashSet::new();
         for (m, records) in &by_mission {
             if let Err(e) = journal.append(m, records) {
                 failed.insert(m.clone());
@@ -485,22 +543,18 @@ fn ingest_loop(shared: &Shared, mut journal: Journal, rx: std::sync::mpsc::Recei
                 }
             }
         }
-        // Apply what is on disk, in order.
+        // What is on disk goes to its mission's inbox, in order.
         for s in staged.into_iter().filter(|s| !failed.contains(&s.mission)) {
-            let mut live = s.live.lock_robust();
-            if let Err(e) = live.apply(&s.msg.utterance, s.msg.id.as_deref()) {
-                // Checked before journalling; only a definition change could get here.
-                shared.error(&s.key, Some(&s.mission), "unknown_predicate", e.to_string(), &s.payload, s.source.clone());
-                continue;
-            }
-            let n = live.utterances();
-            drop(live);
-            shared.record(RecEvent::Utterance { mission: s.mission.to_string(), n, label: s.msg.label.clone(), text: s.msg.utterance.to_string() });
+            let adm = admissions.get_mut(&s.mission).expect("staged missions are admitted");
+            adm.admit(&s.msg.utterance, s.msg.id.as_deref());
+            let n = adm.utterances;
+            s.handle.inbox.lock_robust().push((s.msg.utterance.clone(), s.msg.id.clone()));
             shared.enqueue(&s.mission);
+            shared.record(RecEvent::Utterance { mission: s.mission.to_string(), n, label: s.msg.label.clone(), text: s.msg.utterance.to_string() });
         }
         for c in commits {
             if let Inbound::Commit { key, mission, payload, source, reply } = c {
-                let result = commit(shared, &mut journal, &key, &mission, &payload, source);
+                let result = commit(shared, &mut journal, &mut admissions, &key, &mission, &payload, source);
                 if let Some(r) = reply {
                     let _ = r.send(result);
                 }
@@ -512,12 +566,12 @@ fn ingest_loop(shared: &Shared, mut journal: Journal, rx: std::sync::mpsc::Recei
 /// Decodes and checks an utterance against its mission and the limits; errors are published.
 fn stage(
     shared: &Shared,
+    admissions: &mut HashMap<MissionName, Admission>,
     key: String,
     mission: MissionName,
     payload: Vec<u8>,
     source: Option<String>,
     staged: &[Staged],
-    batch_ids: &mut HashSet<(MissionName, String)>,
 ) -> Option<Staged> {
     let limits = shared.config.limits;
     let fail = |reason: &str, detail: String| {
@@ -534,39 +588,40 @@ fn stage(
     if msg.utterance.len() > limits.max_predicates_per_utterance {
         return fail("limit", format!("the utterance has {} predicates; the limit is {}", msg.utterance.len(), limits.max_predicates_per_utterance));
     }
-    let live = match shared.live(&mission) {
-        Ok(l) => l,
+    let handle = match shared.handle(&mission) {
+        Ok(h) => h,
         Err((reason, detail)) => return fail(&reason, detail),
     };
-    {
-        let l = live.lock_robust();
-        if let Some(id) = &msg.id {
-            if l.seen_ids.contains(id) || batch_ids.contains(&(mission.clone(), id.clone())) {
-                return None; // a replay of an utterance already accepted: idempotent
-            }
-        }
-        let pending = staged.iter().filter(|s| s.mission == mission).count();
-        if l.utterances() + pending >= limits.max_utterances_per_mission {
-            return fail("limit", format!("mission {mission} has {} utterances, its limit", l.utterances() + pending));
-        }
-        match l.model.preview(&msg.utterance) {
-            Ok(new) if l.model.universe_len() + new > limits.max_universe => {
-                return fail("limit", format!("the universe would grow to {} predicates; the limit is {}", l.model.universe_len() + new, limits.max_universe));
-            }
-            Ok(_) => {}
-            Err(e) => return fail("unknown_predicate", e.to_string()),
-        }
-    }
+    let adm = admissions.entry(mission.clone()).or_insert_with(|| Admission::new(handle.mission.clone()));
+    let in_batch: Vec<&Staged> = staged.iter().filter(|s| s.mission == mission).collect();
     if let Some(id) = &msg.id {
-        batch_ids.insert((mission.clone(), id.clone()));
+        if adm.seen_ids.contains(id) || in_batch.iter().any(|s| s.msg.id.as_ref() == Some(id)) {
+            return None; // a replay of an utterance already accepted: idempotent
+        }
     }
-    Some(Staged { mission, live, msg, key, payload, source })
+    if adm.utterances + in_batch.len() >= limits.max_utterances_per_mission {
+        return fail("limit", format!("mission {mission} has {} utterances, its limit", adm.utterances + in_batch.len()));
+    }
+    let mut new = match adm.new_elements(&msg.utterance) {
+        Ok(n) => n,
+        Err(e) => return fail("unknown_predicate", e.to_string()),
+    };
+    for s in &in_batch {
+        if let Ok(theirs) = adm.new_elements(&s.msg.utterance) {
+            new.extend(theirs);
+        }
+    }
+    if adm.universe.len() + new.len() > limits.max_universe {
+        return fail("limit", format!("the universe would grow to {} predicates; the limit is {}", adm.universe.len() + new.len(), limits.max_universe));
+    }
+    Some(Staged { mission, handle, msg, key, payload, source })
 }
 
 /// Commits the best plan or an operator's plan, after validating it.
 fn commit(
     shared: &Shared,
     journal: &mut Journal,
+    admissions: &mut HashMap<MissionName, Admission>,
     key: &str,
     mission: &MissionName,
     payload: &[u8],
@@ -580,21 +635,22 @@ fn commit(
         Ok(r) => r,
         Err(e) => return err(e.kind(), e.to_string()),
     };
-    let live = match shared.live(mission) {
-        Ok(l) => l,
+    let handle = match shared.handle(mission) {
+        Ok(h) => h,
         Err((reason, detail)) => return err(&reason, detail),
     };
-    let mut l = live.lock_robust();
-    let (plan, plan_source) = match (&req.plan, &l.latest) {
-        (Some(p), _) => (p.clone(), PlanSource::Operator),
-        (None, Some(s)) => (s.plan.clone(), PlanSource::Posterior),
+    let adm = admissions.entry(mission.clone()).or_insert_with(|| Admission::new(handle.mission.clone()));
+    let latest = handle.latest.lock_robust().as_ref().map(|s| (s.plan.clone(), s.utterances));
+    let (plan, plan_source, utterances) = match (&req.plan, latest) {
+        (Some(p), _) => (p.clone(), PlanSource::Operator, adm.utterances),
+        (None, Some((p, u))) => (p, PlanSource::Posterior, u),
         (None, None) => return err("no_plan", format!("mission {mission} has no posterior yet: send utterances first, or a plan")),
     };
     let mut steps: Vec<Vec<ActionCall>> = Vec::new();
     for step in plan.steps() {
         let mut calls = Vec::new();
         for p in step {
-            match l.mission.resolve(p) {
+            match handle.mission.resolve(p) {
                 Ok(c) if c.len() == 1 => calls.push(c.into_iter().next().unwrap()),
                 Ok(_) => return err("invalid_plan", format!("{p} stands for several actions; a committed plan names one")),
                 Err(e) => return err("unknown_predicate", e.to_string()),
@@ -604,16 +660,16 @@ fn commit(
             steps.push(calls);
         }
     }
-    let report = l.mission.task().ground().validate_steps(&StepPlan { steps: steps.clone() });
+    let report = handle.mission.task().ground().validate_steps(&StepPlan { steps: steps.clone() });
     if !report.is_valid() && !req.force {
         return err("invalid_plan", format!("not committed: {report}"));
     }
-    let seq = l.commits + 1;
+    let seq = adm.commits + 1;
     let at = now_ms();
     if let Err(e) = journal.append(mission, &[Record::Commit { seq, plan: plan.clone(), at_unix_ms: at }]) {
         return err("journal", format!("cannot journal the commit, so it was not made: {e}"));
     }
-    l.commits = seq;
+    adm.commits = seq;
     let committed = CommittedPlan {
         mission: mission.to_string(),
         seq,
@@ -623,11 +679,10 @@ fn commit(
         plan: plan.clone(),
         actions: steps.iter().map(|s| s.iter().map(ToString::to_string).collect()).collect(),
         report,
-        utterances: l.utterances(),
+        utterances,
         committed_at_unix_ms: at,
     };
-    let gantt = Gantt::of(&committed.plan, &committed.actions, &lane_order(&l.mission));
-    drop(l);
+    let gantt = Gantt::of(&committed.plan, &committed.actions, &lane_order(&handle.mission));
     shared.put(mission.key(Topic::Committed), &committed);
     shared.record(RecEvent::Committed { mission: mission.to_string(), committed: Box::new(committed.clone()), gantt });
     Ok(committed)
@@ -649,9 +704,16 @@ fn sampler_loop(shared: &Shared) {
                 q = shared.wake.wait(q).unwrap_or_else(|p| p.into_inner());
             }
         };
-        let Some(live) = shared.missions.lock_robust().get(&name).cloned() else { continue };
+        let Some(handle) = shared.missions.lock_robust().get(&name).cloned() else { continue };
         let slice = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            let mut l = live.lock_robust();
+            let arrived = std::mem::take(&mut *handle.inbox.lock_robust());
+            let mut l = handle.live.lock_robust();
+            for (u, id) in arrived {
+                // Admitted against the same mission already: it cannot fail here.
+                if let Err(e) = l.apply(&u, id.as_deref()) {
+                    eprintln!("inferd: {name}: {e}");
+                }
+            }
             let out = l.slice(&mix);
             (out, lane_order(&l.mission), l.sample_count)
         }));
@@ -661,6 +723,7 @@ fn sampler_loop(shared: &Shared) {
             continue;
         };
         if let Some(summary) = out.summary {
+            *handle.latest.lock_robust() = Some(summary.clone());
             let json = Arc::new(serde_json::to_vec(&summary).expect("summaries serialize"));
             shared.latest.lock_robust().insert(name.clone(), json.clone());
             let _ = shared.out.send(Out { key: name.key(Topic::Posterior), payload: json.as_ref().clone() });

@@ -1,0 +1,114 @@
+//! `inferd bench --live`: the daemon's latency and convergence targets, measured end to end
+//! over a real Zenoh session on loopback (an in-process daemon, a client session).
+//!
+//! For each corpus session (its own mission), utterances are put one by one at a chat-like
+//! pace; the latency of an utterance is the time from its put to the first summary that
+//! reflects it; convergence is the time from the last utterance's put to the first summary
+//! with R-hat below 1.05.
+
+use std::collections::HashMap;
+use std::path::Path;
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use anyhow::{Result, anyhow};
+use protocol::messages::PosteriorSummary;
+
+use crate::daemon::{self, Config};
+
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let i = ((sorted.len() as f64 - 1.0) * p).round() as usize;
+    sorted[i]
+}
+
+pub async fn run(mission_dir: &Path, sessions: usize, pace_ms: u64, seed: u64) -> Result<serde_json::Value> {
+    let mission = mission::Mission::load(mission_dir)?;
+    let corpus = crate::corpus::generate(&mission, sessions, seed).map_err(anyhow::Error::msg)?;
+    let journal = tempfile::tempdir()?;
+    let endpoint = format!("tcp/127.0.0.1:{}", bus::free_loopback_port());
+    let mut config = Config::embedded(journal.path().to_path_buf());
+    config.bus = bus::BusConfig::peer_listening(&endpoint);
+    config.definition = mission_dir.to_path_buf();
+    config.missions_root = None;
+    let (stop_tx, stop_rx) = tokio::sync::oneshot::channel::<()>();
+    let daemon = tokio::spawn(daemon::run(config, async move {
+        let _ = stop_rx.await;
+    }));
+    tokio::time::sleep(Duration::from_millis(500)).await;
+    let s = bus::open(&bus::BusConfig::peer_connecting(&endpoint)).await?;
+    // (mission → (utterances reflected, converged) first seen at)
+    let seen: Arc<Mutex<HashMap<(String, usize, bool), Instant>>> = Arc::default();
+    let sink = seen.clone();
+    let _sub = s
+        .declare_subscriber("huddle/*/posterior")
+        .callback(move |sample| {
+            if let Ok(x) = serde_json::from_slice::<PosteriorSummary>(&sample.payload().to_bytes()) {
+                let now = Instant::now();
+                let mut m = sink.lock().unwrap();
+                m.entry((x.mission.clone(), x.utterances, false)).or_insert(now);
+                if x.diagnostics.rhat.is_some_and(|r| r < 1.05) {
+                    m.entry((x.mission, x.utterances, true)).or_insert(now);
+                }
+            }
+        })
+        .await
+        .map_err(|e| anyhow!("{e}"))?;
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    let mut latencies = Vec::new();
+    let mut convergence = Vec::new();
+    let mut unconverged = 0;
+    let mut worst: Vec<(f64, usize, usize)> = Vec::new();
+    for (i, session) in corpus.iter().enumerate() {
+        let name = format!("bench-{i}");
+        let key = format!("huddle/{name}/utterance");
+        let mut sent = Vec::new();
+        for line in session.dialogue.lines() {
+            let t = Instant::now();
+            s.put(&key, line.utterance.to_string()).await.map_err(|e| anyhow!("{e}"))?;
+            sent.push(t);
+            tokio::time::sleep(Duration::from_millis(pace_ms)).await;
+        }
+        let n = sent.len();
+        // Wait for convergence (at most 10 s) after the last utterance.
+        let end = Instant::now() + Duration::from_secs(10);
+        while Instant::now() < end && !seen.lock().unwrap().contains_key(&(name.clone(), n, true)) {
+            tokio::time::sleep(Duration::from_millis(10)).await;
+        }
+        let m = seen.lock().unwrap();
+        for (k, t) in sent.iter().enumerate() {
+            // The first summary reflecting utterance k+1 (or a later one).
+            let first = (k + 1..=n).filter_map(|u| m.get(&(name.clone(), u, false))).min();
+            if let Some(at) = first {
+                let ms = at.duration_since(*t).as_secs_f64() * 1e3;
+                latencies.push(ms);
+                worst.push((ms, i, k));
+            }
+        }
+        match m.get(&(name.clone(), n, true)) {
+            Some(at) => convergence.push(at.duration_since(sent[n - 1]).as_secs_f64()),
+            None => unconverged += 1,
+        }
+    }
+    let _ = stop_tx.send(());
+    daemon.await??;
+    s.close().await.map_err(|e| anyhow!("{e}"))?;
+    latencies.sort_by(f64::total_cmp);
+    worst.sort_by(|a, b| b.0.total_cmp(&a.0));
+    worst.truncate(5);
+    convergence.sort_by(f64::total_cmp);
+    Ok(serde_json::json!({
+        "bench": "live",
+        "sessions": sessions,
+        "utterances": latencies.len(),
+        "pace_ms": pace_ms,
+        "latency_ms": { "p50": percentile(&latencies, 0.5), "p90": percentile(&latencies, 0.9), "p99": percentile(&latencies, 0.99), "max": latencies.last() },
+        "latency_target_p99_ms": 50.0,
+        "convergence_s": { "median": percentile(&convergence, 0.5), "p90": percentile(&convergence, 0.9), "max": convergence.last() },
+        "convergence_target_s": 2.0,
+        "sessions_not_converged_in_10_s": unconverged,
+        "slowest": worst.iter().map(|(ms, s, u)| serde_json::json!({"ms": ms, "session": s, "utterance": u + 1})).collect::<Vec<_>>(),
+    }))
+}
