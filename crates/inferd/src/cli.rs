@@ -88,8 +88,7 @@ pub struct RunArgs {
 
 impl RunArgs {
     pub fn config(&self) -> Result<crate::daemon::Config> {
-        let (rerun_urls, endpoints): (Vec<&String>, Vec<&String>) =
-            self.connect.iter().partition(|c| c.starts_with("rerun+") || c.starts_with("rerun://"));
+        let (rerun_urls, endpoints) = recording::split_connect(&self.connect);
         if rerun_urls.len() > 1 {
             bail!("one Rerun viewer to --connect to, not {}", rerun_urls.len());
         }
@@ -109,7 +108,7 @@ impl RunArgs {
         c.bus = bus::BusConfig {
             mode: self.mode,
             listen,
-            connect: endpoints.into_iter().cloned().collect(),
+            connect: endpoints,
             file: self.zenoh_config.clone(),
             user,
         };
@@ -118,7 +117,7 @@ impl RunArgs {
         c.missions_root = Some(self.missions_root.clone());
         c.rerun = crate::daemon::recording::RerunSinks {
             save: self.save.clone(),
-            connect: rerun_urls.first().map(|s| s.to_string()),
+            connect: rerun_urls.first().cloned(),
             serve: self.serve,
             recording_id: self.recording_id.clone(),
         };

@@ -330,3 +330,99 @@ mod decode_tests {
         assert!(CommitRequest::decode(b"({ST(rr,B)").is_err());
     }
 }
+
+// ---- the simulator's outputs ----
+
+/// What happened to an action in the simulator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SimEventKind {
+    /// The agent set off for the room.
+    Started,
+    /// The agent reached the room (or, for a crew, the doorway).
+    Arrived,
+    /// A crew is waiting at the doorway for the room's inspection.
+    Waiting,
+    /// The task is finished; its effects hold.
+    Done,
+    /// The action cannot be done; `detail` says why.
+    Blocked,
+}
+
+impl SimEventKind {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            SimEventKind::Started => "started",
+            SimEventKind::Arrived => "arrived",
+            SimEventKind::Waiting => "waiting",
+            SimEventKind::Done => "done",
+            SimEventKind::Blocked => "blocked",
+        }
+    }
+}
+
+/// Published on `huddle/<mission>/sim/<kind>`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SimEvent {
+    pub mission: String,
+    pub kind: SimEventKind,
+    /// Simulated seconds since the start.
+    pub time_s: f64,
+    pub agent: String,
+    /// The PDDL action, `(sendto-robot red_robot b)`.
+    pub action: String,
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub detail: String,
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SimOutcome {
+    /// Every action was done or reported blocked; nothing was left waiting.
+    Finished,
+    /// Actions were left waiting for something that will never happen.
+    Deadlock,
+    /// The simulated time limit was reached.
+    Timeout,
+}
+
+/// What one agent did.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AgentSummary {
+    pub agent: String,
+    pub actions_done: usize,
+    pub distance_m: f64,
+    pub busy_s: f64,
+    pub waiting_s: f64,
+}
+
+/// An action that could not be done, and why.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NotDone {
+    pub action: String,
+    pub reason: String,
+}
+
+/// Published on `huddle/<mission>/sim/report`, and printed by `robot-sim run --json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SimReport {
+    pub mission: String,
+    /// The committed plan's sequence number, when the plan came from the bus.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub plan_seq: Option<u64>,
+    pub outcome: SimOutcome,
+    /// Simulated seconds until the last action was done.
+    pub makespan_s: f64,
+    pub sim_seconds: f64,
+    /// Physics steps in which a crew overlapped a room not yet inspected (must be 0).
+    pub violations: u64,
+    pub actions: usize,
+    pub done: usize,
+    pub not_done: Vec<NotDone>,
+    pub goals_met: Vec<String>,
+    pub goals_unmet: Vec<String>,
+    pub agents: Vec<AgentSummary>,
+    /// Simulated seconds per wall-clock second.
+    pub real_time_factor: f64,
+}

@@ -23,10 +23,11 @@
 pub mod cli;
 mod engine;
 mod error;
-mod ground;
+pub mod ground;
 mod lower;
 pub mod model;
 mod plan;
+pub mod sim;
 mod syntax;
 mod task;
 

@@ -222,6 +222,11 @@ impl GroundTask {
         self.facts.show(&self.model, f)
     }
 
+    /// The goal, grounded.
+    pub fn goal_condition(&self) -> &GCond {
+        &self.goal
+    }
+
     // ---- the hot loop ----
 
     /// Whether a step plan of already-grounded actions is valid: the inference loop's check.

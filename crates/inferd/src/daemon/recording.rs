@@ -14,7 +14,6 @@
 //! so far), `wall_time`. Rerun's time is per thread, so all logging happens on one thread.
 
 use std::collections::BTreeSet;
-use std::path::PathBuf;
 use std::sync::mpsc;
 use std::thread::JoinHandle;
 
@@ -25,23 +24,7 @@ use rerun::blueprint::{
     TextLogView, TimePanel, TimeSeriesView, Vertical,
 };
 
-/// Where the recording goes.
-#[derive(Debug, Clone, Default)]
-pub struct RerunSinks {
-    pub save: Option<PathBuf>,
-    /// A running viewer, `rerun+http://127.0.0.1:9876/proxy`.
-    pub connect: Option<String>,
-    /// Serve gRPC on 127.0.0.1 at this port for viewers to join.
-    pub serve: Option<u16>,
-    /// Shared with another process's recording (the simulator's) to merge them.
-    pub recording_id: Option<String>,
-}
-
-impl RerunSinks {
-    pub fn any(&self) -> bool {
-        self.save.is_some() || self.connect.is_some() || self.serve.is_some()
-    }
-}
+pub use recording::RerunSinks;
 
 /// An action box of a Gantt chart.
 #[derive(Debug, Clone, PartialEq)]
@@ -122,7 +105,7 @@ impl Recorder {
         if !sinks.any() {
             return Ok(None);
         }
-        let rec = open(sinks)?;
+        let rec = recording::open(sinks)?;
         let (tx, rx) = mpsc::channel::<RecEvent>();
         let handle = std::thread::Builder::new()
             .name("rerun".into())
@@ -163,31 +146,6 @@ impl Recorder {
         drop(self.tx);
         let _ = self.handle.join();
     }
-}
-
-/// A recording stream with the requested sinks.
-pub fn open(sinks: &RerunSinks) -> Result<rerun::RecordingStream> {
-    use rerun::sink::LogSink;
-    let mut builder = rerun::RecordingStreamBuilder::new("huddle");
-    if let Some(id) = &sinks.recording_id {
-        builder = builder.recording_id(id.clone());
-    }
-    let mut parts: Vec<Box<dyn LogSink>> = Vec::new();
-    if let Some(path) = &sinks.save {
-        parts.push(Box::new(rerun::sink::FileSink::new(path.clone()).with_context(|| format!("cannot write {}", path.display()))?));
-    }
-    if let Some(url) = &sinks.connect {
-        let uri: rerun::external::re_uri::ProxyUri =
-            url.parse().with_context(|| format!("`{url}` is not a Rerun viewer URL (rerun+http://HOST:PORT/proxy)"))?;
-        parts.push(Box::new(rerun::sink::GrpcSink::new(uri)));
-    }
-    if let Some(port) = sinks.serve {
-        parts.push(Box::new(
-            rerun::grpc_server::GrpcServerSink::new("127.0.0.1", port, rerun::ServerOptions::default())
-                .context("cannot serve rerun gRPC")?,
-        ));
-    }
-    builder.set_sinks(parts).context("cannot open the rerun recording")
 }
 
 /// One tab per mission, laid out for an operator: the talk and the plan on top, the sampler

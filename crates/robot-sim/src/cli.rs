@@ -1,0 +1,324 @@
+//! The `robot-sim` command line.
+
+use std::future::Future;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use anyhow::{Context, Result, anyhow, bail};
+use clap::{Args, Parser, Subcommand};
+use mission::Mission;
+use protocol::keys::{MissionName, Topic};
+use protocol::messages::{CommittedPlan, SimEvent, SimReport};
+use validator::ActionCall;
+use zenoh::bytes::Encoding;
+
+use crate::scene::Scene;
+use crate::sim::{SimConfig, Simulation};
+
+#[derive(Parser, Debug)]
+#[command(name = "robot-sim", version, about = "Execute a committed plan with simulated robots and crews")]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Run a plan: from a file, or each plan committed on the bus.
+    Run(RunArgs),
+    /// Measure the real-time factor on a plan (JSON).
+    Bench(BenchArgs),
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct RunArgs {
+    /// The mission directory (its [world] section describes the building).
+    #[arg(long, default_value = "missions/rescue")]
+    pub mission: PathBuf,
+    /// A plan in the paper's notation (as `inferd infer` prints it), or committed-plan JSON.
+    #[arg(long, conflicts_with = "zenoh")]
+    pub plan: Option<PathBuf>,
+    /// Wait on the bus for committed plans (huddle/<name>/committed) and run them.
+    #[arg(long)]
+    pub zenoh: bool,
+    /// The mission's name on the bus (default: the mission's own name).
+    #[arg(long)]
+    pub name: Option<String>,
+    /// With --zenoh: keep running plans as they are committed, instead of exiting after one.
+    #[arg(long)]
+    pub keep: bool,
+    #[arg(long, value_enum, default_value_t = bus::Mode::Peer)]
+    pub mode: bus::Mode,
+    #[arg(long)]
+    pub listen: Vec<String>,
+    /// Zenoh endpoints (default tcp/127.0.0.1:7447, inferd's embedded peer), or a Rerun
+    /// viewer (rerun+http://HOST:PORT/proxy).
+    #[arg(long)]
+    pub connect: Vec<String>,
+    #[arg(long)]
+    pub zenoh_config: Option<PathBuf>,
+    #[arg(long)]
+    pub user: Option<String>,
+    /// Record the scene to this .rrd file.
+    #[arg(long)]
+    pub save: Option<PathBuf>,
+    /// Serve the recording over gRPC on 127.0.0.1 (default port 9877).
+    #[arg(long, num_args = 0..=1, default_missing_value = "9877")]
+    pub serve: Option<u16>,
+    /// Join this Rerun recording (the daemon's --recording-id) to share its timeline view.
+    #[arg(long)]
+    pub recording_id: Option<String>,
+    /// Pace the simulation to the wall clock.
+    #[arg(long)]
+    pub realtime: bool,
+    /// Print the final report as one JSON line.
+    #[arg(long)]
+    pub json: bool,
+    /// Physics step, seconds.
+    #[arg(long, default_value_t = 0.05)]
+    pub dt: f64,
+    /// Stop after this much simulated time.
+    #[arg(long, default_value_t = 3600.0)]
+    pub max_sim_seconds: f64,
+    /// Check actions against one of the mission's degraded specifications (e.g. pddl-2).
+    #[arg(long)]
+    pub condition: Option<String>,
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct BenchArgs {
+    #[arg(long, default_value = "missions/rescue")]
+    pub mission: PathBuf,
+    /// The plan (default: the rescue mission's example in missions/rescue/plans/full.plan).
+    #[arg(long)]
+    pub plan: Option<PathBuf>,
+}
+
+impl RunArgs {
+    pub fn sim_config(&self) -> SimConfig {
+        SimConfig { dt: self.dt, max_sim_seconds: self.max_sim_seconds, realtime: self.realtime, condition: self.condition.clone(), ..SimConfig::default() }
+    }
+
+    pub fn sinks(&self) -> recording::RerunSinks {
+        let (rerun_urls, _) = recording::split_connect(&self.connect);
+        recording::RerunSinks {
+            save: self.save.clone(),
+            connect: rerun_urls.first().cloned(),
+            serve: self.serve,
+            recording_id: self.recording_id.clone(),
+        }
+    }
+
+    pub fn bus(&self) -> Result<bus::BusConfig> {
+        let (_, mut endpoints) = recording::split_connect(&self.connect);
+        if endpoints.is_empty() && self.zenoh_config.is_none() {
+            endpoints.push(bus::DEFAULT_ENDPOINT.to_string());
+        }
+        let user = match &self.user {
+            Some(u) => {
+                let (n, p) = u.split_once(':').ok_or_else(|| anyhow!("--user is USER:PASSWORD"))?;
+                Some((n.to_string(), p.to_string()))
+            }
+            None => None,
+        };
+        Ok(bus::BusConfig { mode: self.mode, listen: self.listen.clone(), connect: endpoints, file: self.zenoh_config.clone(), user })
+    }
+}
+
+/// A plan from a file: committed-plan JSON (its PDDL actions), or the paper's notation
+/// resolved through the mission.
+pub fn load_plan(mission: &Mission, path: &Path) -> Result<(Vec<Vec<ActionCall>>, Option<u64>)> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    if text.trim_start().starts_with('{') {
+        let c: CommittedPlan = serde_json::from_str(&text).with_context(|| format!("{}: not a committed plan", path.display()))?;
+        return Ok((actions_of(&c)?, Some(c.seq)));
+    }
+    let plan: protocol::Plan = text.trim().parse().map_err(|e: protocol::NotationError| {
+        anyhow!(e.diagnostics().iter().map(|d| d.in_file(&path.display().to_string())).collect::<Vec<_>>().join("\n"))
+    })?;
+    Ok((resolve(mission, &plan)?, None))
+}
+
+pub fn actions_of(c: &CommittedPlan) -> Result<Vec<Vec<ActionCall>>> {
+    c.actions
+        .iter()
+        .map(|s| s.iter().map(|a| ActionCall::parse(a).map_err(|d| anyhow!("{a}: {}", d.message()))).collect())
+        .collect()
+}
+
+pub fn resolve(mission: &Mission, plan: &protocol::Plan) -> Result<Vec<Vec<ActionCall>>> {
+    let mut steps = Vec::new();
+    for step in plan.steps() {
+        let mut calls = Vec::new();
+        for p in step {
+            let mut c = mission.resolve(p).map_err(|e| anyhow!("{e}"))?;
+            if c.len() != 1 {
+                bail!("{p} stands for several actions; a plan to execute names one");
+            }
+            calls.push(c.remove(0));
+        }
+        if !calls.is_empty() {
+            steps.push(calls);
+        }
+    }
+    Ok(steps)
+}
+
+/// Runs one plan, logging the scene to `rec` and each event to `on_event`.
+pub fn simulate(
+    mission: &Mission,
+    name: &str,
+    plan: &[Vec<ActionCall>],
+    config: SimConfig,
+    rec: Option<recording::rerun::RecordingStream>,
+    mut on_event: impl FnMut(&SimEvent),
+) -> Result<SimReport> {
+    let mut sim = Simulation::new(mission, name, plan, config).map_err(anyhow::Error::msg)?;
+    let scene = rec.map(|r| Scene::new(r, name, &sim)).transpose()?;
+    let rooms = sim.building.rooms.clone();
+    let report = sim.run(
+        |e| {
+            if let Some(s) = &scene {
+                let _ = s.event(e);
+            }
+            on_event(e);
+        },
+        |f| {
+            if let Some(s) = &scene {
+                let _ = s.draw(&rooms, f);
+            }
+        },
+    );
+    if let Some(s) = scene {
+        s.report(&report)?;
+        s.finish();
+    }
+    Ok(report)
+}
+
+fn print_report(out: &mut impl Write, r: &SimReport, json: bool) -> Result<()> {
+    if json {
+        writeln!(out, "{}", serde_json::to_string(r)?)?;
+    } else {
+        writeln!(
+            out,
+            "{:?}: {}/{} actions done, makespan {:.0} s, {} violations, goals unmet: {}",
+            r.outcome,
+            r.done,
+            r.actions,
+            r.makespan_s,
+            r.violations,
+            if r.goals_unmet.is_empty() { "none".to_string() } else { r.goals_unmet.join(" ") }
+        )?;
+        for n in &r.not_done {
+            writeln!(out, "  not done: {} — {}", n.action, n.reason)?;
+        }
+    }
+    Ok(())
+}
+
+/// Runs the command until done or `shutdown`.
+pub async fn run(cli: Cli, shutdown: impl Future<Output = ()>, out: &mut (impl Write + Send)) -> Result<()> {
+    match cli.command {
+        Command::Run(a) => run_cmd(a, shutdown, out).await,
+        Command::Bench(b) => bench(b, out),
+    }
+}
+
+async fn run_cmd(a: RunArgs, shutdown: impl Future<Output = ()>, out: &mut (impl Write + Send)) -> Result<()> {
+    let mission = Arc::new(Mission::load(&a.mission).with_context(|| format!("cannot load {}", a.mission.display()))?);
+    let name = a.name.clone().unwrap_or_else(|| mission.name().to_string());
+    let name = MissionName::new(&name).map_err(|e| anyhow!("{e}"))?;
+    let sinks = a.sinks();
+    let rec = if sinks.any() { Some(recording::open(&sinks)?) } else { None };
+    if let Some(path) = &a.plan {
+        let (plan, seq) = load_plan(&mission, path)?;
+        let mut report = simulate(&mission, name.as_str(), &plan, a.sim_config(), rec, |_| {})?;
+        report.plan_seq = seq;
+        return print_report(out, &report, a.json);
+    }
+    if !a.zenoh {
+        bail!("give a --plan FILE, or --zenoh to take committed plans from the bus");
+    }
+    let session = bus::open(&a.bus()?).await?;
+    let sub = session.declare_subscriber(name.key(Topic::Committed)).await.map_err(|e| anyhow!("zenoh: {e}"))?;
+    tokio::pin!(shutdown);
+    loop {
+        let sample = tokio::select! {
+            _ = &mut shutdown => break,
+            s = sub.recv_async() => s.map_err(|e| anyhow!("zenoh: {e}"))?,
+        };
+        let committed: CommittedPlan = match serde_json::from_slice(&sample.payload().to_bytes()) {
+            Ok(c) => c,
+            Err(e) => {
+                eprintln!("robot-sim: ignoring a committed message that does not parse: {e}");
+                continue;
+            }
+        };
+        let plan = match actions_of(&committed) {
+            Ok(p) => p,
+            Err(e) => {
+                eprintln!("robot-sim: ignoring committed plan #{}: {e}", committed.seq);
+                continue;
+            }
+        };
+        let (tx, mut rx) = tokio::sync::mpsc::unbounded_channel::<SimEvent>();
+        let (m, n, cfg, r) = (mission.clone(), name.to_string(), a.sim_config(), rec.clone());
+        let job = tokio::task::spawn_blocking(move || simulate(&m, &n, &plan, cfg, r, |e| {
+            let _ = tx.send(e.clone());
+        }));
+        while let Some(e) = rx.recv().await {
+            let key = name.sim_key(e.kind.as_str());
+            let _ = session.put(key, serde_json::to_vec(&e)?).encoding(Encoding::APPLICATION_JSON).await;
+        }
+        let mut report = job.await??;
+        report.plan_seq = Some(committed.seq);
+        session
+            .put(name.sim_key("report"), serde_json::to_vec(&report)?)
+            .encoding(Encoding::APPLICATION_JSON)
+            .await
+            .map_err(|e| anyhow!("zenoh: {e}"))?;
+        print_report(out, &report, a.json)?;
+        if !a.keep {
+            break;
+        }
+    }
+    drop(sub);
+    session.close().await.map_err(|e| anyhow!("zenoh: {e}"))?;
+    drop(rec);
+    Ok(())
+}
+
+fn bench(b: BenchArgs, out: &mut impl Write) -> Result<()> {
+    let mission = Mission::load(&b.mission)?;
+    let path = b.plan.unwrap_or_else(|| b.mission.join("plans/full.plan"));
+    let (plan, _) = load_plan(&mission, &path)?;
+    let t = std::time::Instant::now();
+    let report = simulate(&mission, mission.name(), &plan, SimConfig::default(), None, |_| {})?;
+    let wall = t.elapsed().as_secs_f64();
+    writeln!(
+        out,
+        "{}",
+        serde_json::json!({
+            "bench": "robot-sim",
+            "plan": path.display().to_string(),
+            "actions": report.actions,
+            "sim_seconds": report.sim_seconds,
+            "wall_seconds": wall,
+            "real_time_factor": report.sim_seconds / wall,
+            "dt": SimConfig::default().dt,
+            "violations": report.violations,
+        })
+    )?;
+    Ok(())
+}
+
+/// Completes on SIGINT or SIGTERM.
+pub async fn shutdown_signal() {
+    let mut term = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()).expect("a SIGTERM handler");
+    tokio::select! {
+        _ = tokio::signal::ctrl_c() => {}
+        _ = term.recv() => {}
+    }
+}
