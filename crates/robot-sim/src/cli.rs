@@ -227,6 +227,7 @@ pub async fn run(cli: Cli, shutdown: impl Future<Output = ()>, out: &mut (impl W
 }
 
 async fn run_cmd(a: RunArgs, shutdown: impl Future<Output = ()>, out: &mut (impl Write + Send)) -> Result<()> {
+    let a = &a;
     let mission = Arc::new(Mission::load(&a.mission).with_context(|| format!("cannot load {}", a.mission.display()))?);
     let name = a.name.clone().unwrap_or_else(|| mission.name().to_string());
     let name = MissionName::new(&name).map_err(|e| anyhow!("{e}"))?;
@@ -242,7 +243,25 @@ async fn run_cmd(a: RunArgs, shutdown: impl Future<Output = ()>, out: &mut (impl
         bail!("give a --plan FILE, or --zenoh to take committed plans from the bus");
     }
     let session = bus::open(&a.bus()?).await?;
+    let reports = serve(&session, &mission, &name, a.sim_config(), rec, !a.keep, shutdown, |r| print_report(out, r, a.json)).await;
+    session.close().await.map_err(|e| anyhow!("zenoh: {e}"))?;
+    reports.map(|_| ())
+}
+
+/// Runs every plan committed on `huddle/<name>/committed` (just the first with `once`):
+/// events on `huddle/<name>/sim/<kind>`, the report on `huddle/<name>/sim/report`.
+pub async fn serve(
+    session: &zenoh::Session,
+    mission: &Arc<Mission>,
+    name: &MissionName,
+    config: SimConfig,
+    rec: Option<recording::rerun::RecordingStream>,
+    once: bool,
+    shutdown: impl Future<Output = ()>,
+    mut on_report: impl FnMut(&SimReport) -> Result<()>,
+) -> Result<Vec<SimReport>> {
     let sub = session.declare_subscriber(name.key(Topic::Committed)).await.map_err(|e| anyhow!("zenoh: {e}"))?;
+    let mut reports = Vec::new();
     tokio::pin!(shutdown);
     loop {
         let sample = tokio::select! {
@@ -264,10 +283,12 @@ async fn run_cmd(a: RunArgs, shutdown: impl Future<Output = ()>, out: &mut (impl
             }
         };
         let (tx, mut rx) = tokio::sync::mpsc::unbounded_channel::<SimEvent>();
-        let (m, n, cfg, r) = (mission.clone(), name.to_string(), a.sim_config(), rec.clone());
-        let job = tokio::task::spawn_blocking(move || simulate(&m, &n, &plan, cfg, r, |e| {
-            let _ = tx.send(e.clone());
-        }));
+        let (m, n, cfg, r) = (mission.clone(), name.to_string(), config.clone(), rec.clone());
+        let job = tokio::task::spawn_blocking(move || {
+            simulate(&m, &n, &plan, cfg, r, |e| {
+                let _ = tx.send(e.clone());
+            })
+        });
         while let Some(e) = rx.recv().await {
             let key = name.sim_key(e.kind.as_str());
             let _ = session.put(key, serde_json::to_vec(&e)?).encoding(Encoding::APPLICATION_JSON).await;
@@ -279,15 +300,13 @@ async fn run_cmd(a: RunArgs, shutdown: impl Future<Output = ()>, out: &mut (impl
             .encoding(Encoding::APPLICATION_JSON)
             .await
             .map_err(|e| anyhow!("zenoh: {e}"))?;
-        print_report(out, &report, a.json)?;
-        if !a.keep {
+        on_report(&report)?;
+        reports.push(report);
+        if once {
             break;
         }
     }
-    drop(sub);
-    session.close().await.map_err(|e| anyhow!("zenoh: {e}"))?;
-    drop(rec);
-    Ok(())
+    Ok(reports)
 }
 
 fn bench(b: BenchArgs, out: &mut impl Write) -> Result<()> {
