@@ -34,6 +34,9 @@ pub enum Command {
     Bench(BenchArgs),
     /// Run the live daemon: utterances in over Zenoh, posteriors out over Zenoh and to Rerun.
     Run(RunArgs),
+    /// The whole system on one machine: replay a conversation into the daemon, commit its
+    /// plan, execute it in the simulator, record everything to one .rrd.
+    Demo(crate::demo::DemoArgs),
 }
 
 /// `inferd run`. With no options: a peer on tcp/127.0.0.1:7447 serving every mission.
@@ -249,6 +252,10 @@ pub fn run(cli: Cli, out: &mut impl Write) -> Result<()> {
             let config = a.config()?;
             let rt = tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build()?;
             rt.block_on(crate::daemon::run(config, shutdown_signal()))
+        }
+        Command::Demo(a) => {
+            let rt = tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build()?;
+            rt.block_on(crate::demo::run(a, shutdown_signal(), out)).map(|_| ())
         }
     }
 }

@@ -14,6 +14,7 @@
 pub mod cli;
 pub mod corpus;
 pub mod daemon;
+pub mod demo;
 pub mod diagnostics;
 pub mod eval;
 pub mod kernel;

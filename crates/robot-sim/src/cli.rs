@@ -14,7 +14,7 @@ use validator::ActionCall;
 use zenoh::bytes::Encoding;
 
 use crate::scene::Scene;
-use crate::sim::{SimConfig, Simulation};
+use crate::sim::{Pace, SimConfig, Simulation};
 
 #[derive(Parser, Debug)]
 #[command(name = "robot-sim", version, about = "Execute a committed plan with simulated robots and crews")]
@@ -72,6 +72,9 @@ pub struct RunArgs {
     /// Pace the simulation to the wall clock.
     #[arg(long)]
     pub realtime: bool,
+    /// With --realtime: simulated seconds per wall-clock second.
+    #[arg(long, default_value_t = 1.0, requires = "realtime")]
+    pub speedup: f64,
     /// Print the final report as one JSON line.
     #[arg(long)]
     pub json: bool,
@@ -96,8 +99,12 @@ pub struct BenchArgs {
 }
 
 impl RunArgs {
+    pub fn pace(&self) -> Pace {
+        if self.realtime { Pace::WallClock { speedup: self.speedup.max(1e-3) } } else { Pace::FlatOut }
+    }
+
     pub fn sim_config(&self) -> SimConfig {
-        SimConfig { dt: self.dt, max_sim_seconds: self.max_sim_seconds, realtime: self.realtime, condition: self.condition.clone(), ..SimConfig::default() }
+        SimConfig { dt: self.dt, max_sim_seconds: self.max_sim_seconds, pace: self.pace(), condition: self.condition.clone(), ..SimConfig::default() }
     }
 
     pub fn sinks(&self) -> recording::RerunSinks {
@@ -249,7 +256,8 @@ async fn run_cmd(a: RunArgs, shutdown: impl Future<Output = ()>, out: &mut (impl
 }
 
 /// Runs every plan committed on `huddle/<name>/committed` (just the first with `once`):
-/// events on `huddle/<name>/sim/<kind>`, the report on `huddle/<name>/sim/report`.
+/// events on `huddle/<name>/sim/<kind>`, the report on `huddle/<name>/sim/report`. While it
+/// listens it holds the liveliness token `huddle/@daemons/robot-sim/<name>/<zid>`.
 pub async fn serve(
     session: &zenoh::Session,
     mission: &Arc<Mission>,
@@ -261,6 +269,11 @@ pub async fn serve(
     mut on_report: impl FnMut(&SimReport) -> Result<()>,
 ) -> Result<Vec<SimReport>> {
     let sub = session.declare_subscriber(name.key(Topic::Committed)).await.map_err(|e| anyhow!("zenoh: {e}"))?;
+    let _token = session
+        .liveliness()
+        .declare_token(format!("{}/robot-sim/{name}/{}", protocol::keys::DAEMONS, session.zid()))
+        .await
+        .map_err(|e| anyhow!("zenoh: {e}"))?;
     let mut reports = Vec::new();
     tokio::pin!(shutdown);
     loop {

@@ -29,8 +29,8 @@ pub struct SimConfig {
     pub dt: f64,
     /// Give up after this much simulated time.
     pub max_sim_seconds: f64,
-    /// Keep pace with the wall clock (for a live demo) instead of running flat out.
-    pub realtime: bool,
+    /// Run flat out, or keep pace with the wall clock (for a live demo).
+    pub pace: Pace,
     /// Call the frame observer every this many steps.
     pub frame_every: u64,
     /// Check actions against a degraded specification of the mission (a condition such as
@@ -38,9 +38,18 @@ pub struct SimConfig {
     pub condition: Option<String>,
 }
 
+/// How simulated time relates to the wall clock.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Pace {
+    /// As fast as the machine goes (headless runs, tests, benchmarks).
+    FlatOut,
+    /// `speedup` simulated seconds per wall-clock second (1 is real time).
+    WallClock { speedup: f64 },
+}
+
 impl Default for SimConfig {
     fn default() -> Self {
-        SimConfig { dt: 1.0 / 20.0, max_sim_seconds: 3_600.0, realtime: false, frame_every: 4, condition: None }
+        SimConfig { dt: 1.0 / 20.0, max_sim_seconds: 3_600.0, pace: Pace::FlatOut, frame_every: 4, condition: None }
     }
 }
 
@@ -414,8 +423,8 @@ impl Simulation {
                 let frame = self.frame();
                 on_frame(&frame);
             }
-            if self.config.realtime {
-                let ahead = self.time - wall.elapsed().as_secs_f64();
+            if let Pace::WallClock { speedup } = self.config.pace {
+                let ahead = self.time / speedup - wall.elapsed().as_secs_f64();
                 if ahead > 0.0 {
                     std::thread::sleep(std::time::Duration::from_secs_f64(ahead));
                 }

@@ -72,6 +72,9 @@ pub struct Config {
     pub missions_root: Option<PathBuf>,
     pub journal: PathBuf,
     pub rerun: RerunSinks,
+    /// An open recording to log into instead of opening `rerun`'s sinks: an embedding
+    /// process (`inferd demo`) shares one recording between the daemon and the simulator.
+    pub rerun_stream: Option<rerun::RecordingStream>,
     pub sampling: SamplingSettings,
     pub threads: usize,
     pub limits: Limits,
@@ -87,6 +90,7 @@ impl Config {
             missions_root: Some(PathBuf::from("missions")),
             journal,
             rerun: RerunSinks::default(),
+            rerun_stream: None,
             sampling: SamplingSettings::default(),
             threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
             limits: Limits::default(),
@@ -290,7 +294,7 @@ pub async fn run(config: Config, shutdown: impl Future<Output = ()>) -> Result<(
     // The bus first: if it cannot be joined, nothing else has been started.
     let session = bus::open(&config.bus).await?;
     let (out_tx, mut out_rx) = tokio::sync::mpsc::unbounded_channel::<Out>();
-    let recorder = Recorder::start(&config.rerun)?;
+    let recorder = Recorder::start(&config.rerun, config.rerun_stream.clone())?;
     let mut journal = Journal::open(&config.journal).with_context(|| format!("cannot open the journal in {}", config.journal.display()))?;
     let replayed = journal.replay().context("cannot replay the journal")?;
     let served = zenoh::key_expr::KeyExpr::try_from(config.missions.clone())

@@ -100,12 +100,13 @@ fn color_of(kind: &str) -> [u8; 3] {
 }
 
 impl Recorder {
-    /// Opens the sinks (none: no recorder).
-    pub fn start(sinks: &RerunSinks) -> Result<Option<Recorder>> {
-        if !sinks.any() {
-            return Ok(None);
-        }
-        let rec = recording::open(sinks)?;
+    /// Logs into `existing`, or else opens the sinks (none: no recorder).
+    pub fn start(sinks: &RerunSinks, existing: Option<rerun::RecordingStream>) -> Result<Option<Recorder>> {
+        let rec = match existing {
+            Some(rec) => rec,
+            None if sinks.any() => recording::open(sinks)?,
+            None => return Ok(None),
+        };
         let (tx, rx) = mpsc::channel::<RecEvent>();
         let handle = std::thread::Builder::new()
             .name("rerun".into())
