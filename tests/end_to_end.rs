@@ -98,11 +98,10 @@ async fn daemon_and_simulator_processes_carry_a_dialogue_over_zenoh_to_robots_th
     let n = dialogue.len();
     let end = Instant::now() + Duration::from_secs(60);
     let converged = loop {
-        if let Ok(x) = summaries.recv_timeout(Duration::from_millis(200)) {
-            if x.utterances == n && x.diagnostics.converged {
+        if let Ok(x) = summaries.recv_timeout(Duration::from_millis(200))
+            && x.utterances == n && x.diagnostics.converged {
                 break x;
             }
-        }
         assert!(Instant::now() < end, "no converged summary of all {n} utterances within 60 s");
     };
     assert!(converged.validation.as_ref().is_some_and(|v| v.is_valid()), "the best plan is valid: {:?}", converged.validation);

@@ -206,7 +206,7 @@ fn session(sc: &Scenario, name: &str, rng: &mut Pcg64) -> Session {
     // U1: bulk allocation of rooms to robots, every order lost; sometimes a room given to
     // the wrong robot (dropped later).
     if rng.random_bool(0.8) {
-        let mut set: Vec<Predicate> = (0..nr).flat_map(|r| robot_seq(r)).map(|a| p(&a)).collect();
+        let mut set: Vec<Predicate> = (0..nr).flat_map(&robot_seq).map(|a| p(&a)).collect();
         if nr > 1 && rng.random_bool(0.4) {
             let i = rng.random_range(0..set.len());
             let wrong = sc.robots.iter().find(|r| **r != set[i].args()[0]).unwrap().clone();
@@ -296,11 +296,10 @@ fn session(sc: &Scenario, name: &str, rng: &mut Pcg64) -> Session {
     }
     // Alternatives discussed and dropped: a room for the other robot, a patient for the
     // other crew, a task for an agent that cannot do it.
-    if nr > 1 && rng.random_bool(0.5) {
-        if let Some(a) = robot_seq(0).choose(rng) {
+    if nr > 1 && rng.random_bool(0.5)
+        && let Some(a) = robot_seq(0).choose(rng) {
             utts.push(vec![vec![sc.pred(&sc.robots[1], &a.room)]]);
         }
-    }
     if sc.medics.len() > 1 && rng.random_bool(0.5) {
         let medic_acts: Vec<&&Act> = crew_acts.iter().filter(|a| sc.medics.contains(&a.agent)).collect();
         if let Some(a) = medic_acts.choose(rng) {

@@ -713,14 +713,13 @@ impl PlanChecker {
         let mut start = 0;
         match base {
             Some(b) if b.known => {
-                if let Some(f) = b.failed_at {
-                    if f < from {
+                if let Some(f) = b.failed_at
+                    && f < from {
                         // Same first f+1 steps as a plan that fails at step f.
                         out.failed_at = Some(f);
                         out.states.extend_from_slice(&b.states);
                         return false;
                     }
-                }
                 let words_per = self.words(ground);
                 let have = b.states.len() / words_per; // boundaries known: 0..have
                 start = from.min(have.saturating_sub(1));

@@ -129,11 +129,10 @@ impl PaperPredicate {
                 if y == x || out.contains(&y) {
                     continue;
                 }
-                if let Some(sy) = p.step_of(y) {
-                    if p.size(sy) == 1 && sy.abs_diff(sx) <= 1 || sy == sx && p.size(sx) == 2 {
+                if let Some(sy) = p.step_of(y)
+                    && (p.size(sy) == 1 && sy.abs_diff(sx) <= 1 || sy == sx && p.size(sx) == 2) {
                         out.push(y);
                     }
-                }
             }
         }
         out
@@ -155,15 +154,14 @@ impl PaperPredicate {
                 }
                 None => {
                     // Only an insertion into the step `c` holds in `to` can make `to`.
-                    if let Some(j) = to.step_of(c) {
-                        if j < from.num_steps() {
+                    if let Some(j) = to.step_of(c)
+                        && j < from.num_steps() {
                             tmp.clone_from(from);
                             tmp.insert_into(c, j);
                             if tmp == to {
                                 total += 1.0 / (n * from.num_steps() as f64);
                             }
                         }
-                    }
                 }
             }
         }

@@ -46,13 +46,11 @@ async fn query_until(s: &zenoh::Session, key: &str, secs: u64, f: impl Fn(&Poste
     loop {
         if let Ok(replies) = s.get(key).timeout(Duration::from_secs(1)).await {
             while let Ok(r) = replies.recv_async().await {
-                if let Ok(sample) = r.result() {
-                    if let Ok(x) = serde_json::from_slice::<PosteriorSummary>(&sample.payload().to_bytes()) {
-                        if f(&x) {
+                if let Ok(sample) = r.result()
+                    && let Ok(x) = serde_json::from_slice::<PosteriorSummary>(&sample.payload().to_bytes())
+                        && f(&x) {
                             return x;
                         }
-                    }
-                }
             }
         }
         assert!(Instant::now() < end, "timed out querying {key}");

@@ -398,11 +398,10 @@ impl Mission {
             if self.is_wildcard(arg) {
                 continue;
             }
-            if let Some(objs) = self.objects_for(arg) {
-                if let [o] = objs.as_slice() {
+            if let Some(objs) = self.objects_for(arg)
+                && let [o] = objs.as_slice() {
                     used.used.entry(o.clone()).or_insert_with(|| arg.clone());
                 }
-            }
         }
     }
 

@@ -364,38 +364,35 @@ impl Simulation {
                                 continue;
                             }
                         }
-                        match self.agents[ag].path.front().copied() {
-                            Some(target) => {
-                                progress = true;
-                                let p = self.physics.position(ag);
-                                let d = [target[0] - p[0], target[1] - p[1]];
-                                let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
-                                if len < 0.05 {
-                                    self.agents[ag].path.pop_front();
-                                    let r = &self.building.rooms[room];
-                                    if target == r.outside && self.agents[ag].path.is_empty() {
-                                        // At the door: in if the room is inspected (robots always).
-                                        let e = self.event(SimEventKind::Arrived, i, "at the doorway".into());
+                        if let Some(target) = self.agents[ag].path.front().copied() {
+                            progress = true;
+                            let p = self.physics.position(ag);
+                            let d = [target[0] - p[0], target[1] - p[1]];
+                            let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
+                            if len < 0.05 {
+                                self.agents[ag].path.pop_front();
+                                let r = &self.building.rooms[room];
+                                if target == r.outside && self.agents[ag].path.is_empty() {
+                                    // At the door: in if the room is inspected (robots always).
+                                    let e = self.event(SimEventKind::Arrived, i, "at the doorway".into());
+                                    on_event(&e);
+                                    self.agents[ag].leg = Leg::AtDoor;
+                                    self.agents[ag].in_room = None;
+                                    if self.agents[ag].crew && !self.inspected[room] {
+                                        self.actions[i].state = ActionState::Active { waiting: true };
+                                        let e = self.event(SimEventKind::Waiting, i, format!("room {} is not inspected yet", r.name));
                                         on_event(&e);
-                                        self.agents[ag].leg = Leg::AtDoor;
-                                        self.agents[ag].in_room = None;
-                                        if self.agents[ag].crew && !self.inspected[room] {
-                                            self.actions[i].state = ActionState::Active { waiting: true };
-                                            let e = self.event(SimEventKind::Waiting, i, format!("room {} is not inspected yet", r.name));
-                                            on_event(&e);
-                                        }
-                                    } else if target == r.center && self.agents[ag].path.is_empty() {
-                                        self.agents[ag].in_room = Some(room);
-                                        self.begin_work(ag, i, &mut on_event);
                                     }
-                                    continue;
+                                } else if target == r.center && self.agents[ag].path.is_empty() {
+                                    self.agents[ag].in_room = Some(room);
+                                    self.begin_work(ag, i, &mut on_event);
                                 }
-                                let step = (self.spec.speed as f64 * dt) as f32;
-                                let k = step.min(len) / len;
-                                let moved = self.physics.steer(ag, [d[0] * k, d[1] * k]);
-                                self.agents[ag].distance += ((moved[0] * moved[0] + moved[1] * moved[1]).sqrt()) as f64;
+                                continue;
                             }
-                            None => {}
+                            let step = (self.spec.speed as f64 * dt) as f32;
+                            let k = step.min(len) / len;
+                            let moved = self.physics.steer(ag, [d[0] * k, d[1] * k]);
+                            self.agents[ag].distance += ((moved[0] * moved[0] + moved[1] * moved[1]).sqrt()) as f64;
                         }
                     }
                     _ => {}
@@ -419,7 +416,7 @@ impl Simulation {
                     trail.push(p);
                 }
             }
-            if steps % self.config.frame_every == 0 {
+            if steps.is_multiple_of(self.config.frame_every) {
                 let frame = self.frame();
                 on_frame(&frame);
             }

@@ -22,13 +22,9 @@ use crate::model::{DurationBound, DurationOp};
 
 /// Index of a ground action in a [`crate::GroundTask`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(Default)]
 pub struct ActionId(pub(crate) u32);
 
-impl Default for ActionId {
-    fn default() -> Self {
-        ActionId(0)
-    }
-}
 
 impl ActionId {
     pub fn index(self) -> usize {
@@ -178,11 +174,10 @@ pub(crate) fn happening(
     // 2. conditions, all in the state before the happening.
     for (i, e) in events.iter().enumerate() {
         let a = &actions[e.action.index()];
-        if let (EventKind::Start, Parts::Durative { duration, .. }) = (e.kind, &a.parts) {
-            if let Some(b) = duration.iter().find(|b| !duration_ok(b, e.duration, tolerance)) {
+        if let (EventKind::Start, Parts::Durative { duration, .. }) = (e.kind, &a.parts)
+            && let Some(b) = duration.iter().find(|b| !duration_ok(b, e.duration, tolerance)) {
                 return Err(Stop::Duration { event: i, bound: *b });
             }
-        }
         let p = part(a, e.kind);
         let m = &p.masks;
         let holds = if m.conjunctive {
@@ -222,13 +217,12 @@ pub(crate) fn happening(
     // 5. over-all conditions in the new state.
     for k in 0..s.invariants.len() {
         let (a, source) = s.invariants[k];
-        if let Parts::Durative { over_all, .. } = &actions[a.index()].parts {
-            if !s.holds(over_all) {
+        if let Parts::Durative { over_all, .. } = &actions[a.index()].parts
+            && !s.holds(over_all) {
                 let state = &s.state;
                 let failed = over_all.first_failure(&|f| Scratch::test(state, f)).cloned().unwrap_or(GCond::False);
                 return Err(Stop::Invariant { action: a, source, cond: failed });
             }
-        }
     }
     Ok(())
 }

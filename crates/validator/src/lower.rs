@@ -69,11 +69,11 @@ pub(crate) fn lower(
     let mut l = Lowerer { domain_src, problem_src, errors: Vec::new(), unsupported: Vec::new(), badly_typed: Vec::new() };
 
     let domain_name = domain.name().to_string();
-    if problem.domain().to_string() != domain_name {
+    if *problem.domain() != domain_name {
         let pos = problem_src.locate(None, problem.domain());
         l.errors.push(l.diag_at(true, pos, format!(
             "the problem is for domain `{}` but the domain file defines `{domain_name}`",
-            problem.domain().to_string()
+            problem.domain()
         )));
     }
 

@@ -295,12 +295,11 @@ fn section_diagnostics(source: &Source, define: &Sexp, kind: FileKind) -> Vec<Di
                 continue;
             }
         };
-        if outcome.is_err() {
-            if let Some(d) = keyword_diagnostic(source, section, head) {
+        if outcome.is_err()
+            && let Some(d) = keyword_diagnostic(source, section, head) {
                 diags.push(d);
                 continue;
             }
-        }
         match outcome {
             Ok(consumed) if slice[consumed..].trim().is_empty() => {}
             Ok(consumed) | Err(Some(consumed)) => diags.push(Diagnostic::new(

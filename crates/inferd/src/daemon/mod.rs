@@ -454,8 +454,8 @@ fn route(
     reply: Option<tokio::sync::oneshot::Sender<Result<CommittedPlan, ErrorMessage>>>,
 ) {
     let bad = |detail: String, mission: Option<&MissionName>| {
-        let e = shared.error(&key, mission, "bad_key", detail, &payload, source.clone());
-        e
+        
+        shared.error(&key, mission, "bad_key", detail, &payload, source.clone())
     };
     if zenoh::key_expr::nonwild_keyexpr::new(key.as_str()).is_err() {
         let e = bad(format!("`{key}` is a wildcard key expression; put on one mission's key"), None);
@@ -598,11 +598,10 @@ fn stage(
     };
     let adm = admissions.entry(mission.clone()).or_insert_with(|| Admission::new(handle.mission.clone()));
     let in_batch: Vec<&Staged> = staged.iter().filter(|s| s.mission == mission).collect();
-    if let Some(id) = &msg.id {
-        if adm.seen_ids.contains(id) || in_batch.iter().any(|s| s.msg.id.as_ref() == Some(id)) {
+    if let Some(id) = &msg.id
+        && (adm.seen_ids.contains(id) || in_batch.iter().any(|s| s.msg.id.as_ref() == Some(id))) {
             return None; // a replay of an utterance already accepted: idempotent
         }
-    }
     if adm.utterances + in_batch.len() >= limits.max_utterances_per_mission {
         return fail("limit", format!("mission {mission} has {} utterances, its limit", adm.utterances + in_batch.len()));
     }
