@@ -59,3 +59,13 @@ pub fn rrd_entities(path: &std::path::Path) -> std::collections::BTreeSet<String
         .map(|w| w.trim_end_matches(|c: char| !c.is_alphanumeric() && c != '_').to_string())
         .collect()
 }
+
+/// The `zenohd` 1.10 router that `scripts/test.sh` installs from crates.io (and caches).
+pub fn zenohd() -> PathBuf {
+    let p = std::env::var_os("HUDDLE_ZENOHD").map(PathBuf::from).unwrap_or_else(|| {
+        let home = std::env::var_os("HOME").map(PathBuf::from).unwrap_or_default();
+        home.join(".cache/huddle/zenohd-1.10.2/bin/zenohd")
+    });
+    assert!(p.exists(), "{} not found: run the tests with scripts/test.sh, which installs zenohd 1.10.2", p.display());
+    p
+}

@@ -16,6 +16,9 @@ pub const DEFAULT_ENDPOINT: &str = "tcp/127.0.0.1:7447";
 pub enum Mode {
     Peer,
     Client,
+    /// A router other sessions connect to as clients (tests and small deployments; in the
+    /// field this is `zenohd`).
+    Router,
 }
 
 /// Where and how to join the bus.
@@ -40,6 +43,11 @@ impl BusConfig {
     /// A peer that connects to `endpoint` and listens on an ephemeral loopback port.
     pub fn peer_connecting(endpoint: &str) -> Self {
         BusConfig { mode: Mode::Peer, listen: Vec::new(), connect: vec![endpoint.to_string()], file: None, user: None }
+    }
+
+    /// A router listening on `listen`.
+    pub fn router_listening(listen: &str) -> Self {
+        BusConfig { mode: Mode::Router, listen: vec![listen.to_string()], connect: Vec::new(), file: None, user: None }
     }
 
     pub fn client_of(endpoint: &str) -> Self {
@@ -69,12 +77,13 @@ pub fn zenoh_config(b: &BusConfig) -> Result<zenoh::Config, BusError> {
     let mode = match b.mode {
         Mode::Peer => "\"peer\"",
         Mode::Client => "\"client\"",
+        Mode::Router => "\"router\"",
     };
     set(&mut c, "mode", mode)?;
     set(&mut c, "scouting/multicast/enabled", "false")?;
     let json = |v: &[String]| serde_json::to_string(v).expect("strings serialize");
     match b.mode {
-        Mode::Peer => {
+        Mode::Peer | Mode::Router => {
             // Zenoh's peer default listens on every interface; stay on loopback unless told.
             let listen = if b.listen.is_empty() { vec!["tcp/127.0.0.1:0".to_string()] } else { b.listen.clone() };
             set(&mut c, "listen/endpoints", &json(&listen))?;

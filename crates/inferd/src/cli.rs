@@ -48,7 +48,7 @@ pub struct RunArgs {
     /// A mission named M uses the definition in DIR/M when that has a mission.toml.
     #[arg(long, default_value = "missions")]
     pub missions_root: PathBuf,
-    /// Which missions to serve: a key expression over huddle/<mission> (e.g. "huddle/a*").
+    /// Which missions to serve: a key expression over huddle/<mission> (e.g. "huddle/alpha-$*" for every mission whose name starts with alpha-).
     #[arg(long, default_value = "huddle/*")]
     pub missions: String,
     /// Zenoh mode: a peer (embedded default) or a client of a router.

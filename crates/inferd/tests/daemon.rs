@@ -224,6 +224,84 @@ async fn every_kind_of_bad_input_gets_an_error_and_changes_nothing() {
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn every_limit_is_enforced_with_an_error_that_names_it_and_keeps_what_was_accepted() {
+    let d = Daemon::start(|c| {
+        c.limits.max_predicates_per_utterance = 3;
+        c.limits.max_utterances_per_mission = 3;
+        c.limits.max_missions = 2;
+        c.limits.max_universe = 5;
+    })
+    .await;
+    let s = d.client().await;
+    let errors: Inbox<ErrorMessage> = inbox(&s, "huddle/**/errors").await;
+    let summaries: Inbox<PosteriorSummary> = inbox(&s, "huddle/*/posterior").await;
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    // (key, payload, the error's detail must contain this; None: accepted)
+    let cases: &[(&str, &str, Option<&str>)] = &[
+        ("huddle/alpha/utterance", "({ST(rr,A), ST(rr,B), ST(rr,C), ST(rr,D)})", Some("the limit is 3")),
+        ("huddle/alpha/utterance", "({ST(rr,A), ST(rr,B)}, {ST(rr,C)})", None),
+        ("huddle/alpha/utterance", "({ST(br,E), ST(br,F)}, {ST(br,G), ST(br,H)})", Some("the limit is 3")),
+        ("huddle/alpha/utterance", "({ST(br,E), ST(br,F)}, {ST(br,G)})", Some("the universe would grow to 6 predicates; the limit is 5")),
+        ("huddle/alpha/utterance", "({ST(br,E), ST(br,F)})", None),
+        ("huddle/alpha/utterance", "({ST(rr,A)})", None),
+        ("huddle/alpha/utterance", "({ST(rr,B)})", Some("has 3 utterances, its limit")),
+        ("huddle/beta/utterance", "({ST(rr,B)})", None),
+        ("huddle/gamma/utterance", "({ST(rr,B)})", Some("already serves 2 missions")),
+    ];
+    for (key, payload, refusal) in cases {
+        put(&s, key, payload).await;
+        let mission = protocol::keys::parse(key).unwrap().0.to_string();
+        match refusal {
+            Some(want) => {
+                let e = errors.wait_for(want, Duration::from_secs(5), |e| e.key == *key).await;
+                assert_eq!(e.reason, "limit", "{key} {payload}: {e:?}");
+                assert!(e.detail.contains(want), "{key} {payload}: {}", e.detail);
+            }
+            None => {
+                let _ = summaries.wait_for(payload, Duration::from_secs(10), |x| x.mission == mission && x.diagnostics.samples > 0).await;
+            }
+        }
+    }
+    // What was accepted is all there: three utterances of alpha, one of beta, none of gamma.
+    assert_eq!(d.journal_lines("alpha"), 3);
+    assert_eq!(d.journal_lines("beta"), 1);
+    assert_eq!(d.journal_lines("gamma"), 0);
+    let replies = s.get("huddle/alpha/plan").timeout(Duration::from_secs(5)).await.unwrap();
+    let alpha: PosteriorSummary = serde_json::from_slice(&replies.recv_async().await.unwrap().result().unwrap().payload().to_bytes()).unwrap();
+    assert_eq!(alpha.utterances, 3);
+    assert_eq!(alpha.marginals.len(), 5, "the universe stopped at its limit");
+    s.close().await.unwrap();
+    d.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_full_disk_refuses_utterances_with_an_error_and_takes_them_again_when_space_returns() {
+    let d = Daemon::start(|_| {}).await;
+    // The kernel's "disk full": every write to /dev/full fails with ENOSPC.
+    let path = d.journal.path().join("delta.journal");
+    std::os::unix::fs::symlink("/dev/full", &path).unwrap();
+    let s = d.client().await;
+    let errors: Inbox<ErrorMessage> = inbox(&s, "huddle/delta/errors").await;
+    let summaries: Inbox<PosteriorSummary> = inbox(&s, "huddle/*/posterior").await;
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    put(&s, "huddle/delta/utterance", r#"{"id":"d1","utterance":[["ST(rr,B)"]]}"#).await;
+    let e = errors.wait_for("the journal error", Duration::from_secs(10), |e| e.reason == "journal").await;
+    assert!(e.detail.contains("not accepted") && e.detail.to_lowercase().contains("space"), "{}", e.detail);
+    assert!(e.payload.contains("d1"), "the error carries the refused input");
+    // Other missions, on other files, go on.
+    put(&s, "huddle/echo/utterance", "({ST(br,G)})").await;
+    summaries.wait_for("echo's summary", Duration::from_secs(10), |x| x.mission == "echo" && x.utterances == 1).await;
+    assert!(summaries.drain().iter().all(|x| x.mission != "delta"), "nothing refused is reflected");
+    // Space returns: the same utterance (its sender saw the error) is taken, once.
+    std::fs::remove_file(&path).unwrap();
+    put(&s, "huddle/delta/utterance", r#"{"id":"d1","utterance":[["ST(rr,B)"]]}"#).await;
+    summaries.wait_for("delta's summary", Duration::from_secs(10), |x| x.mission == "delta" && x.utterances == 1).await;
+    assert_eq!(d.journal_lines("delta"), 1);
+    s.close().await.unwrap();
+    d.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_replayed_utterance_id_is_applied_once() {
     let d = Daemon::start(|_| {}).await;
     let s = d.client().await;

@@ -46,7 +46,8 @@ pub struct Replayed {
 #[derive(Debug)]
 pub struct Journal {
     dir: PathBuf,
-    files: BTreeMap<MissionName, File>,
+    /// Open journals and the length of their intact prefix.
+    files: BTreeMap<MissionName, (File, u64)>,
 }
 
 impl Journal {
@@ -80,13 +81,18 @@ impl Journal {
         Ok(out)
     }
 
-    /// Appends records and fsyncs them: when this returns Ok they survive a crash.
+    /// Appends records and fsyncs them: when this returns Ok they survive a crash. When it
+    /// fails (a full disk, an I/O error) the file is cut back to what it held before, so a
+    /// partly written record never sits in front of later good ones; if even that fails the
+    /// file is closed and reopened on the next append, and replay drops the torn tail.
     pub fn append(&mut self, mission: &MissionName, records: &[Record]) -> std::io::Result<()> {
         let path = self.path(mission);
-        let file = match self.files.entry(mission.clone()) {
+        let (file, len) = match self.files.entry(mission.clone()) {
             std::collections::btree_map::Entry::Occupied(e) => e.into_mut(),
             std::collections::btree_map::Entry::Vacant(e) => {
-                e.insert(OpenOptions::new().create(true).append(true).open(&path)?)
+                let f = OpenOptions::new().create(true).append(true).open(&path)?;
+                let len = f.metadata()?.len();
+                e.insert((f, len))
             }
         };
         let mut buf = Vec::new();
@@ -96,8 +102,18 @@ impl Journal {
             buf.extend_from_slice(&json);
             buf.push(b'\n');
         }
-        file.write_all(&buf)?;
-        file.sync_data()
+        match file.write_all(&buf).and_then(|()| file.sync_data()) {
+            Ok(()) => {
+                *len += buf.len() as u64;
+                Ok(())
+            }
+            Err(e) => {
+                if file.set_len(*len).and_then(|()| file.sync_data()).is_err() {
+                    self.files.remove(mission);
+                }
+                Err(e)
+            }
+        }
     }
 }
 

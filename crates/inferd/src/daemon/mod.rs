@@ -298,7 +298,7 @@ pub async fn run(config: Config, shutdown: impl Future<Output = ()>) -> Result<(
     let mut journal = Journal::open(&config.journal).with_context(|| format!("cannot open the journal in {}", config.journal.display()))?;
     let replayed = journal.replay().context("cannot replay the journal")?;
     let served = zenoh::key_expr::KeyExpr::try_from(config.missions.clone())
-        .map_err(|e| anyhow!("--missions {}: {e}", config.missions))?;
+        .map_err(|e| anyhow!("--missions {}: {e} (a key expression: `huddle/*`, or `huddle/alpha-$*` for names starting with alpha-)", config.missions))?;
 
     let shared = Arc::new(Shared {
         missions: Mutex::new(HashMap::new()),

@@ -1,0 +1,308 @@
+//! Faults, with the daemon as a real process: a torn journal record after a crash, the link to
+//! the router dropping and coming back, and a router that refuses an unauthorised commit.
+
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use protocol::messages::{CommittedPlan, PosteriorSummary};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// A daemon process, killed if the test ends without stopping it.
+struct Proc(Child);
+
+impl Drop for Proc {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+impl Proc {
+    fn signal(&self, sig: &str) {
+        assert!(Command::new("kill").args([sig, &self.0.id().to_string()]).status().unwrap().success());
+    }
+
+    /// Stops it with SIGTERM and returns what it wrote on stderr.
+    fn stop(mut self) -> String {
+        self.signal("-TERM");
+        let status = self.0.wait().unwrap();
+        let mut err = String::new();
+        if let Some(mut e) = self.0.stderr.take() {
+            e.read_to_string(&mut err).unwrap();
+        }
+        assert!(status.success(), "inferd exits 0 on SIGTERM, not {status}: {err}");
+        err
+    }
+}
+
+fn inferd(journal: &Path, bus_args: &[&str]) -> Proc {
+    Proc(
+        Command::new(env!("CARGO_BIN_EXE_inferd"))
+            .args(["run", "--journal", journal.to_str().unwrap(), "--mission", root().join("missions/rescue").to_str().unwrap()])
+            .args(bus_args)
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("start inferd"),
+    )
+}
+
+fn utterance(i: usize) -> String {
+    let rooms = ["A", "B", "C", "D", "E", "F", "G", "H"];
+    serde_json::json!({ "id": format!("u{i}"), "utterance": [[format!("ST(rr,{})", rooms[i % 8])]] }).to_string()
+}
+
+/// Every summary put on `key`, as it arrives.
+async fn summaries(s: &zenoh::Session, key: &str) -> (std::sync::mpsc::Receiver<PosteriorSummary>, zenoh::pubsub::Subscriber<()>) {
+    let (tx, rx) = std::sync::mpsc::channel();
+    let sub = s
+        .declare_subscriber(key)
+        .callback(move |x| {
+            if let Ok(v) = serde_json::from_slice(&x.payload().to_bytes()) {
+                let _ = tx.send(v);
+            }
+        })
+        .await
+        .unwrap();
+    (rx, sub)
+}
+
+fn wait(rx: &std::sync::mpsc::Receiver<PosteriorSummary>, secs: u64, what: &str, f: impl Fn(&PosteriorSummary) -> bool) -> PosteriorSummary {
+    let end = Instant::now() + Duration::from_secs(secs);
+    loop {
+        if let Ok(s) = rx.recv_timeout(Duration::from_millis(50)) {
+            if f(&s) {
+                return s;
+            }
+        }
+        assert!(Instant::now() < end, "timed out waiting for {what}");
+    }
+}
+
+/// The daemon's current summary of `mission`, asked for until it satisfies `f`.
+async fn query_until(s: &zenoh::Session, mission: &str, secs: u64, f: impl Fn(&PosteriorSummary) -> bool) -> PosteriorSummary {
+    let end = Instant::now() + Duration::from_secs(secs);
+    loop {
+        if let Ok(replies) = s.get(format!("huddle/{mission}/plan")).timeout(Duration::from_secs(1)).await {
+            while let Ok(r) = replies.recv_async().await {
+                if let Ok(x) = r.result().map(|x| serde_json::from_slice::<PosteriorSummary>(&x.payload().to_bytes())) {
+                    if let Ok(x) = x.as_ref() {
+                        if f(x) {
+                            return x.clone();
+                        }
+                    }
+                }
+            }
+        }
+        assert!(Instant::now() < end, "timed out asking huddle/{mission}/plan");
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+}
+
+/// Waits for the daemon's liveliness token.
+async fn wait_alive(s: &zenoh::Session) {
+    let end = Instant::now() + Duration::from_secs(30);
+    loop {
+        let replies = s.liveliness().get("huddle/@daemons/inferd/*").timeout(Duration::from_millis(500)).await.unwrap();
+        if replies.recv_async().await.is_ok() {
+            return;
+        }
+        assert!(Instant::now() < end, "the daemon never came up");
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+}
+
+fn journal_ids(path: &Path) -> Vec<String> {
+    std::fs::read_to_string(path)
+        .unwrap_or_default()
+        .lines()
+        .filter_map(|l| l.split_once(' ').and_then(|(_, j)| serde_json::from_str::<serde_json::Value>(j).ok()))
+        .filter_map(|v| v["id"].as_str().map(str::to_string))
+        .collect()
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_record_torn_by_a_crash_is_dropped_on_restart_and_nothing_before_it_is_lost() {
+    let journal = tempfile::tempdir().unwrap();
+    let endpoint = format!("tcp/127.0.0.1:{}", bus::free_loopback_port());
+    let daemon = inferd(journal.path(), &["--listen", &endpoint]);
+    tokio::time::sleep(Duration::from_millis(800)).await;
+    let s = bus::open(&bus::BusConfig::peer_connecting(&endpoint)).await.unwrap();
+    let (rx, _sub) = summaries(&s, "huddle/tango/posterior").await;
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    for i in 0..4 {
+        s.put("huddle/tango/utterance", utterance(i)).await.unwrap();
+    }
+    wait(&rx, 20, "four utterances", |x| x.utterances == 4);
+    daemon.signal("-KILL");
+    drop(daemon);
+
+    // What a SIGKILL in the middle of writing the last record leaves: half a line.
+    let path = journal.path().join("tango.journal");
+    let bytes = std::fs::read(&path).unwrap();
+    let last_start = bytes[..bytes.len() - 1].iter().rposition(|&b| b == b'\n').unwrap() + 1;
+    let torn = last_start + (bytes.len() - last_start) / 2;
+    std::fs::write(&path, &bytes[..torn]).unwrap();
+
+    let daemon = inferd(journal.path(), &["--listen", &endpoint]);
+    let resumed = query_until(&s, "tango", 30, |x| x.utterances > 0).await;
+    assert_eq!(resumed.utterances, 3, "the three intact records, and not the torn fourth");
+    assert_eq!(journal_ids(&path), ["u0", "u1", "u2"], "the torn tail was cut off the file");
+    // The sender never saw u3 reflected; it sends it again, and everything once more for luck.
+    for i in 0..5 {
+        s.put("huddle/tango/utterance", utterance(i)).await.unwrap();
+    }
+    query_until(&s, "tango", 30, |x| x.utterances == 5).await;
+    assert_eq!(journal_ids(&path), ["u0", "u1", "u2", "u3", "u4"]);
+    s.close().await.unwrap();
+    let stderr = daemon.stop();
+    assert!(stderr.contains("tango: dropped a torn last journal record"), "the drop is reported: {stderr}");
+}
+
+async fn router(port: u16, acl: Option<&Path>) -> zenoh::Session {
+    let mut b = bus::BusConfig::router_listening(&format!("tcp/127.0.0.1:{port}"));
+    let mut config = match acl {
+        Some(users) => {
+            b.file = Some(root().join("deploy/zenohd-acl.json5"));
+            let mut c = bus::zenoh_config(&b).unwrap();
+            c.insert_json5("transport/auth/usrpwd/dictionary_file", &serde_json::to_string(users.to_str().unwrap()).unwrap()).unwrap();
+            c
+        }
+        None => bus::zenoh_config(&b).unwrap(),
+    };
+    // A restarted router rebinds its port at once, as zenohd does after a crash.
+    config.insert_json5("listen/exit_on_failure", "true").unwrap();
+    let end = Instant::now() + Duration::from_secs(10);
+    loop {
+        match zenoh::open(config.clone()).await {
+            Ok(s) => return s,
+            Err(e) if Instant::now() < end => {
+                eprintln!("router not up yet: {e}");
+                tokio::time::sleep(Duration::from_millis(200)).await;
+            }
+            Err(e) => panic!("cannot start the router: {e}"),
+        }
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_link_to_the_router_drops_and_comes_back_and_nothing_is_lost_or_applied_twice() {
+    let journal = tempfile::tempdir().unwrap();
+    let port = bus::free_loopback_port();
+    let endpoint = format!("tcp/127.0.0.1:{port}");
+    let r = router(port, None).await;
+    let daemon = inferd(journal.path(), &["--mode", "client", "--connect", &endpoint]);
+    let s = bus::open(&bus::BusConfig::client_of(&endpoint)).await.unwrap();
+    let (rx, _sub) = summaries(&s, "huddle/lima/posterior").await;
+    wait_alive(&s).await;
+    for i in 0..3 {
+        s.put("huddle/lima/utterance", utterance(i)).await.unwrap();
+    }
+    wait(&rx, 20, "three utterances", |x| x.utterances == 3);
+
+    // The router goes away, and with it every link.
+    r.close().await.unwrap();
+    tokio::time::sleep(Duration::from_secs(2)).await;
+    let r = router(port, None).await;
+    let back = Instant::now();
+    // The clients reconnect on their own; the subscriber on the daemon's side resumes. The
+    // sender, unsure what got through, replays everything with the same ids, plus two more.
+    let end = Instant::now() + Duration::from_secs(60);
+    let last = loop {
+        for i in 0..5 {
+            let _ = s.put("huddle/lima/utterance", utterance(i)).await;
+        }
+        if let Ok(x) = rx.recv_timeout(Duration::from_millis(500)) {
+            if x.utterances == 5 {
+                break x;
+            }
+        }
+        assert!(Instant::now() < end, "the daemon never took utterances again after the router came back");
+    };
+    eprintln!("reconnected and reflected {:?} after the router came back", back.elapsed());
+    assert_eq!(last.utterances, 5);
+    tokio::time::sleep(Duration::from_millis(500)).await;
+    assert!(rx.try_iter().all(|x| x.utterances == 5), "replayed ids are applied once");
+    assert_eq!(journal_ids(&journal.path().join("lima.journal")), ["u0", "u1", "u2", "u3", "u4"]);
+    s.close().await.unwrap();
+    daemon.stop();
+    r.close().await.unwrap();
+}
+
+fn client_as(endpoint: &str, user: &str, password: &str) -> bus::BusConfig {
+    let mut b = bus::BusConfig::client_of(endpoint);
+    b.user = Some((user.into(), password.into()));
+    b
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn behind_the_hardened_router_only_the_operator_commits_and_only_the_daemon_publishes() {
+    let dir = tempfile::tempdir().unwrap();
+    let users = dir.path().join("users.txt");
+    std::fs::write(&users, "operator:op-secret\ninferd:inferd-secret\nrobot:robot-secret\ntagger:tagger-secret\n").unwrap();
+    let port = bus::free_loopback_port();
+    let endpoint = format!("tcp/127.0.0.1:{port}");
+    let r = router(port, Some(&users)).await;
+    let daemon = inferd(&dir.path().join("journal"), &["--mode", "client", "--connect", &endpoint, "--user", "inferd:inferd-secret"]);
+
+    // Without credentials, or with a wrong password, there is no session at all.
+    assert!(bus::open(&bus::BusConfig::client_of(&endpoint)).await.is_err(), "anonymous clients are refused");
+    assert!(bus::open(&client_as(&endpoint, "operator", "guess")).await.is_err(), "a wrong password is refused");
+
+    let operator = bus::open(&client_as(&endpoint, "operator", "op-secret")).await.unwrap();
+    let tagger = bus::open(&client_as(&endpoint, "tagger", "tagger-secret")).await.unwrap();
+    let (committed_tx, committed) = std::sync::mpsc::channel::<CommittedPlan>();
+    let _c = operator
+        .declare_subscriber("huddle/mike/committed")
+        .callback(move |x| {
+            if let Ok(v) = serde_json::from_slice(&x.payload().to_bytes()) {
+                let _ = committed_tx.send(v);
+            }
+        })
+        .await
+        .unwrap();
+    let (rx, _sub) = summaries(&operator, "huddle/mike/posterior").await;
+
+    // Anyone authenticated may tag utterances and read the plan.
+    let end = Instant::now() + Duration::from_secs(30);
+    while rx.try_recv().is_err() {
+        tagger.put("huddle/mike/utterance", utterance(1)).await.unwrap();
+        assert!(Instant::now() < end, "the tagger's utterance never reached the daemon");
+        tokio::time::sleep(Duration::from_millis(300)).await;
+    }
+    let theirs = query_until(&tagger, "mike", 10, |x| x.utterances == 1).await;
+
+    // The tagger tries to commit, every way it can, and to forge a posterior.
+    let commit = serde_json::json!({ "id": "forged", "by": "tagger", "force": true }).to_string();
+    tagger.put("huddle/mike/commit", commit.clone()).await.unwrap();
+    tagger.put("huddle/**", commit.clone()).await.unwrap();
+    let replies = tagger.get("huddle/mike/commit").payload(commit.clone()).timeout(Duration::from_secs(2)).await.unwrap();
+    assert!(replies.recv_async().await.is_err(), "no one answers the tagger's commit query");
+    let replies = tagger.get("huddle/**").payload(commit).timeout(Duration::from_secs(2)).await.unwrap();
+    assert!(replies.recv_async().await.is_err(), "nor a wildcard query");
+    let mut forged = theirs.clone();
+    forged.seq = 999_999;
+    tagger.put("huddle/mike/posterior", serde_json::to_vec(&forged).unwrap()).await.unwrap();
+    tokio::time::sleep(Duration::from_secs(1)).await;
+    assert!(committed.try_recv().is_err(), "nothing was committed");
+    assert!(rx.try_iter().all(|x| x.seq != 999_999), "the forged posterior never reached the operator");
+
+    // The operator's commit goes through, and it is the first.
+    let replies = operator.get("huddle/mike/commit").payload(r#"{"id":"op","by":"operator","force":true}"#).timeout(Duration::from_secs(10)).await.unwrap();
+    let reply = replies.recv_async().await.expect("the daemon answers the operator");
+    let c: CommittedPlan = serde_json::from_slice(&reply.result().expect("committed").payload().to_bytes()).unwrap();
+    assert_eq!(c.seq, 1, "the first commit of the mission");
+    assert_eq!(c.by.as_deref(), Some("operator"));
+    let published = committed.recv_timeout(Duration::from_secs(5)).expect("the daemon publishes committed");
+    assert_eq!(published.seq, 1);
+
+    operator.close().await.unwrap();
+    tagger.close().await.unwrap();
+    daemon.stop();
+    r.close().await.unwrap();
+}
