@@ -56,7 +56,7 @@ async fn daemon_and_simulator_processes_carry_a_dialogue_over_zenoh_to_robots_th
     let mut sim = Proc(
         Command::new(env!("CARGO_BIN_EXE_e2e-robot-sim"))
             .args(["run", "--mission", mission, "--zenoh", "--connect", &endpoint, "--name", "field-1", "--json"])
-            .args(["--save", sim_rrd.to_str().unwrap()])
+            .args(["--save", sim_rrd.to_str().unwrap(), "--state", dir.path().join("sim-state.json").to_str().unwrap()])
             .env("RERUN_ANALYTICS", "0")
             .stdout(Stdio::piped())
             .spawn()

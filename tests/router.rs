@@ -92,6 +92,7 @@ async fn two_daemons_split_the_missions_and_the_simulator_runs_one_all_behind_ze
         Command::new(env!("CARGO_BIN_EXE_e2e-robot-sim"))
             .args(["run", "--mission", rescue_dir().to_str().unwrap(), "--zenoh", "--name", "alpha-1", "--json"])
             .args(["--mode", "client", "--connect", &endpoint, "--user", "robot:robot-secret"])
+            .args(["--state", dir.path().join("sim-state.json").to_str().unwrap()])
             .stdout(Stdio::piped())
             .spawn()
             .expect("start robot-sim"),

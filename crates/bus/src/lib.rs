@@ -84,9 +84,13 @@ pub fn zenoh_config(b: &BusConfig) -> Result<zenoh::Config, BusError> {
     let json = |v: &[String]| serde_json::to_string(v).expect("strings serialize");
     match b.mode {
         Mode::Peer | Mode::Router => {
-            // Zenoh's peer default listens on every interface; stay on loopback unless told.
-            let listen = if b.listen.is_empty() { vec!["tcp/127.0.0.1:0".to_string()] } else { b.listen.clone() };
-            set(&mut c, "listen/endpoints", &json(&listen))?;
+            // Zenoh's peer default listens on every interface; stay on loopback unless told
+            // (by `listen`, or by the endpoints of a config file).
+            if !b.listen.is_empty() {
+                set(&mut c, "listen/endpoints", &json(&b.listen))?;
+            } else if b.file.is_none() {
+                set(&mut c, "listen/endpoints", r#"["tcp/127.0.0.1:0"]"#)?;
+            }
         }
         Mode::Client => set(&mut c, "listen/endpoints", "[]")?,
     }

@@ -236,9 +236,18 @@ pub struct BenchArgs {
     /// Live: corpus sessions to replay.
     #[arg(long, default_value_t = 10)]
     pub sessions: usize,
-    /// Live: milliseconds between utterances.
+    /// Live: milliseconds between utterances (load: between one mission's utterances).
     #[arg(long, default_value_t = 200)]
     pub pace_ms: u64,
+    /// Drive many missions at once instead: one JSON line per mission count.
+    #[arg(long)]
+    pub load: bool,
+    /// Load: how many concurrent missions, one run each.
+    #[arg(long, value_delimiter = ',', default_value = "10,100,1000")]
+    pub missions: Vec<usize>,
+    /// Load: sampler threads of the daemon (default: one per core).
+    #[arg(long)]
+    pub threads: Option<usize>,
 }
 
 /// Runs a command, writing its output to `out`.
@@ -374,6 +383,15 @@ fn eval_cmd(a: EvalArgs, out: &mut impl Write) -> Result<()> {
 }
 
 fn bench(a: BenchArgs, out: &mut impl Write) -> Result<()> {
+    if a.load {
+        let rt = tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build()?;
+        for &m in &a.missions {
+            let line = rt.block_on(crate::loadbench::run(&a.mission, m, a.pace_ms, a.seed, a.threads))?;
+            writeln!(out, "{line}")?;
+            out.flush()?;
+        }
+        return Ok(());
+    }
     if a.live {
         let rt = tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build()?;
         let line = rt.block_on(crate::livebench::run(&a.mission, a.sessions, a.pace_ms, a.seed))?;

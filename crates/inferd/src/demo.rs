@@ -232,7 +232,8 @@ pub async fn run(a: DemoArgs, shutdown: impl Future<Output = ()>, out: &mut impl
         let (mission, name, stream, endpoint) = (mission.clone(), name.clone(), stream.clone(), endpoint.clone());
         tokio::spawn(async move {
             let session = bus::open(&bus::BusConfig::peer_connecting(&endpoint)).await?;
-            let served = robot_sim::cli::serve(&session, &mission, &name, sim_config, Some(stream), true, async move {
+            let options = robot_sim::cli::ServeOptions { config: sim_config, once: true, state: None };
+            let served = robot_sim::cli::serve(&session, &mission, &name, Some(stream), &options, async move {
                 let _ = sim_stopped.await;
             }, |_| Ok(()))
             .await;
@@ -304,8 +305,8 @@ async fn operate(
         .await
         .map_err(zerr)?;
 
-    wait_alive(session, &format!("{}/inferd/*", keys::DAEMONS), Duration::from_secs(15)).await?;
-    wait_alive(session, &format!("{}/robot-sim/{name}/*", keys::DAEMONS), Duration::from_secs(15)).await?;
+    wait_alive(session, &keys::daemon_token("*"), Duration::from_secs(15)).await?;
+    wait_alive(session, &keys::simulator_token(name, "*"), Duration::from_secs(15)).await?;
     writeln!(out, "  daemon and simulator are up\n")?;
 
     // The talk.
@@ -382,7 +383,7 @@ async fn operate(
     };
     writeln!(
         out,
-        "committed plan #{} ({} actions, from the {:?}): {}",
+        "committed plan #{} ({} actions, {}): {}",
         committed.seq,
         committed.actions.iter().map(Vec::len).sum::<usize>(),
         committed.source,

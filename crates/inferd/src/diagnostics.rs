@@ -129,3 +129,20 @@ mod tests {
         assert!(e < 200.0, "ess {e} of a strongly autocorrelated walk");
     }
 }
+
+/// When chains count as converged: split R-hat of the log posterior below `rhat` and at least
+/// `min_ess` effective samples. One definition for the `converged` flag of every summary and
+/// for the daemon's decision to stop sampling.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Convergence {
+    pub rhat: f64,
+    pub min_ess: f64,
+}
+
+impl Convergence {
+    pub const DEFAULT: Convergence = Convergence { rhat: 1.05, min_ess: 200.0 };
+
+    pub fn reached(&self, rhat: Option<f64>, ess: Option<f64>) -> bool {
+        rhat.is_some_and(|r| r < self.rhat) && ess.is_some_and(|e| e >= self.min_ess)
+    }
+}

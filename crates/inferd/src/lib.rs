@@ -19,6 +19,7 @@ pub mod diagnostics;
 pub mod eval;
 pub mod kernel;
 pub mod livebench;
+pub mod loadbench;
 pub mod latent;
 pub mod model;
 pub mod moves;

@@ -109,9 +109,10 @@ pub struct Summarized {
 }
 
 /// The estimate `infer` returns. Measured on the evaluation corpus (see the README), the
-/// MAP plan scores higher than the consensus plan on the paper's metrics, chiefly on
-/// sequencing: the consensus orders predicates one pair at a time, the MAP is one coherent
-/// (and usually valid) plan.
+/// MAP plan scores higher than the consensus plan on the paper's metrics, chiefly on noise
+/// rejection (PDDL: 74.6% against 6.6%; ordering 82.9% against 79.7%): the consensus keeps
+/// every predicate whose inclusion passes one half, which a broad posterior gives to most
+/// discussed alternatives, while the MAP is one coherent (and usually valid) plan.
 pub const BEST: BestKind = BestKind::Map;
 
 pub fn summarize(model: &Model, run: &Run, kind: SamplerKind, mission: &str, seq: u64) -> Summarized {
@@ -124,6 +125,7 @@ pub fn summarize(model: &Model, run: &Run, kind: SamplerKind, mission: &str, seq
         ess: ess(&run.traces),
         stats: run.stats,
         seconds: run.elapsed.as_secs_f64(),
+        convergence: crate::diagnostics::Convergence::DEFAULT,
     };
     summarize_input(model, &input, kind, mission, seq)
 }
@@ -137,6 +139,7 @@ pub struct SummaryInput<'a> {
     pub ess: Option<f64>,
     pub stats: crate::sampler::Stats,
     pub seconds: f64,
+    pub convergence: crate::diagnostics::Convergence,
 }
 
 pub fn summarize_input(model: &Model, input: &SummaryInput<'_>, kind: SamplerKind, mission: &str, seq: u64) -> Summarized {
@@ -163,7 +166,7 @@ pub fn summarize_input(model: &Model, input: &SummaryInput<'_>, kind: SamplerKin
         acceptance: input.stats.acceptance(),
         rhat,
         ess: ess_value,
-        converged: rhat.is_some_and(|r| r < 1.05) && ess_value.is_some_and(|e| e >= 100.0),
+        converged: input.convergence.reached(rhat, ess_value),
         seconds: input.seconds,
     };
     let marginal_rows = (0..n)

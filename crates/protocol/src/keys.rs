@@ -10,7 +10,9 @@
 //! | `huddle/<mission>/committed` | out | [`crate::messages::CommittedPlan`] |
 //! | `huddle/<mission>/errors` | out | [`crate::messages::ErrorMessage`] for every rejected input |
 //! | `huddle/<mission>/sim/<event>` | robot-sim out | [`crate::messages::SimEvent`]; `sim/report` the [`crate::messages::SimReport`] |
-//! | `huddle/@daemons/inferd/<id>` | liveliness token | — |
+//! | `huddle/@daemons/inferd/<zid>` | liveliness token of each daemon ([`daemon_token`]) | — |
+//! | `huddle/@daemons/robot-sim/<mission>/<zid>` | liveliness token of each simulator ([`simulator_token`]) | — |
+//! | `huddle/@daemons/errors` | out | [`crate::messages::ErrorMessage`] for input on a key outside the key space ([`DAEMON_ERRORS`]) |
 //!
 //! A mission name is one key chunk of letters, digits, `_`, `-` and `.`. `@daemons` is a
 //! verbatim chunk, so `huddle/*/…` never matches it.
@@ -19,8 +21,21 @@ use std::fmt;
 
 pub const ROOT: &str = "huddle";
 
-/// The key inferd's liveliness tokens live under.
+/// The key the daemons' and simulators' liveliness tokens live under.
 pub const DAEMONS: &str = "huddle/@daemons";
+
+/// Where errors about keys that name no mission go.
+pub const DAEMON_ERRORS: &str = "huddle/@daemons/errors";
+
+/// A daemon's liveliness token; `daemon_token("*")` matches every daemon.
+pub fn daemon_token(zid: &str) -> String {
+    format!("{DAEMONS}/inferd/{zid}")
+}
+
+/// The liveliness token of a simulator executing `mission`'s plans.
+pub fn simulator_token(mission: &MissionName, zid: &str) -> String {
+    format!("{DAEMONS}/robot-sim/{mission}/{zid}")
+}
 
 /// The last chunk(s) of a mission key: what the message is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

@@ -1,6 +1,8 @@
 //! The JSON messages huddle's processes exchange. Field names are part of the contract:
 //! add fields, never rename them.
 
+use std::fmt;
+
 use serde::{Deserialize, Serialize};
 
 use crate::notation::{Plan, Predicate};
@@ -15,6 +17,16 @@ pub enum BestKind {
     /// Built from the marginals: predicates in more than half the samples, ordered by their
     /// pairwise order probabilities.
     Consensus,
+}
+
+impl fmt::Display for BestKind {
+    /// How an operator's screen names it.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            BestKind::Map => "the most probable plan seen",
+            BestKind::Consensus => "the consensus of the marginals",
+        })
+    }
 }
 
 /// One predicate's marginals.
@@ -250,6 +262,15 @@ pub enum PlanSource {
     Operator,
 }
 
+impl fmt::Display for PlanSource {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            PlanSource::Posterior => "the posterior's best plan",
+            PlanSource::Operator => "the operator's plan",
+        })
+    }
+}
+
 /// Published on `huddle/<mission>/committed`: the plan robots are to execute.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CommittedPlan {
@@ -347,6 +368,8 @@ pub enum SimEventKind {
     Done,
     /// The action cannot be done; `detail` says why.
     Blocked,
+    /// The simulator restarted and picked up an interrupted run; `detail` says from where.
+    Resumed,
 }
 
 impl SimEventKind {
@@ -357,6 +380,7 @@ impl SimEventKind {
             SimEventKind::Waiting => "waiting",
             SimEventKind::Done => "done",
             SimEventKind::Blocked => "blocked",
+            SimEventKind::Resumed => "resumed",
         }
     }
 }
@@ -425,4 +449,7 @@ pub struct SimReport {
     pub agents: Vec<AgentSummary>,
     /// Simulated seconds per wall-clock second.
     pub real_time_factor: f64,
+    /// When this run picked up an interrupted one: the simulated time it resumed at.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resumed_at_s: Option<f64>,
 }

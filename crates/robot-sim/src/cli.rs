@@ -8,12 +8,12 @@ use std::sync::Arc;
 use anyhow::{Context, Result, anyhow, bail};
 use clap::{Args, Parser, Subcommand};
 use mission::Mission;
-use protocol::keys::{MissionName, Topic};
+use protocol::keys::MissionName;
 use protocol::messages::{CommittedPlan, SimEvent, SimReport};
 use validator::ActionCall;
-use zenoh::bytes::Encoding;
 
 use crate::scene::Scene;
+pub use crate::serve::{ServeOptions, serve};
 use crate::sim::{Pace, SimConfig, Simulation};
 
 #[derive(Parser, Debug)]
@@ -78,6 +78,13 @@ pub struct RunArgs {
     /// Print the final report as one JSON line.
     #[arg(long)]
     pub json: bool,
+    /// With --zenoh: where to keep the progress of the run under way, so that a restarted
+    /// simulator resumes it (default: <user data dir>/huddle/robot-sim/<name>.json).
+    #[arg(long)]
+    pub state: Option<PathBuf>,
+    /// With --zenoh: keep no progress file (a restarted simulator waits for a new commit).
+    #[arg(long, conflicts_with = "state")]
+    pub no_state: bool,
     /// Physics step, seconds.
     #[arg(long, default_value_t = 0.05)]
     pub dt: f64,
@@ -101,6 +108,18 @@ pub struct BenchArgs {
 impl RunArgs {
     pub fn pace(&self) -> Pace {
         if self.realtime { Pace::WallClock { speedup: self.speedup.max(1e-3) } } else { Pace::FlatOut }
+    }
+
+    pub fn state_file(&self, name: &MissionName) -> Option<PathBuf> {
+        if self.no_state {
+            return None;
+        }
+        Some(self.state.clone().unwrap_or_else(|| {
+            directories::ProjectDirs::from("", "", "huddle")
+                .map(|d| d.data_dir().join("robot-sim"))
+                .unwrap_or_else(|| PathBuf::from(".huddle/robot-sim"))
+                .join(format!("{name}.json"))
+        }))
     }
 
     pub fn sim_config(&self) -> SimConfig {
@@ -179,9 +198,13 @@ pub fn simulate(
     plan: &[Vec<ActionCall>],
     config: SimConfig,
     rec: Option<recording::rerun::RecordingStream>,
+    resume: Option<(&[usize], f64)>,
     mut on_event: impl FnMut(&SimEvent),
 ) -> Result<SimReport> {
     let mut sim = Simulation::new(mission, name, plan, config).map_err(anyhow::Error::msg)?;
+    if let Some((done, time)) = resume {
+        sim.resume(done, time).map_err(anyhow::Error::msg)?;
+    }
     let scene = rec.map(|r| Scene::new(r, name, &sim)).transpose()?;
     let rooms = sim.building.rooms.clone();
     let report = sim.run(
@@ -242,7 +265,7 @@ async fn run_cmd(a: RunArgs, shutdown: impl Future<Output = ()>, out: &mut (impl
     let rec = if sinks.any() { Some(recording::open(&sinks)?) } else { None };
     if let Some(path) = &a.plan {
         let (plan, seq) = load_plan(&mission, path)?;
-        let mut report = simulate(&mission, name.as_str(), &plan, a.sim_config(), rec, |_| {})?;
+        let mut report = simulate(&mission, name.as_str(), &plan, a.sim_config(), rec, None, |_| {})?;
         report.plan_seq = seq;
         return print_report(out, &report, a.json);
     }
@@ -250,76 +273,10 @@ async fn run_cmd(a: RunArgs, shutdown: impl Future<Output = ()>, out: &mut (impl
         bail!("give a --plan FILE, or --zenoh to take committed plans from the bus");
     }
     let session = bus::open(&a.bus()?).await?;
-    let reports = serve(&session, &mission, &name, a.sim_config(), rec, !a.keep, shutdown, |r| print_report(out, r, a.json)).await;
+    let options = ServeOptions { config: a.sim_config(), once: !a.keep, state: a.state_file(&name) };
+    let reports = serve(&session, &mission, &name, rec, &options, shutdown, |r| print_report(out, r, a.json)).await;
     session.close().await.map_err(|e| anyhow!("zenoh: {e}"))?;
     reports.map(|_| ())
-}
-
-/// Runs every plan committed on `huddle/<name>/committed` (just the first with `once`):
-/// events on `huddle/<name>/sim/<kind>`, the report on `huddle/<name>/sim/report`. While it
-/// listens it holds the liveliness token `huddle/@daemons/robot-sim/<name>/<zid>`.
-pub async fn serve(
-    session: &zenoh::Session,
-    mission: &Arc<Mission>,
-    name: &MissionName,
-    config: SimConfig,
-    rec: Option<recording::rerun::RecordingStream>,
-    once: bool,
-    shutdown: impl Future<Output = ()>,
-    mut on_report: impl FnMut(&SimReport) -> Result<()>,
-) -> Result<Vec<SimReport>> {
-    let sub = session.declare_subscriber(name.key(Topic::Committed)).await.map_err(|e| anyhow!("zenoh: {e}"))?;
-    let _token = session
-        .liveliness()
-        .declare_token(format!("{}/robot-sim/{name}/{}", protocol::keys::DAEMONS, session.zid()))
-        .await
-        .map_err(|e| anyhow!("zenoh: {e}"))?;
-    let mut reports = Vec::new();
-    tokio::pin!(shutdown);
-    loop {
-        let sample = tokio::select! {
-            _ = &mut shutdown => break,
-            s = sub.recv_async() => s.map_err(|e| anyhow!("zenoh: {e}"))?,
-        };
-        let committed: CommittedPlan = match serde_json::from_slice(&sample.payload().to_bytes()) {
-            Ok(c) => c,
-            Err(e) => {
-                eprintln!("robot-sim: ignoring a committed message that does not parse: {e}");
-                continue;
-            }
-        };
-        let plan = match actions_of(&committed) {
-            Ok(p) => p,
-            Err(e) => {
-                eprintln!("robot-sim: ignoring committed plan #{}: {e}", committed.seq);
-                continue;
-            }
-        };
-        let (tx, mut rx) = tokio::sync::mpsc::unbounded_channel::<SimEvent>();
-        let (m, n, cfg, r) = (mission.clone(), name.to_string(), config.clone(), rec.clone());
-        let job = tokio::task::spawn_blocking(move || {
-            simulate(&m, &n, &plan, cfg, r, |e| {
-                let _ = tx.send(e.clone());
-            })
-        });
-        while let Some(e) = rx.recv().await {
-            let key = name.sim_key(e.kind.as_str());
-            let _ = session.put(key, serde_json::to_vec(&e)?).encoding(Encoding::APPLICATION_JSON).await;
-        }
-        let mut report = job.await??;
-        report.plan_seq = Some(committed.seq);
-        session
-            .put(name.sim_key("report"), serde_json::to_vec(&report)?)
-            .encoding(Encoding::APPLICATION_JSON)
-            .await
-            .map_err(|e| anyhow!("zenoh: {e}"))?;
-        on_report(&report)?;
-        reports.push(report);
-        if once {
-            break;
-        }
-    }
-    Ok(reports)
 }
 
 fn bench(b: BenchArgs, out: &mut impl Write) -> Result<()> {
@@ -327,7 +284,7 @@ fn bench(b: BenchArgs, out: &mut impl Write) -> Result<()> {
     let path = b.plan.unwrap_or_else(|| b.mission.join("plans/full.plan"));
     let (plan, _) = load_plan(&mission, &path)?;
     let t = std::time::Instant::now();
-    let report = simulate(&mission, mission.name(), &plan, SimConfig::default(), None, |_| {})?;
+    let report = simulate(&mission, mission.name(), &plan, SimConfig::default(), None, None, |_| {})?;
     let wall = t.elapsed().as_secs_f64();
     writeln!(
         out,

@@ -14,5 +14,6 @@
 pub mod cli;
 pub mod physics;
 pub mod scene;
+pub mod serve;
 pub mod sim;
 pub mod world;

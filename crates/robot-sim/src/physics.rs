@@ -124,6 +124,15 @@ impl Physics {
         self.world.step();
     }
 
+    /// Puts `agent` at `p` (a resumed run starts agents where their last task left them).
+    pub fn place(&mut self, agent: usize, p: [f32; 2]) {
+        let (body, _, _) = self.agents[agent];
+        self.world.bodies[body].set_translation(Vector::new(p[0], p[1]), true);
+        self.world.bodies[body].set_next_kinematic_translation(Vector::new(p[0], p[1]));
+        // Colliders follow their bodies in a step.
+        self.world.step();
+    }
+
     /// Takes down the barrier across a room's door: it has been inspected.
     pub fn open_door(&mut self, room: usize) {
         if let Some(h) = self.barriers[room].take() {

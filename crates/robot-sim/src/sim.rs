@@ -126,6 +126,8 @@ pub struct Simulation {
     pub actions: Vec<PlannedAction>,
     pub inspected: Vec<bool>,
     time: f64,
+    /// Where the clock started: 0, or the time a resumed run left off.
+    start_time: f64,
     violations: u64,
     makespan: f64,
     mission: String,
@@ -229,11 +231,48 @@ impl Simulation {
             actions,
             inspected: vec![false; n_rooms],
             time: 0.0,
+            start_time: 0.0,
             violations: 0,
             makespan: 0.0,
             mission: bus_name.to_string(),
             config,
         })
+    }
+
+    /// Picks up a run that stopped (the simulator process died) at `time`, with the actions
+    /// at `done` (indices in plan order) finished: their effects hold, inspected rooms are
+    /// open, and each agent stands in the room of its last finished task (or in the staging
+    /// area). Actions that were under way start again from there.
+    pub fn resume(&mut self, done: &[usize], time: f64) -> Result<(), String> {
+        for &i in done {
+            let a = self.actions.get(i).ok_or_else(|| format!("the saved state names action {i}; the plan has {}", self.actions.len()))?;
+            if a.state == ActionState::Done {
+                return Err(format!("the saved state names action {i} twice"));
+            }
+            let (id, room, agent, inspect) = (a.id, a.room, a.agent, a.behaviour == Behaviour::Inspect);
+            self.ground.apply(id, Moment::Start, &mut self.facts);
+            self.ground.apply(id, Moment::End, &mut self.facts);
+            if inspect {
+                self.inspected[room] = true;
+                self.physics.open_door(room);
+            }
+            self.actions[i].state = ActionState::Done;
+            let ag = &mut self.agents[agent];
+            ag.queue.retain(|&q| q != i);
+            ag.done += 1;
+            ag.in_room = Some(room);
+        }
+        for ag in 0..self.agents.len() {
+            if let Some(room) = self.agents[ag].in_room {
+                let c = self.building.rooms[room].center;
+                self.physics.place(ag, c);
+                self.agents[ag].trail.push(c);
+            }
+        }
+        self.time = time;
+        self.start_time = time;
+        self.makespan = time;
+        Ok(())
     }
 
     fn event(&self, kind: SimEventKind, action: usize, detail: String) -> SimEvent {
@@ -421,7 +460,7 @@ impl Simulation {
                 on_frame(&frame);
             }
             if let Pace::WallClock { speedup } = self.config.pace {
-                let ahead = self.time / speedup - wall.elapsed().as_secs_f64();
+                let ahead = (self.time - self.start_time) / speedup - wall.elapsed().as_secs_f64();
                 if ahead > 0.0 {
                     std::thread::sleep(std::time::Duration::from_secs_f64(ahead));
                 }
@@ -537,7 +576,8 @@ impl Simulation {
                 .iter()
                 .map(|a| AgentSummary { agent: a.name.clone(), actions_done: a.done, distance_m: a.distance, busy_s: a.busy, waiting_s: a.waiting })
                 .collect(),
-            real_time_factor: if wall_seconds > 0.0 { self.time / wall_seconds } else { f64::INFINITY },
+            real_time_factor: if wall_seconds > 0.0 { (self.time - self.start_time) / wall_seconds } else { f64::INFINITY },
+            resumed_at_s: (self.start_time > 0.0).then_some(self.start_time),
         }
     }
 }

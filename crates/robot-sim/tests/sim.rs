@@ -25,7 +25,7 @@ fn run_with(plan: &str, config: SimConfig) -> (SimReport, Vec<SimEvent>) {
     let m = mission();
     let steps = resolve(&m, &plan.parse().unwrap()).unwrap();
     let mut events = Vec::new();
-    let report = simulate(&m, "rescue", &steps, config, None, |e| events.push(e.clone())).unwrap();
+    let report = simulate(&m, "rescue", &steps, config, None, None, |e| events.push(e.clone())).unwrap();
     (report, events)
 }
 
@@ -123,7 +123,7 @@ fn the_recording_has_the_scene_on_the_simulation_timeline() {
     let steps = resolve(&m, &"({ST(rr,B)}, {ST(rm,B)})".parse().unwrap()).unwrap();
     let sinks = recording::RerunSinks { save: Some(path.clone()), ..Default::default() };
     let rec = recording::open(&sinks).unwrap();
-    simulate(&m, "rescue", &steps, SimConfig::default(), Some(rec), |_| {}).unwrap();
+    simulate(&m, "rescue", &steps, SimConfig::default(), Some(rec), None, |_| {}).unwrap();
     use recording::rerun::external::re_log_encoding::DecoderApp;
     use recording::rerun::log::{Chunk, LogMsg};
     let mut seen: std::collections::BTreeMap<String, std::collections::BTreeSet<String>> = Default::default();
@@ -156,7 +156,7 @@ async fn a_plan_over_zenoh_gives_events_and_a_report() {
         .await
         .unwrap();
     let cli = <robot_sim::cli::Cli as clap::Parser>::parse_from([
-        "robot-sim", "run", "--zenoh", "--name", "zulu", "--json",
+        "robot-sim", "run", "--zenoh", "--name", "zulu", "--json", "--no-state",
         "--mission", root().join("missions/rescue").to_str().unwrap(),
         "--connect", &endpoint,
     ]);

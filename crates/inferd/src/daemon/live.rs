@@ -8,7 +8,7 @@ use mission::Mission;
 use protocol::keys::MissionName;
 use protocol::messages::{PlanSample, PosteriorSummary};
 
-use crate::diagnostics::{ess, split_rhat};
+use crate::diagnostics::{Convergence, ess, split_rhat};
 use crate::model::{Model, Params, Prior};
 use crate::moves::MoveMix;
 use crate::plan_state::PlanState;
@@ -33,9 +33,8 @@ pub struct SamplingSettings {
     pub thin: u64,
     /// Samples per chain kept in the window.
     pub window: usize,
-    /// Converged: split R-hat below this, with at least `min_ess` effective samples.
-    pub rhat: f64,
-    pub min_ess: f64,
+    /// When to stop sampling (and what a summary calls converged).
+    pub convergence: Convergence,
     /// Stop sampling after this many MH steps per chain without a change, converged or not.
     pub max_steps: u64,
     /// At most one summary per this interval while sampling (plus one per change).
@@ -52,8 +51,7 @@ impl Default for SamplingSettings {
             first_slice: 400,
             thin: 25,
             window: 2_000,
-            rhat: 1.05,
-            min_ess: 200.0,
+            convergence: Convergence::DEFAULT,
             max_steps: 1_500_000,
             publish_every: Duration::from_millis(200),
         }
@@ -185,7 +183,7 @@ impl Live {
             .collect();
         let rhat = split_rhat(&traces);
         let ess_value = ess(&traces);
-        let converged = rhat.is_some_and(|r| r < self.settings.rhat) && ess_value.is_some_and(|e| e >= self.settings.min_ess);
+        let converged = self.settings.convergence.reached(rhat, ess_value);
         out.idle = converged || self.steps_since_change >= self.settings.max_steps;
         let due = self.last_publish.is_none_or(|t| t.elapsed() >= self.settings.publish_every);
         if fresh || due || out.idle {
@@ -215,6 +213,7 @@ impl Live {
             ess: ess_value,
             stats: self.stats,
             seconds: self.since_change.elapsed().as_secs_f64(),
+            convergence: self.settings.convergence,
         };
         self.seq += 1;
         let s = summarize_input(&self.model, &input, SamplerKind::Marginal, self.name.as_str(), self.seq).summary;

@@ -187,7 +187,7 @@ struct Shared {
     /// The latest summary of each mission, as JSON, for `plan` queries without waiting on a
     /// slice in progress.
     latest: Mutex<HashMap<MissionName, Arc<Vec<u8>>>>,
-    queue: Mutex<(VecDeque<MissionName>, HashSet<MissionName>)>,
+    queue: Mutex<WorkQueue>,
     wake: Condvar,
     stop: AtomicBool,
     out: tokio::sync::mpsc::UnboundedSender<Out>,
@@ -206,11 +206,58 @@ impl<T> LockRobust<T> for Mutex<T> {
     }
 }
 
+/// Why a mission wants a sampler.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Need {
+    /// New utterances: its next (short) slice publishes the first summary reflecting them,
+    /// the latency an operator sees.
+    Fresh,
+    /// Still converging.
+    More,
+}
+
+/// Missions waiting for a sampler: fresh ones first, so that under load the summary
+/// latency stays short and convergence is what waits.
+#[derive(Debug, Default)]
+struct WorkQueue {
+    fresh: VecDeque<MissionName>,
+    more: VecDeque<MissionName>,
+    queued: HashMap<MissionName, Need>,
+}
+
+impl WorkQueue {
+    /// Queues `m` (or promotes it to fresh); true if a sampler should be woken.
+    fn push(&mut self, m: &MissionName, need: Need) -> bool {
+        match self.queued.get(m).copied() {
+            Some(Need::Fresh) => false,
+            Some(Need::More) if need == Need::More => false,
+            Some(Need::More) => {
+                self.more.retain(|x| x != m);
+                self.fresh.push_back(m.clone());
+                self.queued.insert(m.clone(), Need::Fresh);
+                false
+            }
+            None => {
+                match need {
+                    Need::Fresh => self.fresh.push_back(m.clone()),
+                    Need::More => self.more.push_back(m.clone()),
+                }
+                self.queued.insert(m.clone(), need);
+                true
+            }
+        }
+    }
+
+    fn pop(&mut self) -> Option<MissionName> {
+        let m = self.fresh.pop_front().or_else(|| self.more.pop_front())?;
+        self.queued.remove(&m);
+        Some(m)
+    }
+}
+
 impl Shared {
-    fn enqueue(&self, m: &MissionName) {
-        let mut q = self.queue.lock_robust();
-        if q.1.insert(m.clone()) {
-            q.0.push_back(m.clone());
+    fn enqueue(&self, m: &MissionName, need: Need) {
+        if self.queue.lock_robust().push(m, need) {
             self.wake.notify_one();
         }
     }
@@ -231,7 +278,7 @@ impl Shared {
         };
         let to = match mission {
             Some(m) => m.key(Topic::Errors),
-            None => format!("{}/errors", keys::DAEMONS),
+            None => keys::DAEMON_ERRORS.to_string(),
         };
         self.put(to, &e);
         e
@@ -291,19 +338,19 @@ fn lane_order(m: &Mission) -> Vec<String> {
 
 /// Runs the daemon until `shutdown` completes.
 pub async fn run(config: Config, shutdown: impl Future<Output = ()>) -> Result<()> {
+    let served = zenoh::key_expr::KeyExpr::try_from(config.missions.clone())
+        .map_err(|e| anyhow!("--missions {}: {e} (a key expression: `huddle/*`, or `huddle/alpha-$*` for names starting with alpha-)", config.missions))?;
     // The bus first: if it cannot be joined, nothing else has been started.
     let session = bus::open(&config.bus).await?;
     let (out_tx, mut out_rx) = tokio::sync::mpsc::unbounded_channel::<Out>();
     let recorder = Recorder::start(&config.rerun, config.rerun_stream.clone())?;
     let mut journal = Journal::open(&config.journal).with_context(|| format!("cannot open the journal in {}", config.journal.display()))?;
     let replayed = journal.replay().context("cannot replay the journal")?;
-    let served = zenoh::key_expr::KeyExpr::try_from(config.missions.clone())
-        .map_err(|e| anyhow!("--missions {}: {e} (a key expression: `huddle/*`, or `huddle/alpha-$*` for names starting with alpha-)", config.missions))?;
 
     let shared = Arc::new(Shared {
         missions: Mutex::new(HashMap::new()),
         latest: Mutex::new(HashMap::new()),
-        queue: Mutex::new((VecDeque::new(), HashSet::new())),
+        queue: Mutex::new(WorkQueue::default()),
         wake: Condvar::new(),
         stop: AtomicBool::new(false),
         out: out_tx,
@@ -341,7 +388,7 @@ pub async fn run(config: Config, shutdown: impl Future<Output = ()>) -> Result<(
                 Record::Commit { seq, .. } => adm.commits = adm.commits.max(seq),
             }
         }
-        shared.enqueue(&name);
+        shared.enqueue(&name, Need::Fresh);
     }
 
     // The sampler pool.
@@ -367,7 +414,7 @@ pub async fn run(config: Config, shutdown: impl Future<Output = ()>) -> Result<(
     let commit_queries = session.declare_queryable(format!("{}/{}", config.missions, Topic::Commit)).await.map_err(zerr)?;
     let token = session
         .liveliness()
-        .declare_token(format!("{}/inferd/{}", keys::DAEMONS, session.zid()))
+        .declare_token(keys::daemon_token(&session.zid().to_string()))
         .await
         .map_err(zerr)?;
 
@@ -553,7 +600,7 @@ fn ingest_loop(
             adm.admit(&s.msg.utterance, s.msg.id.as_deref());
             let n = adm.utterances;
             s.handle.inbox.lock_robust().push((s.msg.utterance.clone(), s.msg.id.clone()));
-            shared.enqueue(&s.mission);
+            shared.enqueue(&s.mission, Need::Fresh);
             shared.record(RecEvent::Utterance { mission: s.mission.to_string(), n, label: s.msg.label.clone(), text: s.msg.utterance.to_string() });
         }
         for c in commits {
@@ -700,8 +747,7 @@ fn sampler_loop(shared: &Shared) {
                 if shared.stop.load(Ordering::SeqCst) {
                     return;
                 }
-                if let Some(n) = q.0.pop_front() {
-                    q.1.remove(&n);
+                if let Some(n) = q.pop() {
                     break n;
                 }
                 q = shared.wake.wait(q).unwrap_or_else(|p| p.into_inner());
@@ -737,7 +783,7 @@ fn sampler_loop(shared: &Shared) {
             }
         }
         if !out.idle {
-            shared.enqueue(&name);
+            shared.enqueue(&name, Need::More);
         }
     }
 }

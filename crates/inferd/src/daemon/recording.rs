@@ -274,7 +274,7 @@ fn log(rec: &rerun::RecordingStream, ev: RecEvent) -> Result<()> {
             log_gantt(rec, &format!("{base}/plan"), &gantt)?;
             let conv = if s.diagnostics.converged { "converged" } else { "sampling" };
             let text = format!(
-                "### Best plan ({:?})\n\n`{}`\n\nprobability ≈ {:.0}% · {} utterances · {conv} (R-hat {}, ESS {})\n",
+                "### Best plan ({})\n\n`{}`\n\nprobability ≈ {:.0}% · {} utterances · {conv} (R-hat {}, ESS {})\n",
                 s.plan_kind,
                 s.plan,
                 100.0 * s.map_probability,
@@ -289,7 +289,7 @@ fn log(rec: &rerun::RecordingStream, ev: RecEvent) -> Result<()> {
             let base = format!("missions/{mission}");
             log_gantt(rec, &format!("{base}/committed"), &gantt)?;
             let text = format!(
-                "### Committed plan #{} ({:?}{})\n\n`{}`\n\n{}\n",
+                "### Committed plan #{} ({}{})\n\n`{}`\n\n{}\n",
                 committed.seq,
                 committed.source,
                 committed.by.as_ref().map(|b| format!(", by {b}")).unwrap_or_default(),

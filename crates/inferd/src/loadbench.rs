@@ -1,0 +1,182 @@
+//! `inferd bench --load`: many missions at once over Zenoh, as a busy operations centre
+//! would drive the daemon.
+//!
+//! An in-process daemon (embedded peer on a free loopback port, a fresh journal) and one
+//! client session. Each of M missions replays its own corpus session, one utterance every
+//! `pace_ms` (the missions start staggered over one pace, so the load is steady rather than
+//! in bursts). Measured per run:
+//!
+//! - sustained throughput: utterances accepted and reflected per second of the run;
+//! - latency from each utterance's put to the first summary reflecting it (percentiles);
+//! - CPU: the process's user+system seconds per wall second (cores busy; the client is in
+//!   the same process and is a small part of it);
+//! - memory: resident set size at the end and its peak (`VmRSS`, `VmHWM`);
+//! - completeness: every mission's final summary, asked for by query, reflects every
+//!   utterance it was sent (`unreflected` counts those that do not: must be 0).
+
+use std::collections::HashMap;
+use std::path::Path;
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use anyhow::{Result, anyhow};
+use protocol::messages::PosteriorSummary;
+
+use crate::daemon::{self, Config};
+
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    sorted[((sorted.len() as f64 - 1.0) * p).round() as usize]
+}
+
+/// User + system CPU seconds of this process so far.
+fn cpu_seconds() -> f64 {
+    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else { return f64::NAN };
+    // Fields after the command name (which is in parentheses and may hold spaces).
+    let rest = stat.rsplit_once(')').map_or("", |(_, r)| r);
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = |i: usize| f.get(i).and_then(|x| x.parse::<f64>().ok()).unwrap_or(f64::NAN);
+    // utime and stime are fields 14 and 15 of stat, 12 and 13 after the name.
+    (ticks(11) + ticks(12)) / 100.0
+}
+
+/// (VmRSS, VmHWM) in MiB.
+fn memory_mib() -> (f64, f64) {
+    let s = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    let kib = |key: &str| {
+        s.lines()
+            .find(|l| l.starts_with(key))
+            .and_then(|l| l.split_whitespace().nth(1))
+            .and_then(|v| v.parse::<f64>().ok())
+            .map_or(f64::NAN, |k| k / 1024.0)
+    };
+    (kib("VmRSS:"), kib("VmHWM:"))
+}
+
+/// One load run: `missions` missions, one utterance each every `pace_ms`.
+pub async fn run(mission_dir: &Path, missions: usize, pace_ms: u64, seed: u64, threads: Option<usize>) -> Result<serde_json::Value> {
+    let mission = mission::Mission::load(mission_dir)?;
+    // A few distinct conversations, reused round-robin: what matters is the load.
+    let corpus = crate::corpus::generate(&mission, missions.min(23), seed).map_err(anyhow::Error::msg)?;
+    let journal = tempfile::tempdir()?;
+    let endpoint = format!("tcp/127.0.0.1:{}", bus::free_loopback_port());
+    let mut config = Config::embedded(journal.path().to_path_buf());
+    config.bus = bus::BusConfig::peer_listening(&endpoint);
+    config.definition = mission_dir.to_path_buf();
+    config.missions_root = None;
+    if let Some(t) = threads {
+        config.threads = t.max(1);
+    }
+    let (stop_tx, stop_rx) = tokio::sync::oneshot::channel::<()>();
+    let daemon = tokio::spawn(daemon::run(config, async move {
+        let _ = stop_rx.await;
+    }));
+    tokio::time::sleep(Duration::from_millis(500)).await;
+    let s = bus::open(&bus::BusConfig::peer_connecting(&endpoint)).await?;
+    // (mission, utterances reflected) → first seen
+    let seen: Arc<Mutex<HashMap<(String, usize), Instant>>> = Arc::default();
+    let sink = seen.clone();
+    let _sub = s
+        .declare_subscriber("huddle/*/posterior")
+        .callback(move |sample| {
+            if let Ok(x) = serde_json::from_slice::<PosteriorSummary>(&sample.payload().to_bytes()) {
+                sink.lock().unwrap_or_else(|p| p.into_inner()).entry((x.mission, x.utterances)).or_insert_with(Instant::now);
+            }
+        })
+        .await
+        .map_err(|e| anyhow!("{e}"))?;
+    tokio::time::sleep(Duration::from_millis(300)).await;
+
+    // The schedule: mission i's k-th utterance at (i / missions + k) * pace.
+    let names: Vec<String> = (0..missions).map(|i| format!("load-{i}")).collect();
+    let mut schedule: Vec<(Duration, usize, usize)> = Vec::new();
+    for i in 0..missions {
+        let n = corpus[i % corpus.len()].dialogue.len();
+        for k in 0..n {
+            let at = pace_ms as f64 * (i as f64 / missions as f64 + k as f64);
+            schedule.push((Duration::from_secs_f64(at / 1e3), i, k));
+        }
+    }
+    schedule.sort();
+    let cpu0 = cpu_seconds();
+    let start = Instant::now();
+    let mut sent: Vec<(usize, usize, Instant)> = Vec::with_capacity(schedule.len());
+    for (at, i, k) in &schedule {
+        let due = start + *at;
+        if due > Instant::now() {
+            tokio::time::sleep_until(due.into()).await;
+        }
+        let u = &corpus[*i % corpus.len()].dialogue.lines()[*k].utterance;
+        let body = serde_json::json!({ "id": format!("{i}-{k}"), "utterance": u }).to_string();
+        let t = Instant::now();
+        s.put(format!("huddle/{}/utterance", names[*i]), body).await.map_err(|e| anyhow!("{e}"))?;
+        sent.push((*i, *k, t));
+    }
+    let send_seconds = start.elapsed().as_secs_f64();
+    // Let the last utterances be reflected (at most 30 s).
+    let wanted: Vec<usize> = (0..missions).map(|i| corpus[i % corpus.len()].dialogue.len()).collect();
+    let end = Instant::now() + Duration::from_secs(30);
+    while Instant::now() < end {
+        let m = seen.lock().unwrap_or_else(|p| p.into_inner());
+        if (0..missions).all(|i| m.contains_key(&(names[i].clone(), wanted[i]))) {
+            break;
+        }
+        drop(m);
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let cpu = cpu_seconds() - cpu0;
+    let (rss, peak) = memory_mib();
+
+    let m = seen.lock().unwrap_or_else(|p| p.into_inner()).clone();
+    let mut latencies: Vec<f64> = Vec::with_capacity(sent.len());
+    let mut missed_summaries = 0usize;
+    for (i, k, t) in &sent {
+        // The first summary reflecting utterance k+1 of mission i, or a later one.
+        match (k + 1..=wanted[*i]).filter_map(|u| m.get(&(names[*i].clone(), u))).min() {
+            Some(at) => latencies.push(at.saturating_duration_since(*t).as_secs_f64() * 1e3),
+            None => missed_summaries += 1,
+        }
+    }
+    latencies.sort_by(f64::total_cmp);
+    let last_reflected = m.values().max().map_or(0.0, |t| t.duration_since(start).as_secs_f64());
+
+    // Completeness, asked of the daemon itself.
+    let mut unreflected = 0usize;
+    for (i, name) in names.iter().enumerate() {
+        let replies = s.get(format!("huddle/{name}/plan")).timeout(Duration::from_secs(5)).await.map_err(|e| anyhow!("{e}"))?;
+        let got = match replies.recv_async().await {
+            Ok(r) => r.result().ok().and_then(|x| serde_json::from_slice::<PosteriorSummary>(&x.payload().to_bytes()).ok()).map_or(0, |x| x.utterances),
+            Err(_) => 0,
+        };
+        unreflected += wanted[i].saturating_sub(got);
+    }
+    let _ = stop_tx.send(());
+    daemon.await??;
+    s.close().await.map_err(|e| anyhow!("{e}"))?;
+    let p99 = percentile(&latencies, 0.99);
+    Ok(serde_json::json!({
+        "bench": "load",
+        "missions": missions,
+        "pace_ms": pace_ms,
+        "utterances": sent.len(),
+        "offered_per_s": sent.len() as f64 / send_seconds.max(1e-9),
+        "sustained_per_s": (sent.len() - missed_summaries) as f64 / last_reflected.max(send_seconds).max(1e-9),
+        "latency_ms": {
+            "p50": percentile(&latencies, 0.5),
+            "p90": percentile(&latencies, 0.9),
+            "p99": p99,
+            "max": latencies.last(),
+        },
+        "latency_target_p99_ms": 50.0,
+        "meets_latency_target": p99 < 50.0,
+        "cpu_cores_busy": cpu / wall,
+        "rss_mib": rss,
+        "peak_rss_mib": peak,
+        "unreflected": unreflected,
+        "utterances_without_a_summary": missed_summaries,
+        "wall_seconds": wall,
+    }))
+}
