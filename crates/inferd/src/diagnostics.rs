@@ -131,8 +131,9 @@ mod tests {
 }
 
 /// When chains count as converged: split R-hat of the log posterior below `rhat` and at least
-/// `min_ess` effective samples. One definition for the `converged` flag of every summary and
-/// for the daemon's decision to stop sampling.
+/// `min_ess` effective samples. One definition for the `converged` flag of every summary,
+/// from `infer` and from the daemon (which goes on a little past it, see
+/// `SamplingSettings::stop_ess`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Convergence {
     pub rhat: f64,
@@ -140,7 +141,7 @@ pub struct Convergence {
 }
 
 impl Convergence {
-    pub const DEFAULT: Convergence = Convergence { rhat: 1.05, min_ess: 200.0 };
+    pub const DEFAULT: Convergence = Convergence { rhat: 1.05, min_ess: 100.0 };
 
     pub fn reached(&self, rhat: Option<f64>, ess: Option<f64>) -> bool {
         rhat.is_some_and(|r| r < self.rhat) && ess.is_some_and(|e| e >= self.min_ess)

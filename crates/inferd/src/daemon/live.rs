@@ -33,8 +33,11 @@ pub struct SamplingSettings {
     pub thin: u64,
     /// Samples per chain kept in the window.
     pub window: usize,
-    /// When to stop sampling (and what a summary calls converged).
+    /// What a summary calls converged.
     pub convergence: Convergence,
+    /// Once converged, sampling goes on until this many effective samples (a better MAP and
+    /// steadier marginals for little CPU), then stops until the next utterance.
+    pub stop_ess: f64,
     /// Stop sampling after this many MH steps per chain without a change, converged or not.
     pub max_steps: u64,
     /// At most one summary per this interval while sampling (plus one per change).
@@ -52,6 +55,7 @@ impl Default for SamplingSettings {
             thin: 25,
             window: 2_000,
             convergence: Convergence::DEFAULT,
+            stop_ess: 200.0,
             max_steps: 1_500_000,
             publish_every: Duration::from_millis(200),
         }
@@ -184,7 +188,8 @@ impl Live {
         let rhat = split_rhat(&traces);
         let ess_value = ess(&traces);
         let converged = self.settings.convergence.reached(rhat, ess_value);
-        out.idle = converged || self.steps_since_change >= self.settings.max_steps;
+        let enough = converged && ess_value.is_some_and(|e| e >= self.settings.stop_ess);
+        out.idle = enough || self.steps_since_change >= self.settings.max_steps;
         let due = self.last_publish.is_none_or(|t| t.elapsed() >= self.settings.publish_every);
         if fresh || due || out.idle {
             out.summary = Some(self.summary(rhat, ess_value));

@@ -217,17 +217,26 @@ enum Need {
 }
 
 /// Missions waiting for a sampler: fresh ones first, so that under load the summary
-/// latency stays short and convergence is what waits.
+/// latency stays short and convergence is what waits. A mission is on at most one sampler
+/// at a time (`running`), so its summaries go out in the order they were made; what it is
+/// asked for meanwhile waits in `running` until its slice ends.
 #[derive(Debug, Default)]
 struct WorkQueue {
     fresh: VecDeque<MissionName>,
     more: VecDeque<MissionName>,
     queued: HashMap<MissionName, Need>,
+    running: HashMap<MissionName, Option<Need>>,
 }
 
 impl WorkQueue {
     /// Queues `m` (or promotes it to fresh); true if a sampler should be woken.
     fn push(&mut self, m: &MissionName, need: Need) -> bool {
+        if let Some(pending) = self.running.get_mut(m) {
+            if *pending != Some(Need::Fresh) {
+                *pending = Some(need);
+            }
+            return false;
+        }
         match self.queued.get(m).copied() {
             Some(Need::Fresh) => false,
             Some(Need::More) if need == Need::More => false,
@@ -248,16 +257,33 @@ impl WorkQueue {
         }
     }
 
+    /// The next mission to sample; it counts as running until [`WorkQueue::finish`].
     fn pop(&mut self) -> Option<MissionName> {
         let m = self.fresh.pop_front().or_else(|| self.more.pop_front())?;
         self.queued.remove(&m);
+        self.running.insert(m.clone(), None);
         Some(m)
+    }
+
+    /// A slice of `m` ended; it wants more unless `idle`. True if a sampler should be woken.
+    fn finish(&mut self, m: &MissionName, idle: bool) -> bool {
+        let pending = self.running.remove(m).flatten();
+        match pending.or((!idle).then_some(Need::More)) {
+            Some(need) => self.push(m, need),
+            None => false,
+        }
     }
 }
 
 impl Shared {
     fn enqueue(&self, m: &MissionName, need: Need) {
         if self.queue.lock_robust().push(m, need) {
+            self.wake.notify_one();
+        }
+    }
+
+    fn finished_slice(&self, m: &MissionName, idle: bool) {
+        if self.queue.lock_robust().finish(m, idle) {
             self.wake.notify_one();
         }
     }
@@ -753,7 +779,10 @@ fn sampler_loop(shared: &Shared) {
                 q = shared.wake.wait(q).unwrap_or_else(|p| p.into_inner());
             }
         };
-        let Some(handle) = shared.missions.lock_robust().get(&name).cloned() else { continue };
+        let Some(handle) = shared.missions.lock_robust().get(&name).cloned() else {
+            shared.finished_slice(&name, true);
+            continue;
+        };
         let slice = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             let arrived = std::mem::take(&mut *handle.inbox.lock_robust());
             let mut l = handle.live.lock_robust();
@@ -769,6 +798,7 @@ fn sampler_loop(shared: &Shared) {
         let Ok((out, lanes, samples_so_far)) = slice else {
             // A bug, not an input: report it, leave the mission idle, keep serving the rest.
             shared.error(&name.key(Topic::Posterior), Some(&name), "internal", "sampling this mission failed; it is paused until its next utterance".into(), b"", None);
+            shared.finished_slice(&name, true);
             continue;
         };
         if let Some(summary) = out.summary {
@@ -782,8 +812,36 @@ fn sampler_loop(shared: &Shared) {
                 shared.put(name.key(Topic::Samples), s);
             }
         }
-        if !out.idle {
-            shared.enqueue(&name, Need::More);
-        }
+        shared.finished_slice(&name, out.idle);
+    }
+}
+
+#[cfg(test)]
+mod queue_tests {
+    use super::*;
+
+    fn m(s: &str) -> MissionName {
+        MissionName::new(s).unwrap()
+    }
+
+    #[test]
+    fn fresh_missions_go_first_and_a_running_mission_is_never_handed_out_twice() {
+        let mut q = WorkQueue::default();
+        assert!(q.push(&m("a"), Need::More));
+        assert!(q.push(&m("b"), Need::More));
+        assert!(q.push(&m("c"), Need::Fresh));
+        assert!(!q.push(&m("b"), Need::Fresh), "promoted, not queued twice");
+        assert_eq!(q.pop(), Some(m("c")));
+        assert_eq!(q.pop(), Some(m("b")));
+        // b is running: a new utterance for it waits until its slice ends.
+        assert!(!q.push(&m("b"), Need::Fresh));
+        assert_eq!(q.pop(), Some(m("a")));
+        assert_eq!(q.pop(), None);
+        assert!(q.finish(&m("b"), true), "idle, but an utterance came in meanwhile");
+        assert_eq!(q.pop(), Some(m("b")));
+        assert!(!q.finish(&m("b"), true));
+        assert!(q.finish(&m("a"), false), "not idle: more");
+        assert_eq!(q.pop(), Some(m("a")));
+        assert_eq!(q.pop(), None);
     }
 }
