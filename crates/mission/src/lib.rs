@@ -158,6 +158,10 @@ impl Mission {
         })?;
         let mut diags = Vec::new();
         let at = |s: &std::ops::Range<usize>| Position::of_offset(&text, s.start);
+        // The name is the mission's key on the bus (`huddle/<name>/…`) unless told otherwise.
+        if let Err(e) = protocol::keys::MissionName::new(file.name.get_ref()) {
+            diags.push(Diagnostic::new(at(&file.name.span()), format!("name: {e}")));
+        }
 
         let load_task = |domain: &Spanned<String>, problem: &Spanned<String>, condition: &str| {
             Task::load(dir.join(domain.get_ref()), dir.join(problem.get_ref()))
@@ -531,6 +535,15 @@ mod tests {
         assert_eq!(
             load_with(&format!("{base}colour = \"red\"\n")).unwrap_err(),
             "DIR/mission.toml:4:1: unknown field `colour`, expected one of `name`, `description`, `domain`, `problem`, `conditions`, `predicates`, `objects`, `wildcards`, `world`"
+        );
+        // Found by the long property run: an empty name loaded, and robot-sim used it as a key.
+        assert_eq!(
+            load_with("name = \"\"\ndomain = \"domain.pddl\"\nproblem = \"problem.pddl\"\n").unwrap_err(),
+            "DIR/mission.toml:1:8: name: `` is not a mission name (letters, digits, `_`, `-`, `.`; at most 64)"
+        );
+        assert_eq!(
+            load_with("name = \"field 1\"\ndomain = \"domain.pddl\"\nproblem = \"problem.pddl\"\n").unwrap_err(),
+            "DIR/mission.toml:1:8: name: `field 1` is not a mission name (letters, digits, `_`, `-`, `.`; at most 64)"
         );
         let missing = load_with("name = \"t\"\ndomain = \"nope.pddl\"\nproblem = \"problem.pddl\"\n").unwrap_err();
         assert!(missing.starts_with("condition pddl: cannot read DIR/nope.pddl"), "{missing}");

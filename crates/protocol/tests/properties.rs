@@ -15,7 +15,9 @@ fn config(default_cases: u32) -> ProptestConfig {
     let cases = std::env::var("PROPTEST_CASES").ok().and_then(|c| c.parse().ok()).unwrap_or(default_cases);
     // Integration tests have no lib.rs for proptest to persist failures next to: a failure
     // prints its minimal input, which becomes a regression test by hand.
-    ProptestConfig { cases, failure_persistence: None, ..ProptestConfig::default() }
+    // Rejected inputs (`prop_assume!`) are a steady share of the cases, so their cap grows with
+    // the run: a long run by hand must not abort on a count tuned for the short one.
+    ProptestConfig { cases, max_global_rejects: cases.max(1024), failure_persistence: None, ..ProptestConfig::default() }
 }
 
 fn predicate() -> impl Strategy<Value = Predicate> {
