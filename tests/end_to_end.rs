@@ -99,10 +99,10 @@ async fn daemon_and_simulator_processes_carry_a_dialogue_over_zenoh_to_robots_th
     let end = Instant::now() + Duration::from_secs(60);
     let converged = loop {
         if let Ok(x) = summaries.recv_timeout(Duration::from_millis(200))
-            && x.utterances == n && x.diagnostics.converged {
+            && x.utterances == n && x.diagnostics.settled() {
                 break x;
             }
-        assert!(Instant::now() < end, "no converged summary of all {n} utterances within 60 s");
+        assert!(Instant::now() < end, "no settled summary of all {n} utterances within 60 s");
     };
     assert!(converged.validation.as_ref().is_some_and(|v| v.is_valid()), "the best plan is valid: {:?}", converged.validation);
 

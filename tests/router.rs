@@ -125,7 +125,7 @@ async fn two_daemons_split_the_missions_and_the_simulator_runs_one_all_behind_ze
         let alpha = ask(&operator, "huddle/alpha-1/plan").await;
         let bravo = ask(&operator, "huddle/bravo-1/plan").await;
         assert!(alpha.len() <= 1 && bravo.len() <= 1, "one daemon answers for each mission");
-        let done = |v: &[PosteriorSummary], n: usize| v.first().is_some_and(|x| x.utterances == n && x.diagnostics.converged);
+        let done = |v: &[PosteriorSummary], n: usize| v.first().is_some_and(|x| x.utterances == n && x.diagnostics.settled());
         if done(&alpha, walkthrough.len()) && done(&bravo, table1.len()) {
             break;
         }

@@ -55,6 +55,15 @@ impl BusConfig {
     }
 }
 
+/// `--user USER:PASSWORD` as both programs take it (a clap value parser): the password may
+/// hold colons, the user name may not be empty.
+pub fn parse_credentials(s: &str) -> Result<(String, String), String> {
+    match s.split_once(':') {
+        Some((user, password)) if !user.is_empty() => Ok((user.to_string(), password.to_string())),
+        _ => Err("expected USER:PASSWORD".to_string()),
+    }
+}
+
 #[derive(Debug, thiserror::Error)]
 pub enum BusError {
     #[error("zenoh config {what}: {message}")]
@@ -117,6 +126,19 @@ pub fn free_loopback_port() -> u16 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn credentials_split_at_the_first_colon() {
+        let check = |input: &str, expected: Option<(&str, &str)>| {
+            assert_eq!(parse_credentials(input).ok(), expected.map(|(u, p)| (u.to_string(), p.to_string())), "{input:?}");
+        };
+        check("operator:secret", Some(("operator", "secret")));
+        check("operator:se:cret", Some(("operator", "se:cret")));
+        check("operator:", Some(("operator", "")));
+        check("operator", None);
+        check(":secret", None);
+        check("", None);
+    }
 
     #[test]
     fn configs_stay_on_loopback_with_multicast_off() {

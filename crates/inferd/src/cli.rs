@@ -65,8 +65,8 @@ pub struct RunArgs {
     #[arg(long)]
     pub zenoh_config: Option<PathBuf>,
     /// Credentials for a router that authenticates: USER:PASSWORD.
-    #[arg(long)]
-    pub user: Option<String>,
+    #[arg(long, value_parser = bus::parse_credentials)]
+    pub user: Option<(String, String)>,
     /// Where to journal accepted utterances (default: the user's data directory).
     #[arg(long)]
     pub journal: Option<PathBuf>,
@@ -87,6 +87,41 @@ pub struct RunArgs {
     pub threads: Option<usize>,
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    #[command(flatten)]
+    pub limits: LimitArgs,
+}
+
+/// The daemon's bounds; an input over one is refused with a `limit` or `oversize` error.
+#[derive(Args, Debug, Clone)]
+#[command(next_help_heading = "Limits")]
+pub struct LimitArgs {
+    /// Largest utterance or commit payload, in bytes.
+    #[arg(long, default_value_t = crate::daemon::Limits::default().max_payload_bytes)]
+    pub max_payload_bytes: usize,
+    /// Most predicates in one utterance.
+    #[arg(long, default_value_t = crate::daemon::Limits::default().max_predicates_per_utterance)]
+    pub max_predicates: usize,
+    /// Most utterances accepted into one mission.
+    #[arg(long, default_value_t = crate::daemon::Limits::default().max_utterances_per_mission)]
+    pub max_utterances: usize,
+    /// Most missions this daemon serves at once.
+    #[arg(long, default_value_t = crate::daemon::Limits::default().max_missions)]
+    pub max_missions: usize,
+    /// Most distinct predicates (the plan universe) in one mission.
+    #[arg(long, default_value_t = crate::daemon::Limits::default().max_universe)]
+    pub max_universe: usize,
+}
+
+impl From<&LimitArgs> for crate::daemon::Limits {
+    fn from(a: &LimitArgs) -> Self {
+        crate::daemon::Limits {
+            max_payload_bytes: a.max_payload_bytes,
+            max_predicates_per_utterance: a.max_predicates,
+            max_utterances_per_mission: a.max_utterances,
+            max_missions: a.max_missions,
+            max_universe: a.max_universe,
+        }
+    }
 }
 
 impl RunArgs {
@@ -95,13 +130,6 @@ impl RunArgs {
         if rerun_urls.len() > 1 {
             bail!("one Rerun viewer to --connect to, not {}", rerun_urls.len());
         }
-        let user = match &self.user {
-            Some(u) => {
-                let (name, pw) = u.split_once(':').ok_or_else(|| anyhow::anyhow!("--user is USER:PASSWORD"))?;
-                Some((name.to_string(), pw.to_string()))
-            }
-            None => None,
-        };
         let listen = if self.listen.is_empty() && self.mode == bus::Mode::Peer && self.zenoh_config.is_none() {
             vec![bus::DEFAULT_ENDPOINT.to_string()]
         } else {
@@ -113,7 +141,7 @@ impl RunArgs {
             listen,
             connect: endpoints,
             file: self.zenoh_config.clone(),
-            user,
+            user: self.user.clone(),
         };
         c.missions = self.missions.clone();
         c.definition = self.mission.clone();
@@ -129,6 +157,7 @@ impl RunArgs {
         if let Some(t) = self.threads {
             c.threads = t.max(1);
         }
+        c.limits = (&self.limits).into();
         Ok(c)
     }
 }
@@ -248,6 +277,12 @@ pub struct BenchArgs {
     /// Load: sampler threads of the daemon (default: one per core).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Load: send each mission's conversation this many times, fresh ids each time (a soak).
+    #[arg(long, default_value_t = 1)]
+    pub rounds: usize,
+    /// Load: the daemon's per-mission utterance limit (a soak fills it, then is refused).
+    #[arg(long, default_value_t = crate::daemon::Limits::default().max_utterances_per_mission)]
+    pub max_utterances: usize,
 }
 
 /// Runs a command, writing its output to `out`.
@@ -386,7 +421,15 @@ fn bench(a: BenchArgs, out: &mut impl Write) -> Result<()> {
     if a.load {
         let rt = tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build()?;
         for &m in &a.missions {
-            let line = rt.block_on(crate::loadbench::run(&a.mission, m, a.pace_ms, a.seed, a.threads))?;
+            let spec = crate::loadbench::LoadSpec {
+                missions: m,
+                pace_ms: a.pace_ms,
+                seed: a.seed,
+                threads: a.threads,
+                rounds: a.rounds,
+                max_utterances: a.max_utterances,
+            };
+            let line = rt.block_on(crate::loadbench::run(&a.mission, spec))?;
             writeln!(out, "{line}")?;
             out.flush()?;
         }
@@ -447,5 +490,36 @@ pub async fn shutdown_signal() {
     #[cfg(not(unix))]
     {
         let _ = tokio::signal::ctrl_c().await;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser;
+
+    use super::*;
+    use crate::daemon::Limits;
+
+    fn run_config(args: &[&str]) -> crate::daemon::Config {
+        let cli = Cli::try_parse_from(["inferd", "run"].iter().chain(args)).expect("the arguments parse");
+        let Command::Run(a) = cli.command else { panic!("not a run") };
+        a.config().expect("a config")
+    }
+
+    #[test]
+    fn limit_flags_reach_the_daemon() {
+        assert_eq!(run_config(&[]).limits, Limits::default());
+        let c = run_config(&["--max-payload-bytes", "1000", "--max-predicates", "5", "--max-utterances", "7", "--max-missions", "3", "--max-universe", "9"]);
+        assert_eq!(
+            c.limits,
+            Limits { max_payload_bytes: 1000, max_predicates_per_utterance: 5, max_utterances_per_mission: 7, max_missions: 3, max_universe: 9 }
+        );
+    }
+
+    #[test]
+    fn credentials_reach_the_bus_and_bad_ones_are_refused() {
+        assert_eq!(run_config(&["--user", "inferd:pw:1"]).bus.user, Some(("inferd".to_string(), "pw:1".to_string())));
+        let err = Cli::try_parse_from(["inferd", "run", "--user", "inferd"]).expect_err("no password");
+        assert!(err.to_string().contains("expected USER:PASSWORD"), "{err}");
     }
 }

@@ -348,19 +348,21 @@ async fn operate(
     // Convergence.
     let n = lines.len();
     let last_put = Instant::now();
-    let converged = tokio::time::timeout(
+    let settled = tokio::time::timeout(
         Duration::from_secs_f64(a.converge_timeout_s.max(0.0)),
-        latest.wait_for(|s| s.as_ref().is_some_and(|s| s.utterances >= n && s.diagnostics.converged)),
+        latest.wait_for(|s| s.as_ref().is_some_and(|s| s.utterances >= n && s.diagnostics.settled())),
     )
     .await
     .map(|r| r.is_ok())
     .unwrap_or(false);
     let summary = latest.borrow().clone().ok_or_else(|| anyhow!("no summary at all"))?;
     let d = &summary.diagnostics;
+    let converged = settled && d.converged;
     let rhat = d.rhat.map_or("n/a".to_string(), |r| format!("{r:.3}"));
     let ess = d.ess.map_or("n/a".to_string(), |e| format!("{e:.0}"));
     match converged {
         true => writeln!(out, "\nthe talk ended after {:.1} s; the chains converged {:.1} s later (R-hat {rhat}, ESS {ess})", talk_started.elapsed().as_secs_f64() - last_put.elapsed().as_secs_f64(), last_put.elapsed().as_secs_f64())?,
+        _ if settled => writeln!(out, "\nthe talk ended; the chains stopped at their step cap without converging (R-hat {rhat}, ESS {ess}): committing the best plan found")?,
         _ => writeln!(out, "\nthe talk ended; not converged after {:.0} s (R-hat {rhat}, ESS {ess}): committing the best plan so far", a.converge_timeout_s)?,
     }
     writeln!(out, "    best plan: {}", plan_line(&summary))?;

@@ -13,6 +13,12 @@
 //! - memory: resident set size at the end and its peak (`VmRSS`, `VmHWM`);
 //! - completeness: every mission's final summary, asked for by query, reflects every
 //!   utterance it was sent (`unreflected` counts those that do not: must be 0).
+//!
+//! A soak (`rounds` > 1) replays each mission's conversation several times over, each
+//! utterance with a fresh id, against a per-mission utterance limit: the daemon must accept
+//! up to the limit, refuse the rest with a `limit` error (`refused` counts them), and its
+//! resident memory (`rss_timeline_mib`, sampled every 5 s) must level off once every mission
+//! is full rather than keep growing.
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -55,8 +61,25 @@ fn memory_mib() -> (f64, f64) {
     (kib("VmRSS:"), kib("VmHWM:"))
 }
 
+/// What one load run drives.
+#[derive(Debug, Clone, Copy)]
+pub struct LoadSpec {
+    pub missions: usize,
+    /// Milliseconds between one mission's utterances.
+    pub pace_ms: u64,
+    pub seed: u64,
+    /// Sampler threads of the daemon (`None`: one per core).
+    pub threads: Option<usize>,
+    /// How many times each mission's conversation is sent (fresh ids each time).
+    pub rounds: usize,
+    /// The daemon's per-mission utterance limit.
+    pub max_utterances: usize,
+}
+
 /// One load run: `missions` missions, one utterance each every `pace_ms`.
-pub async fn run(mission_dir: &Path, missions: usize, pace_ms: u64, seed: u64, threads: Option<usize>) -> Result<serde_json::Value> {
+pub async fn run(mission_dir: &Path, spec: LoadSpec) -> Result<serde_json::Value> {
+    let LoadSpec { missions, pace_ms, seed, threads, .. } = spec;
+    let rounds = spec.rounds.max(1);
     let mission = mission::Mission::load(mission_dir)?;
     // A few distinct conversations, reused round-robin: what matters is the load.
     let corpus = crate::corpus::generate(&mission, missions.min(23), seed).map_err(anyhow::Error::msg)?;
@@ -69,6 +92,7 @@ pub async fn run(mission_dir: &Path, missions: usize, pace_ms: u64, seed: u64, t
     if let Some(t) = threads {
         config.threads = t.max(1);
     }
+    config.limits.max_utterances_per_mission = spec.max_utterances;
     let (stop_tx, stop_rx) = tokio::sync::oneshot::channel::<()>();
     let daemon = tokio::spawn(daemon::run(config, async move {
         let _ = stop_rx.await;
@@ -87,36 +111,64 @@ pub async fn run(mission_dir: &Path, missions: usize, pace_ms: u64, seed: u64, t
         })
         .await
         .map_err(|e| anyhow!("{e}"))?;
+    let refused = Arc::new(std::sync::atomic::AtomicUsize::new(0));
+    let refusals = refused.clone();
+    let _errors = s
+        .declare_subscriber("huddle/*/errors")
+        .callback(move |sample| {
+            if let Ok(e) = serde_json::from_slice::<protocol::messages::ErrorMessage>(&sample.payload().to_bytes())
+                && e.reason == "limit"
+            {
+                refusals.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            }
+        })
+        .await
+        .map_err(|e| anyhow!("{e}"))?;
     tokio::time::sleep(Duration::from_millis(300)).await;
+    let timeline: Arc<Mutex<Vec<(f64, f64)>>> = Arc::default();
+    let sampler_start = Instant::now();
+    let rss_sampler = {
+        let timeline = timeline.clone();
+        tokio::spawn(async move {
+            loop {
+                let (rss, _) = memory_mib();
+                timeline.lock().unwrap_or_else(|p| p.into_inner()).push((sampler_start.elapsed().as_secs_f64().round(), rss));
+                tokio::time::sleep(Duration::from_secs(5)).await;
+            }
+        })
+    };
 
-    // The schedule: mission i's k-th utterance at (i / missions + k) * pace.
+    // The schedule: mission i's j-th utterance at (i / missions + j) * pace, where j runs
+    // over `rounds` copies of its conversation.
     let names: Vec<String> = (0..missions).map(|i| format!("load-{i}")).collect();
     let mut schedule: Vec<(Duration, usize, usize)> = Vec::new();
     for i in 0..missions {
         let n = corpus[i % corpus.len()].dialogue.len();
-        for k in 0..n {
-            let at = pace_ms as f64 * (i as f64 / missions as f64 + k as f64);
-            schedule.push((Duration::from_secs_f64(at / 1e3), i, k));
+        for j in 0..n * rounds {
+            let at = pace_ms as f64 * (i as f64 / missions as f64 + j as f64);
+            schedule.push((Duration::from_secs_f64(at / 1e3), i, j));
         }
     }
     schedule.sort();
     let cpu0 = cpu_seconds();
     let start = Instant::now();
     let mut sent: Vec<(usize, usize, Instant)> = Vec::with_capacity(schedule.len());
-    for (at, i, k) in &schedule {
+    for (at, i, j) in &schedule {
         let due = start + *at;
         if due > Instant::now() {
             tokio::time::sleep_until(due.into()).await;
         }
-        let u = &corpus[*i % corpus.len()].dialogue.lines()[*k].utterance;
-        let body = serde_json::json!({ "id": format!("{i}-{k}"), "utterance": u }).to_string();
+        let lines = corpus[*i % corpus.len()].dialogue.lines();
+        let u = &lines[*j % lines.len()].utterance;
+        let body = serde_json::json!({ "id": format!("{i}-{j}"), "utterance": u }).to_string();
         let t = Instant::now();
         s.put(format!("huddle/{}/utterance", names[*i]), body).await.map_err(|e| anyhow!("{e}"))?;
-        sent.push((*i, *k, t));
+        sent.push((*i, *j, t));
     }
     let send_seconds = start.elapsed().as_secs_f64();
     // Let the last utterances be reflected (at most 30 s).
-    let wanted: Vec<usize> = (0..missions).map(|i| corpus[i % corpus.len()].dialogue.len()).collect();
+    let wanted: Vec<usize> =
+        (0..missions).map(|i| (corpus[i % corpus.len()].dialogue.len() * rounds).min(spec.max_utterances)).collect();
     let end = Instant::now() + Duration::from_secs(30);
     while Instant::now() < end {
         let m = seen.lock().unwrap_or_else(|p| p.into_inner());
@@ -133,9 +185,11 @@ pub async fn run(mission_dir: &Path, missions: usize, pace_ms: u64, seed: u64, t
     let m = seen.lock().unwrap_or_else(|p| p.into_inner()).clone();
     let mut latencies: Vec<f64> = Vec::with_capacity(sent.len());
     let mut missed_summaries = 0usize;
-    for (i, k, t) in &sent {
-        // The first summary reflecting utterance k+1 of mission i, or a later one.
-        match (k + 1..=wanted[*i]).filter_map(|u| m.get(&(names[*i].clone(), u))).min() {
+    // Only utterances under the limit are accepted; the rest are refused, not reflected.
+    let accepted: Vec<&(usize, usize, Instant)> = sent.iter().filter(|(i, j, _)| *j < wanted[*i]).collect();
+    for (i, j, t) in &accepted {
+        // The first summary reflecting utterance j+1 of mission i, or a later one.
+        match (j + 1..=wanted[*i]).filter_map(|u| m.get(&(names[*i].clone(), u))).min() {
             Some(at) => latencies.push(at.saturating_duration_since(*t).as_secs_f64() * 1e3),
             None => missed_summaries += 1,
         }
@@ -153,6 +207,9 @@ pub async fn run(mission_dir: &Path, missions: usize, pace_ms: u64, seed: u64, t
         };
         unreflected += wanted[i].saturating_sub(got);
     }
+    // Errors published just before the end may still be in flight.
+    tokio::time::sleep(Duration::from_millis(500)).await;
+    rss_sampler.abort();
     let _ = stop_tx.send(());
     daemon.await??;
     s.close().await.map_err(|e| anyhow!("{e}"))?;
@@ -161,9 +218,13 @@ pub async fn run(mission_dir: &Path, missions: usize, pace_ms: u64, seed: u64, t
         "bench": "load",
         "missions": missions,
         "pace_ms": pace_ms,
+        "rounds": rounds,
+        "max_utterances_per_mission": spec.max_utterances,
         "utterances": sent.len(),
+        "accepted": accepted.len(),
+        "refused": refused.load(std::sync::atomic::Ordering::Relaxed),
         "offered_per_s": sent.len() as f64 / send_seconds.max(1e-9),
-        "sustained_per_s": (sent.len() - missed_summaries) as f64 / last_reflected.max(send_seconds).max(1e-9),
+        "sustained_per_s": (accepted.len() - missed_summaries) as f64 / last_reflected.max(send_seconds).max(1e-9),
         "latency_ms": {
             "p50": percentile(&latencies, 0.5),
             "p90": percentile(&latencies, 0.9),
@@ -178,5 +239,6 @@ pub async fn run(mission_dir: &Path, missions: usize, pace_ms: u64, seed: u64, t
         "unreflected": unreflected,
         "utterances_without_a_summary": missed_summaries,
         "wall_seconds": wall,
+        "rss_timeline_mib": timeline.lock().unwrap_or_else(|p| p.into_inner()).clone(),
     }))
 }

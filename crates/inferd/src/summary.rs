@@ -126,6 +126,7 @@ pub fn summarize(model: &Model, run: &Run, kind: SamplerKind, mission: &str, seq
         stats: run.stats,
         seconds: run.elapsed.as_secs_f64(),
         convergence: crate::diagnostics::Convergence::DEFAULT,
+        stopped: true,
     };
     summarize_input(model, &input, kind, mission, seq)
 }
@@ -140,6 +141,8 @@ pub struct SummaryInput<'a> {
     pub stats: crate::sampler::Stats,
     pub seconds: f64,
     pub convergence: crate::diagnostics::Convergence,
+    /// No more samples will come (a finished run, or a daemon mission gone idle).
+    pub stopped: bool,
 }
 
 pub fn summarize_input(model: &Model, input: &SummaryInput<'_>, kind: SamplerKind, mission: &str, seq: u64) -> Summarized {
@@ -167,6 +170,7 @@ pub fn summarize_input(model: &Model, input: &SummaryInput<'_>, kind: SamplerKin
         rhat,
         ess: ess_value,
         converged: input.convergence.reached(rhat, ess_value),
+        stopped: input.stopped,
         seconds: input.seconds,
     };
     let marginal_rows = (0..n)

@@ -132,7 +132,7 @@ async fn a_dialogue_in_gives_the_batch_answer_out_then_a_commit() {
         summaries.wait_for("a summary reflecting it", Duration::from_secs(10), |x| x.utterances == i + 1).await;
     }
     let last = summaries
-        .wait_for("a converged summary", Duration::from_secs(60), |x| x.utterances == dialogue.len() && x.diagnostics.converged)
+        .wait_for("a settled summary", Duration::from_secs(60), |x| x.utterances == dialogue.len() && x.diagnostics.settled())
         .await;
     // The batch answer on the whole dialogue, with the same model.
     let mission = Arc::new(Mission::load(root().join("missions/rescue")).unwrap());

@@ -126,7 +126,7 @@ async fn killed_mid_dialogue_and_restarted_it_loses_and_duplicates_nothing() {
     for i in 0..n {
         s.put("huddle/kilo/utterance", msg(i)).await.unwrap();
     }
-    let last = wait(&rx, 90, |x| x.utterances == n && x.diagnostics.converged).await;
+    let last = wait(&rx, 90, |x| x.utterances == n && x.diagnostics.settled()).await;
     let journalled = std::fs::read_to_string(journal.path().join("kilo.journal")).unwrap();
     assert_eq!(journalled.lines().count(), n, "every utterance once");
     for i in 0..n {

@@ -65,7 +65,20 @@ pub struct Diagnostics {
     pub ess: Option<f64>,
     /// R-hat below 1.05 with enough effective samples.
     pub converged: bool,
+    /// Sampling has stopped until the next utterance: this is the mission's last summary
+    /// for now. Stopped and not converged means the sampler reached its step cap without
+    /// converging — the plan is the best it found, and less to be trusted.
+    #[serde(default)]
+    pub stopped: bool,
     pub seconds: f64,
+}
+
+impl Diagnostics {
+    /// Worth acting on: the chains converged, or sampling stopped and no better estimate is
+    /// coming before the next utterance.
+    pub fn settled(&self) -> bool {
+        self.converged || self.stopped
+    }
 }
 
 /// A posterior summary: what `inferd infer --json` prints and the daemon publishes on
@@ -127,6 +140,7 @@ mod tests {
                 rhat: Some(1.01),
                 ess: None,
                 converged: true,
+                stopped: false,
                 seconds: 0.1,
             },
             validation: None,

@@ -58,8 +58,9 @@ pub struct RunArgs {
     pub connect: Vec<String>,
     #[arg(long)]
     pub zenoh_config: Option<PathBuf>,
-    #[arg(long)]
-    pub user: Option<String>,
+    /// Credentials for a router that authenticates: USER:PASSWORD.
+    #[arg(long, value_parser = bus::parse_credentials)]
+    pub user: Option<(String, String)>,
     /// Record the scene to this .rrd file.
     #[arg(long)]
     pub save: Option<PathBuf>,
@@ -141,14 +142,7 @@ impl RunArgs {
         if endpoints.is_empty() && self.zenoh_config.is_none() {
             endpoints.push(bus::DEFAULT_ENDPOINT.to_string());
         }
-        let user = match &self.user {
-            Some(u) => {
-                let (n, p) = u.split_once(':').ok_or_else(|| anyhow!("--user is USER:PASSWORD"))?;
-                Some((n.to_string(), p.to_string()))
-            }
-            None => None,
-        };
-        Ok(bus::BusConfig { mode: self.mode, listen: self.listen.clone(), connect: endpoints, file: self.zenoh_config.clone(), user })
+        Ok(bus::BusConfig { mode: self.mode, listen: self.listen.clone(), connect: endpoints, file: self.zenoh_config.clone(), user: self.user.clone() })
     }
 }
 

@@ -79,6 +79,8 @@ pub struct Live {
     /// The model changed since the chains last looked at it.
     changed: bool,
     window: Vec<Vec<Sample>>,
+    /// Sampling stopped for want of a change; the window has been released.
+    resting: bool,
     steps_since_change: u64,
     since_change: Instant,
     last_publish: Option<Instant>,
@@ -101,6 +103,7 @@ impl Live {
             chains: Vec::new(),
             changed: true,
             window: Vec::new(),
+            resting: false,
             steps_since_change: 0,
             since_change: Instant::now(),
             last_publish: None,
@@ -131,15 +134,20 @@ impl Live {
         h.wrapping_add((chain as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15))
     }
 
-    /// One slice of sampling: picks up a changed model, runs every chain, and says what to
-    /// publish.
-    pub fn slice(&mut self, mix: &MoveMix) -> SliceOutput {
+    /// One slice of sampling: picks up a changed model, runs every chain — on up to
+    /// `threads` threads, when the pool has cores to spare — and says what to publish. The
+    /// result does not depend on `threads`: each chain has its own seeded generator.
+    pub fn slice(&mut self, mix: &MoveMix, threads: usize) -> SliceOutput {
         let mut out = SliceOutput::default();
         if self.model.observations().is_empty() {
             out.idle = true;
             return out;
         }
         let fresh = self.changed;
+        if !fresh && self.resting {
+            out.idle = true;
+            return out;
+        }
         if fresh {
             if self.chains.is_empty() {
                 self.chains = (0..self.settings.chains).map(|c| MarginalChain::new(&self.model, self.seed(c))).collect();
@@ -149,20 +157,41 @@ impl Live {
                 }
             }
             self.window = vec![Vec::new(); self.chains.len()];
+            self.resting = false;
             self.steps_since_change = 0;
             self.since_change = Instant::now();
             self.changed = false;
         }
         let steps = if fresh { self.settings.first_slice } else { self.settings.slice };
         let thin = self.settings.thin.min(steps).max(1);
-        for (c, chain) in self.chains.iter_mut().enumerate() {
-            let before = chain.stats;
-            let window = &mut self.window[c];
-            chain.run(&self.model, mix, steps, thin, |p, d| window.push(Sample { chain: c, plan: p.clone(), log_post: d }));
-            let after = chain.stats;
+        let before: Vec<Stats> = self.chains.iter().map(|c| c.stats).collect();
+        let model = &self.model;
+        let run = |c: usize, chain: &mut MarginalChain, window: &mut Vec<Sample>| {
+            chain.run(model, mix, steps, thin, |p, d| window.push(Sample { chain: c, plan: p.clone(), log_post: d }));
+        };
+        let threads = threads.clamp(1, self.chains.len().max(1));
+        if threads == 1 {
+            for (c, (chain, window)) in self.chains.iter_mut().zip(&mut self.window).enumerate() {
+                run(c, chain, window);
+            }
+        } else {
+            let per = self.chains.len().div_ceil(threads);
+            std::thread::scope(|scope| {
+                for (g, (chains, windows)) in self.chains.chunks_mut(per).zip(self.window.chunks_mut(per)).enumerate() {
+                    scope.spawn(move || {
+                        for (k, (chain, window)) in chains.iter_mut().zip(windows).enumerate() {
+                            run(g * per + k, chain, window);
+                        }
+                    });
+                }
+            });
+        }
+        for (c, chain) in self.chains.iter().enumerate() {
+            let (before, after) = (before[c], chain.stats);
             self.stats.mh_steps += after.mh_steps - before.mh_steps;
             self.stats.proposed += after.proposed - before.proposed;
             self.stats.accepted += after.accepted - before.accepted;
+            let window = &mut self.window[c];
             if window.len() > self.settings.window {
                 let excess = window.len() - self.settings.window;
                 window.drain(..excess);
@@ -192,13 +221,19 @@ impl Live {
         out.idle = enough || self.steps_since_change >= self.settings.max_steps;
         let due = self.last_publish.is_none_or(|t| t.elapsed() >= self.settings.publish_every);
         if fresh || due || out.idle {
-            out.summary = Some(self.summary(rhat, ess_value));
+            out.summary = Some(self.summary(rhat, ess_value, out.idle));
             self.last_publish = Some(Instant::now());
+        }
+        if out.idle {
+            // The last summary is made; until the next utterance the window is dead weight
+            // (up to `window` plans per chain), and a daemon holds many idle missions.
+            self.window = Vec::new();
+            self.resting = true;
         }
         out
     }
 
-    fn summary(&mut self, rhat: Option<f64>, ess_value: Option<f64>) -> PosteriorSummary {
+    fn summary(&mut self, rhat: Option<f64>, ess_value: Option<f64>, stopped: bool) -> PosteriorSummary {
         let map = self
             .chains
             .iter()
@@ -219,10 +254,104 @@ impl Live {
             stats: self.stats,
             seconds: self.since_change.elapsed().as_secs_f64(),
             convergence: self.settings.convergence,
+            stopped,
         };
         self.seq += 1;
         let s = summarize_input(&self.model, &input, SamplerKind::Marginal, self.name.as_str(), self.seq).summary;
         self.latest = Some(s.clone());
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rescue() -> Arc<Mission> {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../missions/rescue");
+        Arc::new(Mission::load(&dir).expect("the rescue mission loads"))
+    }
+
+    fn utterance(text: &str) -> protocol::Utterance {
+        text.parse().expect("valid notation")
+    }
+
+    /// Slices until the mission rests, returning the last summary.
+    fn run_until_idle(live: &mut Live, mix: &MoveMix) -> PosteriorSummary {
+        let mut last = None;
+        for _ in 0..1_000 {
+            let out = live.slice(mix, 1);
+            last = out.summary.or(last);
+            if out.idle {
+                return last.expect("a slice that ends sampling publishes a summary");
+            }
+        }
+        panic!("the mission never came to rest");
+    }
+
+    #[test]
+    fn a_slice_on_several_threads_draws_the_same_samples_as_on_one() {
+        let mix = MoveMix::marginal();
+        let runs: Vec<(Vec<PlanSample>, PosteriorSummary)> = [1, 2, 3]
+            .iter()
+            .map(|&threads| {
+                let mut live = Live::new(MissionName::new("same").unwrap(), rescue(), SamplingSettings::default());
+                live.apply(&utterance("({ST(rr,B), ST(br,G)}, {ST(rm,B)})"), None).unwrap();
+                live.apply(&utterance("({ST(mech,G)}, {ST(bm,G)})"), None).unwrap();
+                let mut samples = Vec::new();
+                let mut summary = None;
+                for _ in 0..3 {
+                    let out = live.slice(&mix, threads);
+                    samples.extend(out.samples);
+                    summary = out.summary.or(summary);
+                }
+                (samples, summary.expect("the first slice publishes"))
+            })
+            .collect();
+        for (samples, summary) in &runs[1..] {
+            assert_eq!(samples, &runs[0].0);
+            assert_eq!(summary.plan, runs[0].1.plan);
+            assert_eq!(summary.marginals, runs[0].1.marginals);
+            assert_eq!(summary.diagnostics.rhat, runs[0].1.diagnostics.rhat);
+        }
+        assert!(runs[0].0.len() >= 4, "every chain's latest sample of the first slice");
+    }
+
+    #[test]
+    fn a_mission_at_its_step_cap_stops_and_says_it_did_not_converge() {
+        // One first slice of 400 steps per chain keeps 16 samples each: fewer effective
+        // samples than convergence asks for, so the cap, not convergence, stops it.
+        let settings = SamplingSettings { max_steps: 400, ..SamplingSettings::default() };
+        let mut live = Live::new(MissionName::new("cap").unwrap(), rescue(), settings);
+        live.apply(&utterance("({ST(rr,B), ST(br,G)}, {ST(rm,B)})"), None).unwrap();
+        let out = live.slice(&MoveMix::marginal(), 1);
+        assert!(out.idle);
+        let d = out.summary.expect("a stopping slice publishes").diagnostics;
+        assert!(d.stopped && !d.converged && d.settled(), "{d:?}");
+    }
+
+    #[test]
+    fn a_resting_mission_holds_no_samples_and_wakes_on_its_next_utterance() {
+        let settings = SamplingSettings { max_steps: 6_000, ..SamplingSettings::default() };
+        let mut live = Live::new(MissionName::new("rest").unwrap(), rescue(), settings);
+        let mix = MoveMix::marginal();
+        live.apply(&utterance("({ST(rr,B)}, {ST(rm,B)})"), None).unwrap();
+        let first = run_until_idle(&mut live, &mix);
+        assert_eq!(first.utterances, 1);
+        assert!(first.diagnostics.stopped, "the last summary says sampling stopped");
+        assert!(live.window.is_empty(), "the window is released once sampling stops");
+
+        // Asked again without a change: still at rest, nothing new to publish.
+        let again = live.slice(&mix, 2);
+        assert!(again.idle && again.summary.is_none() && again.samples.is_empty());
+        assert_eq!(live.seq, first.seq);
+
+        live.apply(&utterance("({ST(br,G)})"), None).unwrap();
+        let woken = live.slice(&mix, 2);
+        let summary = woken.summary.expect("the first slice after a change publishes");
+        assert_eq!(summary.utterances, 2);
+        assert_eq!(summary.seq, first.seq + 1);
+        assert!(!summary.diagnostics.stopped);
+        assert!(!live.window.is_empty());
     }
 }

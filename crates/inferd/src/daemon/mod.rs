@@ -265,6 +265,13 @@ impl WorkQueue {
         Some(m)
     }
 
+    /// Threads of a pool of `pool` that the slice just handed out may use: its own, plus
+    /// those no mission needs (nothing waits and they run nothing), so that one busy mission
+    /// gets every core and many missions get one each.
+    fn threads_for_slice(&self, pool: usize) -> usize {
+        if self.fresh.is_empty() && self.more.is_empty() { pool.saturating_sub(self.running.len()) + 1 } else { 1 }
+    }
+
     /// A slice of `m` ended; it wants more unless `idle`. True if a sampler should be woken.
     fn finish(&mut self, m: &MissionName, idle: bool) -> bool {
         let pending = self.running.remove(m).flatten();
@@ -767,14 +774,14 @@ fn commit(
 fn sampler_loop(shared: &Shared) {
     let mix = MoveMix::marginal();
     loop {
-        let name = {
+        let (name, threads) = {
             let mut q = shared.queue.lock_robust();
             loop {
                 if shared.stop.load(Ordering::SeqCst) {
                     return;
                 }
                 if let Some(n) = q.pop() {
-                    break n;
+                    break (n, q.threads_for_slice(shared.config.threads.max(1)));
                 }
                 q = shared.wake.wait(q).unwrap_or_else(|p| p.into_inner());
             }
@@ -792,7 +799,7 @@ fn sampler_loop(shared: &Shared) {
                     eprintln!("inferd: {name}: {e}");
                 }
             }
-            let out = l.slice(&mix);
+            let out = l.slice(&mix, threads);
             (out, lane_order(&l.mission), l.sample_count)
         }));
         let Ok((out, lanes, samples_so_far)) = slice else {
@@ -841,7 +848,10 @@ mod queue_tests {
         assert_eq!(q.pop(), Some(m("b")));
         assert!(!q.finish(&m("b"), true));
         assert!(q.finish(&m("a"), false), "not idle: more");
+        assert_eq!(q.threads_for_slice(2), 1, "a waits: each slice gets its own thread");
+        assert!(!q.finish(&m("c"), true));
         assert_eq!(q.pop(), Some(m("a")));
+        assert_eq!(q.threads_for_slice(2), 2, "only a runs: it may use the idle thread too");
         assert_eq!(q.pop(), None);
     }
 }

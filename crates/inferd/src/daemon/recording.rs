@@ -272,7 +272,11 @@ fn log(rec: &rerun::RecordingStream, ev: RecEvent) -> Result<()> {
                 .with_dim_names(["predicate", "step"]);
             rec.log(format!("{base}/step_marginal"), &rerun::Tensor::new(data).with_value_range([0.0, 1.0]))?;
             log_gantt(rec, &format!("{base}/plan"), &gantt)?;
-            let conv = if s.diagnostics.converged { "converged" } else { "sampling" };
+            let conv = match (s.diagnostics.converged, s.diagnostics.stopped) {
+                (true, _) => "converged",
+                (false, false) => "sampling",
+                (false, true) => "**not converged: stopped at the step cap**",
+            };
             let text = format!(
                 "### Best plan ({})\n\n`{}`\n\nprobability ≈ {:.0}% · {} utterances · {conv} (R-hat {}, ESS {})\n",
                 s.plan_kind,
