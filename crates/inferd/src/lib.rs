@@ -16,6 +16,7 @@ pub mod corpus;
 pub mod daemon;
 pub mod demo;
 pub mod diagnostics;
+pub mod benchdaemon;
 pub mod eval;
 pub mod kernel;
 pub mod livebench;

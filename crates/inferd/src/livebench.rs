@@ -14,31 +14,13 @@ use std::time::{Duration, Instant};
 use anyhow::{Result, anyhow};
 use protocol::messages::PosteriorSummary;
 
-use crate::daemon::{self, Config};
-
-fn percentile(sorted: &[f64], p: f64) -> f64 {
-    if sorted.is_empty() {
-        return f64::NAN;
-    }
-    let i = ((sorted.len() as f64 - 1.0) * p).round() as usize;
-    sorted[i]
-}
+use crate::benchdaemon::{BenchDaemon, percentile};
 
 pub async fn run(mission_dir: &Path, sessions: usize, pace_ms: u64, seed: u64) -> Result<serde_json::Value> {
     let mission = mission::Mission::load(mission_dir)?;
     let corpus = crate::corpus::generate(&mission, sessions, seed).map_err(anyhow::Error::msg)?;
-    let journal = tempfile::tempdir()?;
-    let endpoint = format!("tcp/127.0.0.1:{}", bus::free_loopback_port());
-    let mut config = Config::embedded(journal.path().to_path_buf());
-    config.bus = bus::BusConfig::peer_listening(&endpoint);
-    config.definition = mission_dir.to_path_buf();
-    config.missions_root = None;
-    let (stop_tx, stop_rx) = tokio::sync::oneshot::channel::<()>();
-    let daemon = tokio::spawn(daemon::run(config, async move {
-        let _ = stop_rx.await;
-    }));
-    tokio::time::sleep(Duration::from_millis(500)).await;
-    let s = bus::open(&bus::BusConfig::peer_connecting(&endpoint)).await?;
+    let daemon = BenchDaemon::start(mission_dir, |_| {}).await?;
+    let s = bus::open(&bus::BusConfig::peer_connecting(&daemon.endpoint)).await?;
     // (mission → (utterances reflected, converged) first seen at)
     let seen: Arc<Mutex<HashMap<(String, usize, bool), Instant>>> = Arc::default();
     let sink = seen.clone();
@@ -92,8 +74,7 @@ pub async fn run(mission_dir: &Path, sessions: usize, pace_ms: u64, seed: u64) -
             None => unconverged += 1,
         }
     }
-    let _ = stop_tx.send(());
-    daemon.await??;
+    daemon.stop().await?;
     s.close().await.map_err(|e| anyhow!("{e}"))?;
     latencies.sort_by(f64::total_cmp);
     worst.sort_by(|a, b| b.0.total_cmp(&a.0));

@@ -28,14 +28,7 @@ use std::time::{Duration, Instant};
 use anyhow::{Result, anyhow};
 use protocol::messages::PosteriorSummary;
 
-use crate::daemon::{self, Config};
-
-fn percentile(sorted: &[f64], p: f64) -> f64 {
-    if sorted.is_empty() {
-        return f64::NAN;
-    }
-    sorted[((sorted.len() as f64 - 1.0) * p).round() as usize]
-}
+use crate::benchdaemon::{BenchDaemon, percentile};
 
 /// User + system CPU seconds of this process so far.
 fn cpu_seconds() -> f64 {
@@ -83,22 +76,14 @@ pub async fn run(mission_dir: &Path, spec: LoadSpec) -> Result<serde_json::Value
     let mission = mission::Mission::load(mission_dir)?;
     // A few distinct conversations, reused round-robin: what matters is the load.
     let corpus = crate::corpus::generate(&mission, missions.min(23), seed).map_err(anyhow::Error::msg)?;
-    let journal = tempfile::tempdir()?;
-    let endpoint = format!("tcp/127.0.0.1:{}", bus::free_loopback_port());
-    let mut config = Config::embedded(journal.path().to_path_buf());
-    config.bus = bus::BusConfig::peer_listening(&endpoint);
-    config.definition = mission_dir.to_path_buf();
-    config.missions_root = None;
-    if let Some(t) = threads {
-        config.threads = t.max(1);
-    }
-    config.limits.max_utterances_per_mission = spec.max_utterances;
-    let (stop_tx, stop_rx) = tokio::sync::oneshot::channel::<()>();
-    let daemon = tokio::spawn(daemon::run(config, async move {
-        let _ = stop_rx.await;
-    }));
-    tokio::time::sleep(Duration::from_millis(500)).await;
-    let s = bus::open(&bus::BusConfig::peer_connecting(&endpoint)).await?;
+    let daemon = BenchDaemon::start(mission_dir, |config| {
+        if let Some(t) = threads {
+            config.threads = t.max(1);
+        }
+        config.limits.max_utterances_per_mission = spec.max_utterances;
+    })
+    .await?;
+    let s = bus::open(&bus::BusConfig::peer_connecting(&daemon.endpoint)).await?;
     // (mission, utterances reflected) → first seen
     let seen: Arc<Mutex<HashMap<(String, usize), Instant>>> = Arc::default();
     let sink = seen.clone();
@@ -210,8 +195,7 @@ pub async fn run(mission_dir: &Path, spec: LoadSpec) -> Result<serde_json::Value
     // Errors published just before the end may still be in flight.
     tokio::time::sleep(Duration::from_millis(500)).await;
     rss_sampler.abort();
-    let _ = stop_tx.send(());
-    daemon.await??;
+    daemon.stop().await?;
     s.close().await.map_err(|e| anyhow!("{e}"))?;
     let p99 = percentile(&latencies, 0.99);
     Ok(serde_json::json!({
