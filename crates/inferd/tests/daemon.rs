@@ -166,6 +166,44 @@ async fn a_dialogue_in_gives_the_batch_answer_out_then_a_commit() {
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_plan_query_it_cannot_answer_gets_an_error_message_only_the_asker_sees() {
+    let d = Daemon::start(|_| {}).await;
+    let s = d.client().await;
+    let errors: Inbox<ErrorMessage> = inbox(&s, "huddle/**/errors").await;
+    let at_daemons: Inbox<ErrorMessage> = inbox(&s, "huddle/@daemons/errors").await;
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    for (key, reason, detail) in [
+        ("huddle/zulu/plan", "no_summary", "no summary of mission zulu yet"),
+        ("huddle/*/plan", "bad_key", "`*` is not a mission name"),
+    ] {
+        let replies = s.get(key).await.unwrap();
+        let reply = replies.recv_async().await.unwrap_or_else(|_| panic!("{key}: no reply"));
+        let err = reply.result().expect_err("an error reply");
+        let e: ErrorMessage = serde_json::from_slice(&err.payload().to_bytes()).expect("ErrorMessage JSON");
+        assert_eq!((e.key.as_str(), e.reason.as_str()), (key, reason));
+        assert!(e.detail.contains(detail), "{key}: {}", e.detail);
+    }
+    // A question is not an input: nothing on `errors`. A bad put after the queries is; the
+    // daemon publishes in order, so an error about the queries would arrive before its error.
+    put(&s, "huddle/zulu/utterance", "({ST(zz,B)})").await;
+    let mut before = Vec::new();
+    let published = errors
+        .wait_for("the bad put's error", Duration::from_secs(5), |e| {
+            let ours = e.key == "huddle/zulu/utterance";
+            if !ours {
+                before.push(e.key.clone());
+            }
+            ours
+        })
+        .await;
+    assert_eq!(published.reason, "unknown_predicate");
+    assert!(before.is_empty(), "errors published for queries: {before:?}");
+    assert!(at_daemons.drain().is_empty());
+    s.close().await.unwrap();
+    d.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn two_missions_at_once_stay_apart() {
     let d = Daemon::start(|_| {}).await;
     let s = d.client().await;

@@ -468,13 +468,23 @@ pub async fn run(config: Config, shutdown: impl Future<Output = ()>) -> Result<(
             }
             Ok(query) = plan_queries.recv_async() => {
                 let key = query.key_expr().as_str().to_string();
+                // Errors are `ErrorMessage`s as for commits, but only the asker gets them: a
+                // question is not an input, so nothing goes on `errors`.
+                let refuse = |reason: &str, detail: String| ErrorMessage {
+                    key: key.clone(),
+                    reason: reason.to_string(),
+                    detail,
+                    source: None,
+                    payload: String::new(),
+                    at_unix_ms: now_ms(),
+                };
                 let reply = match keys::parse(&key) {
-                    Ok((m, _)) => shared.latest.lock_robust().get(&m).cloned().ok_or_else(|| format!("no summary of mission {m} yet")),
-                    Err(e) => Err(e.to_string()),
+                    Ok((m, _)) => shared.latest.lock_robust().get(&m).cloned().ok_or_else(|| refuse("no_summary", format!("no summary of mission {m} yet"))),
+                    Err(e) => Err(refuse("bad_key", e.to_string())),
                 };
                 let sent = match reply {
                     Ok(json) => query.reply(query.key_expr().clone(), json.as_slice()).encoding(Encoding::APPLICATION_JSON).await,
-                    Err(e) => query.reply_err(e).await,
+                    Err(e) => query.reply_err(serde_json::to_vec(&e)?).encoding(Encoding::APPLICATION_JSON).await,
                 };
                 if let Err(e) = sent {
                     eprintln!("inferd: cannot reply to {key}: {e}");
