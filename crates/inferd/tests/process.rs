@@ -170,3 +170,27 @@ async fn a_python_zenoh_client_posts_a_dialogue_reads_a_summary_and_queries_the_
     assert_eq!(seen["queried_mission"], "papa");
     assert!(seen["plan"].as_array().is_some_and(|p| !p.is_empty()));
 }
+
+#[test]
+fn eval_into_a_pipe_closed_early_exits_quietly() {
+    let corpus = tempfile::tempdir().unwrap();
+    let mission = root().join("missions/rescue");
+    let made = Command::new(env!("CARGO_BIN_EXE_inferd"))
+        .args(["corpus", "--sessions", "3", "--out", corpus.path().to_str().unwrap(), "--mission", mission.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(made.status.success(), "{}", String::from_utf8_lossy(&made.stderr));
+    // `inferd eval --json | head -1`: read one line, then close the pipe.
+    let mut eval = Command::new(env!("CARGO_BIN_EXE_inferd"))
+        .args(["eval", "--json", "--quiet", "--corpus", corpus.path().to_str().unwrap(), "--mission", mission.to_str().unwrap()])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = String::new();
+    std::io::BufRead::read_line(&mut std::io::BufReader::new(eval.stdout.take().unwrap()), &mut first).unwrap();
+    assert!(first.starts_with('{'), "a JSON line: {first}");
+    let out = eval.wait_with_output().unwrap();
+    assert!(out.status.success(), "exit {}", out.status);
+    assert_eq!(String::from_utf8_lossy(&out.stderr), "", "nothing on stderr");
+}
