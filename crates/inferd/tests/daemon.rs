@@ -1,20 +1,19 @@
 //! The daemon over real Zenoh sessions on loopback: dialogues in, summaries and commits out,
 //! bad input reported without harm, missions kept apart, the recording readable.
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use std::path::Path;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use common::{log_posterior, root};
 use inferd::daemon::{self, Config};
-use inferd::model::{LikelihoodBuf, Model, Params, PlanChecker, Prior};
+use inferd::model::{Model, Params, Prior};
 use mission::Mission;
 use protocol::Dialogue;
 use protocol::messages::{CommittedPlan, ErrorMessage, PosteriorSummary};
 use zenoh::Session;
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
 
 struct Daemon {
     endpoint: String,
@@ -104,18 +103,6 @@ fn corpus_session() -> (Dialogue, protocol::Plan) {
     let mission = Mission::load(root().join("missions/rescue")).unwrap();
     let s = inferd::corpus::generate(&mission, 1, 3).unwrap().remove(0);
     (s.dialogue, s.truth)
-}
-
-/// The log posterior of a plan under the whole dialogue (full PDDL prior).
-fn log_posterior(dialogue: &Dialogue, plan: &protocol::Plan) -> f64 {
-    let mission = Arc::new(Mission::load(root().join("missions/rescue")).unwrap());
-    let mut m = Model::new(mission.clone(), Prior::Pddl(mission.task().clone()), Params::default());
-    for u in dialogue.utterances() {
-        m.add_utterance(u).unwrap();
-    }
-    let p = m.from_plan(plan).unwrap();
-    let valid = PlanChecker::new(&m).is_valid(&p);
-    m.log_prior(valid) + m.log_marginal(&p, &mut LikelihoodBuf::default())
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

@@ -1,44 +1,14 @@
 //! Faults, with the daemon as a real process: a torn journal record after a crash, the link to
 //! the router dropping and coming back, and a router that refuses an unauthorised commit.
 
-use std::io::Read;
-use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+mod common;
+
+use std::path::Path;
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use protocol::messages::{CommittedPlan, PosteriorSummary};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-/// A daemon process, killed if the test ends without stopping it.
-struct Proc(Child);
-
-impl Drop for Proc {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
-impl Proc {
-    fn signal(&self, sig: &str) {
-        assert!(Command::new("kill").args([sig, &self.0.id().to_string()]).status().unwrap().success());
-    }
-
-    /// Stops it with SIGTERM and returns what it wrote on stderr.
-    fn stop(mut self) -> String {
-        self.signal("-TERM");
-        let status = self.0.wait().unwrap();
-        let mut err = String::new();
-        if let Some(mut e) = self.0.stderr.take() {
-            e.read_to_string(&mut err).unwrap();
-        }
-        assert!(status.success(), "inferd exits 0 on SIGTERM, not {status}: {err}");
-        err
-    }
-}
+use common::{Proc, query_until, root, summaries, wait};
+use protocol::messages::CommittedPlan;
 
 fn inferd(journal: &Path, bus_args: &[&str]) -> Proc {
     Proc(
@@ -55,53 +25,6 @@ fn inferd(journal: &Path, bus_args: &[&str]) -> Proc {
 fn utterance(i: usize) -> String {
     let rooms = ["A", "B", "C", "D", "E", "F", "G", "H"];
     serde_json::json!({ "id": format!("u{i}"), "utterance": [[format!("ST(rr,{})", rooms[i % 8])]] }).to_string()
-}
-
-/// Every summary put on `key`, as it arrives.
-async fn summaries(s: &zenoh::Session, key: &str) -> (std::sync::mpsc::Receiver<PosteriorSummary>, zenoh::pubsub::Subscriber<()>) {
-    let (tx, rx) = std::sync::mpsc::channel();
-    let sub = s
-        .declare_subscriber(key)
-        .callback(move |x| {
-            if let Ok(v) = serde_json::from_slice(&x.payload().to_bytes()) {
-                let _ = tx.send(v);
-            }
-        })
-        .await
-        .unwrap();
-    (rx, sub)
-}
-
-fn wait(rx: &std::sync::mpsc::Receiver<PosteriorSummary>, secs: u64, what: &str, f: impl Fn(&PosteriorSummary) -> bool) -> PosteriorSummary {
-    let end = Instant::now() + Duration::from_secs(secs);
-    loop {
-        if let Ok(s) = rx.recv_timeout(Duration::from_millis(50)) {
-            if f(&s) {
-                return s;
-            }
-        }
-        assert!(Instant::now() < end, "timed out waiting for {what}");
-    }
-}
-
-/// The daemon's current summary of `mission`, asked for until it satisfies `f`.
-async fn query_until(s: &zenoh::Session, mission: &str, secs: u64, f: impl Fn(&PosteriorSummary) -> bool) -> PosteriorSummary {
-    let end = Instant::now() + Duration::from_secs(secs);
-    loop {
-        if let Ok(replies) = s.get(format!("huddle/{mission}/plan")).timeout(Duration::from_secs(1)).await {
-            while let Ok(r) = replies.recv_async().await {
-                if let Ok(x) = r.result().map(|x| serde_json::from_slice::<PosteriorSummary>(&x.payload().to_bytes())) {
-                    if let Ok(x) = x.as_ref() {
-                        if f(x) {
-                            return x.clone();
-                        }
-                    }
-                }
-            }
-        }
-        assert!(Instant::now() < end, "timed out asking huddle/{mission}/plan");
-        tokio::time::sleep(Duration::from_millis(100)).await;
-    }
 }
 
 /// Waits for the daemon's liveliness token.

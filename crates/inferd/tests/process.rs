@@ -1,28 +1,16 @@
 //! The daemon as a real process: killed mid-dialogue and restarted it loses and duplicates
 //! nothing; stopped by SIGTERM it exits cleanly; a Python client (eclipse-zenoh) can use it.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
-use inferd::model::{LikelihoodBuf, Model, Params, PlanChecker, Prior};
+use common::{Proc, log_posterior, query_until, root, summaries, wait};
+use inferd::model::{Model, Params, Prior};
 use mission::Mission;
-use protocol::messages::PosteriorSummary;
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-/// A daemon process, killed if the test ends without stopping it.
-struct Proc(Child);
-
-impl Drop for Proc {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
 
 fn spawn(endpoint: &str, journal: &Path) -> Proc {
     Proc(
@@ -34,66 +22,6 @@ fn spawn(endpoint: &str, journal: &Path) -> Proc {
             .spawn()
             .expect("start inferd"),
     )
-}
-
-fn signal(p: &Proc, sig: &str) {
-    Command::new("kill").args([sig, &p.0.id().to_string()]).status().unwrap();
-}
-
-/// The latest summary, by query, once the daemon answers with one satisfying `f`.
-async fn query_until(s: &zenoh::Session, key: &str, secs: u64, f: impl Fn(&PosteriorSummary) -> bool) -> PosteriorSummary {
-    let end = Instant::now() + Duration::from_secs(secs);
-    loop {
-        if let Ok(replies) = s.get(key).timeout(Duration::from_secs(1)).await {
-            while let Ok(r) = replies.recv_async().await {
-                if let Ok(sample) = r.result()
-                    && let Ok(x) = serde_json::from_slice::<PosteriorSummary>(&sample.payload().to_bytes())
-                        && f(&x) {
-                            return x;
-                        }
-            }
-        }
-        assert!(Instant::now() < end, "timed out querying {key}");
-        tokio::time::sleep(Duration::from_millis(200)).await;
-    }
-}
-
-async fn summaries(s: &zenoh::Session, key: &str) -> (std::sync::mpsc::Receiver<PosteriorSummary>, zenoh::pubsub::Subscriber<()>) {
-    let (tx, rx) = std::sync::mpsc::channel();
-    let sub = s
-        .declare_subscriber(key)
-        .callback(move |sample| {
-            if let Ok(v) = serde_json::from_slice(&sample.payload().to_bytes()) {
-                let _ = tx.send(v);
-            }
-        })
-        .await
-        .unwrap();
-    (rx, sub)
-}
-
-async fn wait(rx: &std::sync::mpsc::Receiver<PosteriorSummary>, secs: u64, f: impl Fn(&PosteriorSummary) -> bool) -> PosteriorSummary {
-    let end = Instant::now() + Duration::from_secs(secs);
-    loop {
-        while let Ok(s) = rx.try_recv() {
-            if f(&s) {
-                return s;
-            }
-        }
-        assert!(Instant::now() < end, "timed out waiting for a summary");
-        tokio::time::sleep(Duration::from_millis(20)).await;
-    }
-}
-
-fn log_posterior(dialogue: &protocol::Dialogue, plan: &protocol::Plan) -> f64 {
-    let mission = Arc::new(Mission::load(root().join("missions/rescue")).unwrap());
-    let mut m = Model::new(mission.clone(), Prior::Pddl(mission.task().clone()), Params::default());
-    for u in dialogue.utterances() {
-        m.add_utterance(u).unwrap();
-    }
-    let p = m.from_plan(plan).unwrap();
-    let valid = PlanChecker::new(&m).is_valid(&p);
-    m.log_prior(valid) + m.log_marginal(&p, &mut LikelihoodBuf::default())
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -114,19 +42,19 @@ async fn killed_mid_dialogue_and_restarted_it_loses_and_duplicates_nothing() {
     for i in 0..half {
         s.put("huddle/kilo/utterance", msg(i)).await.unwrap();
     }
-    wait(&rx, 20, |x| x.utterances == half).await;
-    signal(&daemon, "-KILL");
+    wait(&rx, 20, "half the dialogue", |x| x.utterances == half);
+    daemon.signal("-KILL");
     daemon.0.wait().unwrap();
     drop(daemon);
 
     // Restarted, it resumes from the journal (its first summaries may come before this client
     // has reconnected, so ask); the client, unsure what landed, sends the whole dialogue again.
     let mut daemon = spawn(&endpoint, journal.path());
-    query_until(&s, "huddle/kilo/plan", 30, |x| x.utterances == half).await;
+    query_until(&s, "kilo", 30, |x| x.utterances == half).await;
     for i in 0..n {
         s.put("huddle/kilo/utterance", msg(i)).await.unwrap();
     }
-    let last = wait(&rx, 90, |x| x.utterances == n && x.diagnostics.settled()).await;
+    let last = wait(&rx, 90, "a settled summary of the whole dialogue", |x| x.utterances == n && x.diagnostics.settled());
     let journalled = std::fs::read_to_string(journal.path().join("kilo.journal")).unwrap();
     assert_eq!(journalled.lines().count(), n, "every utterance once");
     for i in 0..n {
@@ -142,7 +70,7 @@ async fn killed_mid_dialogue_and_restarted_it_loses_and_duplicates_nothing() {
     let (a, b) = (log_posterior(&dialogue, &last.plan), log_posterior(&dialogue, &batch));
     assert!(last.plan == batch || (a - b).abs() < 1.0, "restarted {} ({a:.2}) vs batch {batch} ({b:.2})", last.plan);
     s.close().await.unwrap();
-    signal(&daemon, "-TERM");
+    daemon.signal("-TERM");
     let status = daemon.0.wait().unwrap();
     assert!(status.success(), "SIGTERM: a clean exit, not {status}");
 }
@@ -160,7 +88,7 @@ async fn a_python_zenoh_client_posts_a_dialogue_reads_a_summary_and_queries_the_
         .args([&endpoint, "papa", root().join("missions/rescue/dialogues/table1.dialogue").to_str().unwrap()])
         .output()
         .unwrap();
-    signal(&daemon, "-TERM");
+    daemon.signal("-TERM");
     assert!(daemon.0.wait().unwrap().success());
     assert!(out.status.success(), "python: {}", String::from_utf8_lossy(&out.stderr));
     let seen: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
