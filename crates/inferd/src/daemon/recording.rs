@@ -20,8 +20,8 @@ use std::thread::JoinHandle;
 use anyhow::{Context, Result};
 use protocol::messages::{CommittedPlan, PosteriorSummary};
 use rerun::blueprint::{
-    BarChartView, Blueprint, BlueprintActivation, Grid, Horizontal, Spatial2DView, Tabs, TensorView, TextDocumentView,
-    TextLogView, TimePanel, TimeSeriesView, Vertical,
+    BarChartView, Blueprint, BlueprintActivation, BlueprintPanel, Grid, Horizontal, SelectionPanel, Spatial2DView, Tabs,
+    TensorView, TextDocumentView, TextLogView, TimePanel, TimeSeriesView, Vertical, components::PanelState,
 };
 
 pub use recording::RerunSinks;
@@ -45,7 +45,12 @@ pub struct Gantt {
 impl Gantt {
     /// From a plan's notation and PDDL actions (same shape): the agent is the action's first
     /// argument; lanes follow `lane_order` (the problem's objects), then first appearance.
+    ///
+    /// A box is labelled with what its lane does not already say: `ST(rr,A)` in the `rr` lane
+    /// is `A`. The predicate's name stays when the plan mixes predicates, or has no other
+    /// argument — a Gantt box is narrow, and the full labels overlapped in the viewer.
     pub fn of(plan: &protocol::Plan, actions: &[Vec<String>], lane_order: &[String]) -> Gantt {
+        let names: BTreeSet<&str> = plan.steps().iter().flatten().map(|p| p.name()).collect();
         let mut agents: Vec<(String, String)> = Vec::new(); // (pddl object, dialogue name)
         let mut boxes = Vec::new();
         for (step, (preds, acts)) in plan.steps().iter().zip(actions).enumerate() {
@@ -56,7 +61,13 @@ impl Gantt {
                 if !agents.iter().any(|(o, _)| *o == object) {
                     agents.push((object.clone(), shown));
                 }
-                boxes.push((step, object, p.to_string(), words.first().copied().unwrap_or("").to_string()));
+                let rest = p.args().get(1..).unwrap_or_default().join(",");
+                let label = match (names.len(), rest.is_empty()) {
+                    (1, false) => rest,
+                    (_, false) => format!("{} {rest}", p.name()),
+                    (_, true) => p.name().to_string(),
+                };
+                boxes.push((step, object, label, words.first().copied().unwrap_or("").to_string()));
             }
         }
         agents.sort_by_key(|(o, _)| lane_order.iter().position(|l| l == o).unwrap_or(usize::MAX));
@@ -71,6 +82,11 @@ impl Gantt {
             })
             .collect();
         Gantt { lanes, boxes }
+    }
+
+    /// How many steps the chart spans.
+    pub fn steps(&self) -> usize {
+        self.boxes.iter().map(|b| b.step + 1).max().unwrap_or(0)
     }
 }
 
@@ -197,7 +213,12 @@ pub fn blueprint(missions: &BTreeSet<String>) -> Blueprint {
             .into()
         })
         .collect();
-    Blueprint::new(Tabs::new(tabs)).with_time_panel(TimePanel::new().with_timeline("utterance"))
+    // The operator watches the mission, not the viewer's tree of views or its selection details:
+    // both side panels start collapsed (one click opens either).
+    Blueprint::new(Tabs::new(tabs))
+        .with_time_panel(TimePanel::new().with_timeline("utterance"))
+        .with_blueprint_panel(BlueprintPanel::from_state(PanelState::Collapsed))
+        .with_selection_panel(SelectionPanel::from_state(PanelState::Collapsed))
 }
 
 fn times(rec: &rerun::RecordingStream, utterance: usize, sample: Option<u64>) {
@@ -208,25 +229,48 @@ fn times(rec: &rerun::RecordingStream, utterance: usize, sample: Option<u64>) {
     rec.set_time("wall_time", std::time::SystemTime::now());
 }
 
-/// Draws a Gantt chart under `path`: boxes, and the lane names.
+/// Draws a Gantt chart under `path`: a lane per agent (its name in a header box on the left),
+/// a column per step (numbered above), a box per action.
+///
+/// Labels are drawn by points near the top of each box rather than by the boxes themselves:
+/// Rerun puts a box's label under the box, where it lands on the next lane. The lane headers
+/// are boxes so that the view's automatic bounds take in the lane names.
 pub fn log_gantt(rec: &rerun::RecordingStream, path: &str, g: &Gantt) -> Result<()> {
+    const HEADER: f32 = 3.4; // lane header width, in steps: room for "mech (mechanic1)"
+    const LABEL_Y: f32 = 0.22; // a label point's offset into its box; the text hangs below it
     let mins: Vec<(f32, f32)> = g.boxes.iter().map(|b| (b.step as f32, b.lane as f32)).collect();
     let sizes: Vec<(f32, f32)> = g.boxes.iter().map(|_| (0.92, 0.8)).collect();
-    let labels: Vec<String> = g.boxes.iter().map(|b| b.label.clone()).collect();
     let colors: Vec<[u8; 3]> = g.boxes.iter().map(|b| color_of(&b.kind)).collect();
+    rec.log(format!("{path}/actions"), &rerun::Boxes2D::from_mins_and_sizes(mins, sizes).with_colors(colors.clone()))?;
+    let label_pos: Vec<(f32, f32)> = g.boxes.iter().map(|b| (b.step as f32 + 0.46, b.lane as f32 + LABEL_Y)).collect();
+    let labels: Vec<String> = g.boxes.iter().map(|b| b.label.clone()).collect();
     rec.log(
-        format!("{path}/actions"),
-        &rerun::Boxes2D::from_mins_and_sizes(mins, sizes).with_labels(labels).with_colors(colors),
+        format!("{path}/action_labels"),
+        &rerun::Points2D::new(label_pos).with_labels(labels).with_colors(colors).with_radii([0.01]).with_show_labels(true),
     )?;
-    let lane_pos: Vec<(f32, f32)> = (0..g.lanes.len()).map(|i| (-0.6, i as f32 + 0.4)).collect();
+    let lanes = g.lanes.len();
+    rec.log(
+        format!("{path}/lane_headers"),
+        &rerun::Boxes2D::from_mins_and_sizes((0..lanes).map(|i| (-HEADER - 0.1, i as f32)), (0..lanes).map(|_| (HEADER, 0.8)))
+            .with_colors([[70, 70, 70]]),
+    )?;
     rec.log(
         format!("{path}/lanes"),
-        &rerun::Points2D::new(lane_pos).with_labels(g.lanes.clone()).with_radii([0.05]),
+        &rerun::Points2D::new((0..lanes).map(|i| (-HEADER / 2.0 - 0.1, i as f32 + LABEL_Y)))
+            .with_labels(g.lanes.clone())
+            .with_colors([[200, 200, 200]])
+            .with_radii([0.01])
+            .with_show_labels(true),
     )?;
-    let steps = g.boxes.iter().map(|b| b.step + 1).max().unwrap_or(0);
-    let step_pos: Vec<(f32, f32)> = (0..steps).map(|j| (j as f32 + 0.46, -0.4)).collect();
-    let step_labels: Vec<String> = (0..steps).map(|j| format!("step {}", j + 1)).collect();
-    rec.log(format!("{path}/steps"), &rerun::Points2D::new(step_pos).with_labels(step_labels).with_radii([0.02]))?;
+    let steps = g.steps();
+    rec.log(
+        format!("{path}/steps"),
+        &rerun::Points2D::new((0..steps).map(|j| (j as f32 + 0.46, -0.55)))
+            .with_labels((1..=steps).map(|j| j.to_string()))
+            .with_colors([[200, 200, 200]])
+            .with_radii([0.01])
+            .with_show_labels(true),
+    )?;
     Ok(())
 }
 
@@ -304,4 +348,46 @@ fn log(rec: &rerun::RecordingStream, ev: RecEvent) -> Result<()> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `plan` in the paper's notation, `actions` its PDDL actions step by step (`;` between
+    /// steps, `,` within one); expected lanes, and (step, lane, label) per box.
+    fn check(plan: &str, actions: &str, lanes: &[&str], boxes: &[(usize, usize, &str)]) {
+        let plan: protocol::Plan = plan.parse().unwrap();
+        let actions: Vec<Vec<String>> =
+            actions.split(';').map(|s| s.split(',').map(|a| a.trim().to_string()).collect()).collect();
+        let order = ["red_robot", "blue_robot", "red_medic"].map(String::from);
+        let g = Gantt::of(&plan, &actions, &order);
+        assert_eq!(g.lanes, lanes, "lanes of {plan}");
+        let got: Vec<(usize, usize, &str)> = g.boxes.iter().map(|b| (b.step, b.lane, b.label.as_str())).collect();
+        assert_eq!(got, boxes, "boxes of {plan}");
+        assert_eq!(g.steps(), plan.steps().len(), "steps of {plan}");
+    }
+
+    #[test]
+    fn gantt_boxes_say_what_their_lane_does_not() {
+        // One predicate: the box names only the room; lanes in the problem's order, named as the
+        // team spoke of them and as PDDL does.
+        check(
+            "({ST(br,G), ST(rr,A)}, {ST(rm,A)})",
+            "(sendto-robot blue_robot g), (sendto-robot red_robot a); (sendto-medic red_medic a)",
+            &["rr (red_robot)", "br (blue_robot)", "rm (red_medic)"],
+            &[(0, 1, "G"), (0, 0, "A"), (1, 2, "A")],
+        );
+        // Two predicates in one plan: the name stays, so the boxes can be told apart.
+        check(
+            "({ST(rr,A)}, {FX(mech,A)})",
+            "(sendto-robot red_robot a); (fix mechanic1 a)",
+            &["rr (red_robot)", "mech (mechanic1)"],
+            &[(0, 0, "ST A"), (1, 1, "FX A")],
+        );
+        // A predicate with only its agent: the name is all there is to show.
+        check("({GO(rr)})", "(go red_robot)", &["rr (red_robot)"], &[(0, 0, "GO")]);
+        // A lane the team named by its PDDL name is not named twice.
+        check("({ST(red_robot,B)})", "(sendto-robot red_robot b)", &["red_robot"], &[(0, 0, "B")]);
+    }
 }
