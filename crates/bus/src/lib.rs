@@ -64,6 +64,51 @@ pub fn parse_credentials(s: &str) -> Result<(String, String), String> {
     }
 }
 
+/// The Zenoh options both programs take, flattened into their commands (`#[command(flatten)]`)
+/// so that they are spelled and documented once. `--connect` is not here: each program's
+/// `--connect` also names Rerun viewers, which this crate knows nothing about.
+#[derive(Debug, Clone, clap::Args)]
+#[command(next_help_heading = "Bus (Zenoh)")]
+pub struct BusArgs {
+    /// Zenoh mode: a peer (the embedded default), or a client of a router.
+    #[arg(long, value_enum, default_value_t = Mode::Peer)]
+    pub mode: Mode,
+    /// Zenoh endpoints to listen on (tcp/HOST:PORT).
+    #[arg(long)]
+    pub listen: Vec<String>,
+    /// A Zenoh config file (JSON5) to start from; these options override it (multicast
+    /// scouting stays off whatever it says).
+    #[arg(long)]
+    pub zenoh_config: Option<PathBuf>,
+    /// Credentials for a router that authenticates: USER:PASSWORD.
+    #[arg(long, value_parser = parse_credentials)]
+    pub user: Option<(String, String)>,
+}
+
+/// What a program does on the embedded default, given no endpoints and no config file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DefaultEndpoint {
+    /// Listen on [`DEFAULT_ENDPOINT`] when a peer (the daemon: others find it there).
+    Listen,
+    /// Connect to [`DEFAULT_ENDPOINT`] (the simulator, and other clients of the daemon).
+    Connect,
+}
+
+impl BusArgs {
+    /// The bus config for these options and the Zenoh endpoints of `--connect`.
+    pub fn config(&self, connect: Vec<String>, default: DefaultEndpoint) -> BusConfig {
+        let mut b = BusConfig { mode: self.mode, listen: self.listen.clone(), connect, file: self.zenoh_config.clone(), user: self.user.clone() };
+        if b.file.is_none() {
+            match default {
+                DefaultEndpoint::Listen if b.listen.is_empty() && b.mode == Mode::Peer => b.listen.push(DEFAULT_ENDPOINT.to_string()),
+                DefaultEndpoint::Connect if b.connect.is_empty() => b.connect.push(DEFAULT_ENDPOINT.to_string()),
+                _ => {}
+            }
+        }
+        b
+    }
+}
+
 #[derive(Debug, thiserror::Error)]
 pub enum BusError {
     #[error("zenoh config {what}: {message}")]
@@ -149,5 +194,50 @@ mod tests {
         assert_eq!(c.get_json("mode").unwrap(), r#""peer""#);
         let c = zenoh_config(&BusConfig::client_of("tcp/127.0.0.1:7447")).unwrap();
         assert_eq!(c.get_json("mode").unwrap(), r#""client""#);
+    }
+
+    /// `args` as a program's command line gives them, `connect` its Zenoh `--connect`
+    /// endpoints: the listen and connect endpoints the session gets.
+    fn check(args: &[&str], connect: &[&str], default: DefaultEndpoint, listen: &[&str], connects: &[&str]) {
+        #[derive(clap::Parser)]
+        struct Cli {
+            #[command(flatten)]
+            bus: BusArgs,
+        }
+        let cli = <Cli as clap::Parser>::try_parse_from(std::iter::once("prog").chain(args.iter().copied())).unwrap();
+        let b = cli.bus.config(connect.iter().map(|s| s.to_string()).collect(), default);
+        assert_eq!(b.listen, listen, "listen, for {args:?} {connect:?} {default:?}");
+        assert_eq!(b.connect, connects, "connect, for {args:?} {connect:?} {default:?}");
+    }
+
+    #[test]
+    fn the_embedded_default_is_the_daemon_listening_and_the_rest_connecting() {
+        use DefaultEndpoint::{Connect, Listen};
+        const D: &str = DEFAULT_ENDPOINT;
+        check(&[], &[], Listen, &[D], &[]);
+        check(&[], &[], Connect, &[], &[D]);
+        // Named endpoints replace the default.
+        check(&["--listen", "tcp/127.0.0.1:9000"], &[], Listen, &["tcp/127.0.0.1:9000"], &[]);
+        check(&[], &["tcp/127.0.0.1:9000"], Connect, &[], &["tcp/127.0.0.1:9000"]);
+        // A daemon that connects to others still listens where they expect it.
+        check(&[], &["tcp/127.0.0.1:9000"], Listen, &[D], &["tcp/127.0.0.1:9000"]);
+        // A client does not listen; a config file says where to go instead of the default.
+        check(&["--mode", "client"], &["tcp/127.0.0.1:9000"], Listen, &[], &["tcp/127.0.0.1:9000"]);
+        check(&["--zenoh-config", "z.json5"], &[], Listen, &[], &[]);
+        check(&["--zenoh-config", "z.json5"], &[], Connect, &[], &[]);
+    }
+
+    #[test]
+    fn bus_options_parse_once_for_both_programs() {
+        #[derive(clap::Parser)]
+        struct Cli {
+            #[command(flatten)]
+            bus: BusArgs,
+        }
+        let cli = <Cli as clap::Parser>::try_parse_from(["prog", "--user", "op:pw", "--mode", "router"]).unwrap();
+        assert_eq!(cli.bus.user, Some(("op".to_string(), "pw".to_string())));
+        assert_eq!(cli.bus.mode, Mode::Router);
+        let err = <Cli as clap::Parser>::try_parse_from(["prog", "--user", "nobody"]).err().unwrap().to_string();
+        assert!(err.contains("expected USER:PASSWORD"), "{err}");
     }
 }

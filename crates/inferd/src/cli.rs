@@ -51,22 +51,10 @@ pub struct RunArgs {
     /// Which missions to serve: a key expression over huddle/<mission> (e.g. "huddle/alpha-$*" for every mission whose name starts with alpha-).
     #[arg(long, default_value = "huddle/*")]
     pub missions: String,
-    /// Zenoh mode: a peer (embedded default) or a client of a router.
-    #[arg(long, value_enum, default_value_t = bus::Mode::Peer)]
-    pub mode: bus::Mode,
-    /// Zenoh endpoints to listen on (peers; default tcp/127.0.0.1:7447).
-    #[arg(long)]
-    pub listen: Vec<String>,
     /// Zenoh endpoints to connect to (tcp/HOST:PORT), or a Rerun viewer to stream to
     /// (rerun+http://HOST:PORT/proxy).
-    #[arg(long)]
+    #[arg(long, help_heading = "Bus (Zenoh)")]
     pub connect: Vec<String>,
-    /// A Zenoh config file (JSON5) to start from; the options above override it.
-    #[arg(long)]
-    pub zenoh_config: Option<PathBuf>,
-    /// Credentials for a router that authenticates: USER:PASSWORD.
-    #[arg(long, value_parser = bus::parse_credentials)]
-    pub user: Option<(String, String)>,
     /// Where to journal accepted utterances (default: the user's data directory).
     #[arg(long)]
     pub journal: Option<PathBuf>,
@@ -87,6 +75,9 @@ pub struct RunArgs {
     pub threads: Option<usize>,
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    // As a peer with no --listen and no --zenoh-config, the daemon listens on tcp/127.0.0.1:7447.
+    #[command(flatten)]
+    pub bus: bus::BusArgs,
     #[command(flatten)]
     pub limits: LimitArgs,
 }
@@ -130,19 +121,8 @@ impl RunArgs {
         if rerun_urls.len() > 1 {
             bail!("one Rerun viewer to --connect to, not {}", rerun_urls.len());
         }
-        let listen = if self.listen.is_empty() && self.mode == bus::Mode::Peer && self.zenoh_config.is_none() {
-            vec![bus::DEFAULT_ENDPOINT.to_string()]
-        } else {
-            self.listen.clone()
-        };
         let mut c = crate::daemon::Config::embedded(self.journal.clone().unwrap_or_else(crate::daemon::default_journal_dir));
-        c.bus = bus::BusConfig {
-            mode: self.mode,
-            listen,
-            connect: endpoints,
-            file: self.zenoh_config.clone(),
-            user: self.user.clone(),
-        };
+        c.bus = self.bus.config(endpoints, bus::DefaultEndpoint::Listen);
         c.missions = self.missions.clone();
         c.definition = self.mission.clone();
         c.missions_root = Some(self.missions_root.clone());

@@ -48,19 +48,10 @@ pub struct RunArgs {
     /// With --zenoh: keep running plans as they are committed, instead of exiting after one.
     #[arg(long)]
     pub keep: bool,
-    #[arg(long, value_enum, default_value_t = bus::Mode::Peer)]
-    pub mode: bus::Mode,
-    #[arg(long)]
-    pub listen: Vec<String>,
     /// Zenoh endpoints (default tcp/127.0.0.1:7447, inferd's embedded peer), or a Rerun
     /// viewer (rerun+http://HOST:PORT/proxy).
-    #[arg(long)]
+    #[arg(long, help_heading = "Bus (Zenoh)")]
     pub connect: Vec<String>,
-    #[arg(long)]
-    pub zenoh_config: Option<PathBuf>,
-    /// Credentials for a router that authenticates: USER:PASSWORD.
-    #[arg(long, value_parser = bus::parse_credentials)]
-    pub user: Option<(String, String)>,
     /// Record the scene to this .rrd file.
     #[arg(long)]
     pub save: Option<PathBuf>,
@@ -95,6 +86,9 @@ pub struct RunArgs {
     /// Check actions against one of the mission's degraded specifications (e.g. pddl-2).
     #[arg(long)]
     pub condition: Option<String>,
+    // With no Zenoh --connect and no --zenoh-config, the simulator connects to tcp/127.0.0.1:7447.
+    #[command(flatten)]
+    pub bus: bus::BusArgs,
 }
 
 #[derive(Args, Debug, Clone)]
@@ -137,12 +131,9 @@ impl RunArgs {
         }
     }
 
-    pub fn bus(&self) -> Result<bus::BusConfig> {
-        let (_, mut endpoints) = recording::split_connect(&self.connect);
-        if endpoints.is_empty() && self.zenoh_config.is_none() {
-            endpoints.push(bus::DEFAULT_ENDPOINT.to_string());
-        }
-        Ok(bus::BusConfig { mode: self.mode, listen: self.listen.clone(), connect: endpoints, file: self.zenoh_config.clone(), user: self.user.clone() })
+    pub fn bus_config(&self) -> bus::BusConfig {
+        let (_, endpoints) = recording::split_connect(&self.connect);
+        self.bus.config(endpoints, bus::DefaultEndpoint::Connect)
     }
 }
 
@@ -266,7 +257,7 @@ async fn run_cmd(a: RunArgs, shutdown: impl Future<Output = ()>, out: &mut (impl
     if !a.zenoh {
         bail!("give a --plan FILE, or --zenoh to take committed plans from the bus");
     }
-    let session = bus::open(&a.bus()?).await?;
+    let session = bus::open(&a.bus_config()).await?;
     let options = ServeOptions { config: a.sim_config(), once: !a.keep, state: a.state_file(&name) };
     let reports = serve(&session, &mission, &name, rec, &options, shutdown, |r| print_report(out, r, a.json)).await;
     session.close().await.map_err(|e| anyhow!("zenoh: {e}"))?;
