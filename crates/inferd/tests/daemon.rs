@@ -7,7 +7,7 @@ use std::path::Path;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use common::{log_posterior, root};
+use common::{log_posterior, query_until, root};
 use inferd::daemon::{self, Config};
 use inferd::model::{Model, Params, Prior};
 use mission::Mission;
@@ -24,7 +24,11 @@ struct Daemon {
 
 impl Daemon {
     async fn start(tweak: impl FnOnce(&mut Config)) -> Daemon {
-        let journal = tempfile::tempdir().unwrap();
+        Daemon::start_on(tempfile::tempdir().unwrap(), tweak).await
+    }
+
+    /// A daemon on an existing journal directory (another daemon's, stopped).
+    async fn start_on(journal: tempfile::TempDir, tweak: impl FnOnce(&mut Config)) -> Daemon {
         let port = bus::free_loopback_port();
         let endpoint = format!("tcp/127.0.0.1:{port}");
         let mut config = Config::embedded(journal.path().to_path_buf());
@@ -45,9 +49,15 @@ impl Daemon {
         bus::open(&bus::BusConfig::peer_connecting(&self.endpoint)).await.unwrap()
     }
 
-    async fn stop(mut self) {
+    async fn stop(self) {
+        self.stop_keeping_journal().await;
+    }
+
+    /// Stops the daemon, handing back its journal directory.
+    async fn stop_keeping_journal(mut self) -> tempfile::TempDir {
         let _ = self.stop.take().unwrap().send(());
         self.task.take().unwrap().await.unwrap().unwrap();
+        self.journal
     }
 
     fn journal_lines(&self, mission: &str) -> usize {
@@ -190,6 +200,84 @@ async fn a_plan_query_it_cannot_answer_gets_an_error_message_only_the_asker_sees
     d.stop().await;
 }
 
+/// A plan query's error reply, as an `ErrorMessage`.
+async fn plan_query_error(s: &Session, mission: &str) -> ErrorMessage {
+    let key = format!("huddle/{mission}/plan");
+    let replies = s.get(&key).await.unwrap();
+    let reply = replies.recv_async().await.unwrap_or_else(|_| panic!("{key}: no reply"));
+    let err = reply.result().expect_err("an error reply");
+    serde_json::from_slice(&err.payload().to_bytes()).expect("ErrorMessage JSON")
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_full_daemon_unloads_the_mission_idle_longest_and_reloads_it_whole_on_its_next_input() {
+    let d = Daemon::start(|c| c.limits.max_missions = 2).await;
+    let s = d.client().await;
+    let errors: Inbox<ErrorMessage> = inbox(&s, "huddle/**/errors").await;
+    let summaries: Inbox<PosteriorSummary> = inbox(&s, "huddle/*/posterior").await;
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    let settled = |mission: &'static str, utterances: usize| move |x: &PosteriorSummary| x.mission == mission && x.utterances == utterances && x.diagnostics.settled();
+    // alpha, then beta, each at rest before the next arrives.
+    put(&s, "huddle/alpha/utterance", "({ST(rr,B), ST(br,G)}, {ST(rm,B)})").await;
+    summaries.wait_for("alpha at rest", Duration::from_secs(60), settled("alpha", 1)).await;
+    put(&s, "huddle/beta/utterance", "({ST(rr,D)})").await;
+    summaries.wait_for("beta at rest", Duration::from_secs(60), settled("beta", 1)).await;
+    // The daemon is full: gamma is taken, and alpha, idle longest, is unloaded to make room.
+    put(&s, "huddle/gamma/utterance", "({ST(br,E)})").await;
+    summaries.wait_for("gamma at rest", Duration::from_secs(60), settled("gamma", 1)).await;
+    let e = plan_query_error(&s, "alpha").await;
+    assert_eq!(e.reason, "no_summary");
+    assert!(e.detail.contains("mission alpha is unloaded"), "{}", e.detail);
+    // alpha's next utterance reloads it from its journal with what it had: both utterances
+    // count, and the first one's predicates are in its universe. beta, idle longest now, goes.
+    put(&s, "huddle/alpha/utterance", "({ST(rr,D)})").await;
+    let alpha = summaries.wait_for("alpha reloaded", Duration::from_secs(60), settled("alpha", 2)).await;
+    let universe: std::collections::BTreeSet<String> = alpha.marginals.iter().map(|m| m.predicate.to_string()).collect();
+    for p in ["ST(rr,B)", "ST(br,G)", "ST(rm,B)", "ST(rr,D)"] {
+        assert!(universe.contains(p), "{p} in alpha's reloaded universe {universe:?}");
+    }
+    assert!(plan_query_error(&s, "beta").await.detail.contains("mission beta is unloaded"));
+    let replies = s.get("huddle/gamma/plan").await.unwrap();
+    assert!(replies.recv_async().await.unwrap().result().is_ok(), "gamma stayed in memory");
+    // Nothing was refused, and the journals hold every input once.
+    assert!(errors.drain().is_empty());
+    assert_eq!((d.journal_lines("alpha"), d.journal_lines("beta"), d.journal_lines("gamma")), (2, 1, 1));
+    s.close().await.unwrap();
+    d.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_daemon_restarted_on_more_journalled_missions_than_it_holds_resumes_the_newest_and_loads_the_rest_on_demand() {
+    let d = Daemon::start(|_| {}).await;
+    let s = d.client().await;
+    let summaries: Inbox<PosteriorSummary> = inbox(&s, "huddle/*/posterior").await;
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    for (mission, utterance) in [("alpha", "({ST(rr,B)})"), ("beta", "({ST(br,G)})"), ("gamma", "({ST(rm,B)})")] {
+        put(&s, &format!("huddle/{mission}/utterance"), utterance).await;
+        summaries.wait_for(mission, Duration::from_secs(30), |x| x.mission == mission && x.utterances == 1).await;
+        tokio::time::sleep(Duration::from_millis(20)).await; // journal times order the missions
+    }
+    s.close().await.unwrap();
+    let journal = d.stop_keeping_journal().await;
+
+    let d = Daemon::start_on(journal, |c| c.limits.max_missions = 2).await;
+    let s = d.client().await;
+    let summaries: Inbox<PosteriorSummary> = inbox(&s, "huddle/*/posterior").await;
+    let errors: Inbox<ErrorMessage> = inbox(&s, "huddle/**/errors").await;
+    // beta and gamma, the newest, are resumed; alpha waits on disk.
+    for mission in ["beta", "gamma"] {
+        let x = query_until(&s, mission, 30, |_| true).await;
+        assert_eq!(x.utterances, 1, "{mission} resumed from its journal");
+    }
+    assert!(plan_query_error(&s, "alpha").await.detail.contains("mission alpha is unloaded"));
+    put(&s, "huddle/alpha/utterance", "({ST(rr,D)})").await;
+    let alpha = summaries.wait_for("alpha loaded", Duration::from_secs(30), |x| x.mission == "alpha" && x.utterances == 2).await;
+    assert!(alpha.marginals.iter().any(|m| m.predicate.to_string() == "ST(rr,B)"), "alpha's journalled utterance is in");
+    assert!(errors.drain().is_empty());
+    s.close().await.unwrap();
+    d.stop().await;
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn two_missions_at_once_stay_apart() {
     let d = Daemon::start(|_| {}).await;
@@ -253,7 +341,6 @@ async fn every_limit_is_enforced_with_an_error_that_names_it_and_keeps_what_was_
     let d = Daemon::start(|c| {
         c.limits.max_predicates_per_utterance = 3;
         c.limits.max_utterances_per_mission = 3;
-        c.limits.max_missions = 2;
         c.limits.max_universe = 5;
     })
     .await;
@@ -271,7 +358,6 @@ async fn every_limit_is_enforced_with_an_error_that_names_it_and_keeps_what_was_
         ("huddle/alpha/utterance", "({ST(rr,A)})", None),
         ("huddle/alpha/utterance", "({ST(rr,B)})", Some("has 3 utterances, its limit")),
         ("huddle/beta/utterance", "({ST(rr,B)})", None),
-        ("huddle/gamma/utterance", "({ST(rr,B)})", Some("already serves 2 missions")),
     ];
     for (key, payload, refusal) in cases {
         put(&s, key, payload).await;
@@ -287,10 +373,9 @@ async fn every_limit_is_enforced_with_an_error_that_names_it_and_keeps_what_was_
             }
         }
     }
-    // What was accepted is all there: three utterances of alpha, one of beta, none of gamma.
+    // What was accepted is all there: three utterances of alpha, one of beta.
     assert_eq!(d.journal_lines("alpha"), 3);
     assert_eq!(d.journal_lines("beta"), 1);
-    assert_eq!(d.journal_lines("gamma"), 0);
     let replies = s.get("huddle/alpha/plan").timeout(Duration::from_secs(5)).await.unwrap();
     let alpha: PosteriorSummary = serde_json::from_slice(&replies.recv_async().await.unwrap().result().unwrap().payload().to_bytes()).unwrap();
     assert_eq!(alpha.utterances, 3);

@@ -61,7 +61,24 @@ impl Journal {
     }
 
     fn path(&self, mission: &MissionName) -> PathBuf {
-        self.dir.join(format!("{mission}.journal"))
+        file_of(&self.dir, mission)
+    }
+
+    /// Reads one mission's journal (dropping a torn tail), or `None` if it has none: how an
+    /// unloaded mission is reloaded.
+    pub fn replay_mission(&mut self, mission: &MissionName) -> std::io::Result<Option<Replayed>> {
+        let path = self.path(mission);
+        if !path.exists() {
+            return Ok(None);
+        }
+        self.files.remove(mission);
+        replay_file(&path).map(Some)
+    }
+
+    /// Closes a mission's file, as it is unloaded: a daemon that has seen many missions holds
+    /// files open only for those in memory.
+    pub fn close(&mut self, mission: &MissionName) {
+        self.files.remove(mission);
     }
 
     /// Reads every mission's journal, dropping (and truncating away) torn tails.
@@ -113,6 +130,19 @@ impl Journal {
                 }
                 Err(e)
             }
+        }
+    }
+}
+
+/// Where a mission's journal lives in `dir`.
+pub fn file_of(dir: &Path, mission: &MissionName) -> PathBuf {
+    dir.join(format!("{mission}.journal"))
+}
+
+impl Record {
+    pub fn at_unix_ms(&self) -> u64 {
+        match self {
+            Record::Utterance { at_unix_ms, .. } | Record::Commit { at_unix_ms, .. } => *at_unix_ms,
         }
     }
 }

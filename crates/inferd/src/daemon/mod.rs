@@ -23,7 +23,7 @@ use std::future::Future;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Condvar, Mutex};
-use std::time::{SystemTime, UNIX_EPOCH};
+use std::time::{Instant, SystemTime, UNIX_EPOCH};
 
 use anyhow::{Context, Result, anyhow};
 use bus::BusConfig;
@@ -45,6 +45,9 @@ pub struct Limits {
     pub max_payload_bytes: usize,
     pub max_predicates_per_utterance: usize,
     pub max_utterances_per_mission: usize,
+    /// Missions held in memory at once. When a new one arrives and the daemon is full, the
+    /// mission idle longest is unloaded (everything it accepted is in its journal) and reloads
+    /// on its next input; only when none is idle is the new one refused.
     pub max_missions: usize,
     pub max_universe: usize,
 }
@@ -150,11 +153,13 @@ struct Admission {
     utterances: usize,
     seen_ids: HashSet<String>,
     commits: u64,
+    /// When it last took an input: the mission idle longest is the one unloaded.
+    last_input: Instant,
 }
 
 impl Admission {
     fn new(mission: Arc<Mission>) -> Admission {
-        Admission { mission, universe: HashSet::new(), utterances: 0, seen_ids: HashSet::new(), commits: 0 }
+        Admission { mission, universe: HashSet::new(), utterances: 0, seen_ids: HashSet::new(), commits: 0, last_input: Instant::now() }
     }
 
     /// The new universe elements an utterance brings, or why it does not fit the mission.
@@ -175,6 +180,7 @@ impl Admission {
             self.universe.extend(new);
         }
         self.utterances += 1;
+        self.last_input = Instant::now();
         if let Some(id) = id {
             self.seen_ids.insert(id.to_string());
         }
@@ -342,15 +348,9 @@ impl Shared {
         Ok(m)
     }
 
-    /// The mission, created on first use.
-    fn handle(&self, name: &MissionName) -> Result<Arc<MissionHandle>, (String, String)> {
-        let mut missions = self.missions.lock_robust();
-        if let Some(h) = missions.get(name) {
-            return Ok(h.clone());
-        }
-        if missions.len() >= self.config.limits.max_missions {
-            return Err(("limit".into(), format!("this daemon already serves {} missions, its limit", missions.len())));
-        }
+    /// A new, empty handle for the mission, now among those in memory. Only the ingest thread
+    /// (and start-up, before it runs) makes handles, through [`load`].
+    fn create(&self, name: &MissionName) -> Result<Arc<MissionHandle>, (String, String)> {
         let def = self.definition(name).map_err(|e| ("mission".to_string(), format!("cannot load the mission definition: {e}")))?;
         let h = Arc::new(MissionHandle {
             mission: def.clone(),
@@ -358,8 +358,111 @@ impl Shared {
             inbox: Mutex::new(Vec::new()),
             latest: Mutex::new(None),
         });
-        missions.insert(name.clone(), h.clone());
+        self.missions.lock_robust().insert(name.clone(), h.clone());
         Ok(h)
+    }
+}
+
+/// Whether a replayed mission's utterances go to the recording: yes at start-up (a new
+/// recording), no when an unloaded mission reloads (the recording has them already).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Rerecord {
+    Yes,
+    No,
+}
+
+/// Feeds a mission's journal into its fresh handle and admission, and queues it to sample.
+fn resume(shared: &Shared, name: &MissionName, handle: &MissionHandle, adm: &mut Admission, rep: journal::Replayed, rerecord: Rerecord) {
+    if rep.dropped_bytes > 0 {
+        eprintln!("inferd: {name}: dropped a torn last journal record ({} bytes)", rep.dropped_bytes);
+    }
+    let any = !rep.records.is_empty();
+    for r in rep.records {
+        match r {
+            Record::Utterance { id, label, utterance, .. } => {
+                if let Err(e) = adm.new_elements(&utterance) {
+                    eprintln!("inferd: {name}: a journalled utterance no longer fits the mission: {e}");
+                    continue;
+                }
+                adm.admit(&utterance, id.as_deref());
+                if rerecord == Rerecord::Yes {
+                    shared.record(RecEvent::Utterance { mission: name.to_string(), n: adm.utterances, label, text: utterance.to_string() });
+                }
+                handle.inbox.lock_robust().push((utterance, id));
+            }
+            Record::Commit { seq, .. } => adm.commits = adm.commits.max(seq),
+        }
+    }
+    if any {
+        shared.enqueue(name, Need::Fresh);
+    }
+}
+
+/// What the ingest thread alone owns: the journal, and what it knows of each mission.
+struct Ingest {
+    journal: Journal,
+    /// The missions in memory, as admission sees them.
+    admissions: HashMap<MissionName, Admission>,
+    /// Journalled missions not in memory: left on disk at start-up, or unloaded since. Only
+    /// these are read back: a journal file is the daemon's own, read at start-up or after it
+    /// unloaded the mission, never because a file appeared.
+    on_disk: HashSet<MissionName>,
+}
+
+impl Ingest {
+    /// The mission's handle and admission, loaded — from its journal, if it was unloaded or
+    /// left on disk — when it is not in memory. A daemon already holding `max_missions` first
+    /// unloads the mission idle longest: one with no input waiting, no slice queued or
+    /// running, and none of `busy` (which have inputs staged but not yet applied). Everything
+    /// an unloaded mission accepted is in its journal, so its next input brings it back as it
+    /// was (its summaries' `seq` starts again).
+    fn load(&mut self, shared: &Shared, name: &MissionName, busy: &HashSet<MissionName>) -> Result<(Arc<MissionHandle>, &mut Admission), (String, String)> {
+        let existing = shared.missions.lock_robust().get(name).cloned();
+        if let Some(h) = existing {
+            let adm = self.admissions.entry(name.clone()).or_insert_with(|| Admission::new(h.mission.clone()));
+            return Ok((h, adm));
+        }
+        let held = shared.missions.lock_robust().len();
+        if held >= shared.config.limits.max_missions {
+            let victim = {
+                let q = shared.queue.lock_robust();
+                let missions = shared.missions.lock_robust();
+                self.admissions
+                    .iter()
+                    .filter(|(m, _)| !busy.contains(*m) && !q.queued.contains_key(*m) && !q.running.contains_key(*m))
+                    .filter(|(m, _)| missions.get(*m).is_some_and(|h| h.inbox.lock_robust().is_empty()))
+                    .min_by_key(|(_, a)| a.last_input)
+                    .map(|(m, _)| m.clone())
+            };
+            let Some(victim) = victim else {
+                return Err(("limit".into(), format!("this daemon holds {held} missions, its limit, and every one is busy: none can be unloaded")));
+            };
+            self.unload(shared, &victim);
+        }
+        let mut adm = Admission::new(shared.definition(name).map_err(|e| ("mission".to_string(), format!("cannot load the mission definition: {e}")))?);
+        let replayed = if self.on_disk.contains(name) {
+            match self.journal.replay_mission(name) {
+                Ok(r) => r,
+                Err(e) => return Err(("journal".into(), format!("cannot read mission {name}'s journal to reload it: {e}"))),
+            }
+        } else {
+            None
+        };
+        let h = shared.create(name)?;
+        self.on_disk.remove(name);
+        if let Some(rep) = replayed {
+            resume(shared, name, &h, &mut adm, rep, Rerecord::No);
+        }
+        Ok((h, self.admissions.entry(name.clone()).or_insert(adm)))
+    }
+
+    /// Drops a mission from memory; its journal keeps everything it accepted.
+    fn unload(&mut self, shared: &Shared, m: &MissionName) {
+        shared.missions.lock_robust().remove(m);
+        shared.latest.lock_robust().remove(m);
+        self.admissions.remove(m);
+        self.journal.close(m);
+        self.on_disk.insert(m.clone());
     }
 }
 
@@ -395,33 +498,25 @@ pub async fn run(config: Config, shutdown: impl Future<Output = ()>) -> Result<(
         *shared.rec.lock_robust() = Some(r.sender());
     }
 
-    // Resume every journalled mission this daemon serves.
-    let mut admissions: HashMap<MissionName, Admission> = HashMap::new();
+    // Resume the journalled missions this daemon serves — the `max_missions` most recently
+    // active, oldest first so that the idle-longest order carries on; the rest stay on disk
+    // until their next input.
+    let mut resumable = Vec::new();
     for (name, rep) in replayed {
         let key = zenoh::key_expr::KeyExpr::try_from(format!("{}/{name}", keys::ROOT)).map_err(|e| anyhow!("{e}"))?;
-        if !served.intersects(&key) {
-            continue;
+        if served.intersects(&key) {
+            resumable.push((rep.records.iter().map(journal::Record::at_unix_ms).max().unwrap_or(0), name, rep));
         }
-        if rep.dropped_bytes > 0 {
-            eprintln!("inferd: {name}: dropped a torn last journal record ({} bytes)", rep.dropped_bytes);
-        }
-        let handle = shared.handle(&name).map_err(|(_, e)| anyhow!("{name}: {e}"))?;
-        let adm = admissions.entry(name.clone()).or_insert_with(|| Admission::new(handle.mission.clone()));
-        for r in rep.records {
-            match r {
-                Record::Utterance { id, label, utterance, .. } => {
-                    if let Err(e) = adm.new_elements(&utterance) {
-                        eprintln!("inferd: {name}: a journalled utterance no longer fits the mission: {e}");
-                        continue;
-                    }
-                    adm.admit(&utterance, id.as_deref());
-                    shared.record(RecEvent::Utterance { mission: name.to_string(), n: adm.utterances, label, text: utterance.to_string() });
-                    handle.inbox.lock_robust().push((utterance, id));
-                }
-                Record::Commit { seq, .. } => adm.commits = adm.commits.max(seq),
-            }
-        }
-        shared.enqueue(&name, Need::Fresh);
+    }
+    resumable.sort_by_key(|(last, name, _)| (std::cmp::Reverse(*last), name.clone()));
+    let left = resumable.split_off(resumable.len().min(config.limits.max_missions));
+    let mut ingest = Ingest { journal, admissions: HashMap::new(), on_disk: left.into_iter().map(|(_, name, _)| name).collect() };
+    resumable.reverse();
+    for (_, name, rep) in resumable {
+        let handle = shared.create(&name).map_err(|(_, e)| anyhow!("{name}: {e}"))?;
+        let mut adm = Admission::new(handle.mission.clone());
+        resume(&shared, &name, &handle, &mut adm, rep, Rerecord::Yes);
+        ingest.admissions.insert(name, adm);
     }
 
     // The sampler pool.
@@ -434,7 +529,7 @@ pub async fn run(config: Config, shutdown: impl Future<Output = ()>) -> Result<(
     let (in_tx, in_rx) = std::sync::mpsc::channel::<Inbound>();
     let ingest = {
         let shared = shared.clone();
-        std::thread::Builder::new().name("ingest".into()).spawn(move || ingest_loop(&shared, journal, admissions, in_rx))?
+        std::thread::Builder::new().name("ingest".into()).spawn(move || ingest_loop(&shared, ingest, in_rx))?
     };
 
     let zerr = |e: zenoh::Error| anyhow!("zenoh: {e}");
@@ -479,7 +574,10 @@ pub async fn run(config: Config, shutdown: impl Future<Output = ()>) -> Result<(
                     at_unix_ms: now_ms(),
                 };
                 let reply = match keys::parse(&key) {
-                    Ok((m, _)) => shared.latest.lock_robust().get(&m).cloned().ok_or_else(|| refuse("no_summary", format!("no summary of mission {m} yet"))),
+                    Ok((m, _)) => {
+                        let found = shared.latest.lock_robust().get(&m).cloned();
+                        found.ok_or_else(|| refuse("no_summary", why_no_summary(&shared, &m)))
+                    }
                     Err(e) => Err(refuse("bad_key", e.to_string())),
                 };
                 let sent = match reply {
@@ -533,6 +631,16 @@ pub async fn run(config: Config, shutdown: impl Future<Output = ()>) -> Result<(
     Ok(())
 }
 
+/// What a plan query for a mission with no summary in memory is told.
+fn why_no_summary(shared: &Shared, m: &MissionName) -> String {
+    let unloaded = !shared.missions.lock_robust().contains_key(m) && journal::file_of(&shared.config.journal, m).exists();
+    if unloaded {
+        format!("mission {m} is unloaded (it was idle longest when the daemon held --max-missions missions); its next utterance or commit reloads it from its journal")
+    } else {
+        format!("no summary of mission {m} yet")
+    }
+}
+
 /// Sorts an input by its key: utterances and commits go to the ingest thread; the daemon's
 /// own output topics (from other daemons) are not inputs; anything else is an error.
 fn route(
@@ -584,8 +692,7 @@ struct Staged {
 
 fn ingest_loop(
     shared: &Shared,
-    mut journal: Journal,
-    mut admissions: HashMap<MissionName, Admission>,
+    mut ingest: Ingest,
     rx: std::sync::mpsc::Receiver<Inbound>,
 ) {
     while let Ok(first) = rx.recv() {
@@ -602,7 +709,7 @@ fn ingest_loop(
         for m in batch {
             match m {
                 Inbound::Utterance { key, mission, payload, source } => {
-                    if let Some(s) = stage(shared, &mut admissions, key, mission, payload, source, &staged) {
+                    if let Some(s) = stage(shared, &mut ingest, key, mission, payload, source, &staged) {
                         staged.push(s);
                     }
                 }
@@ -613,7 +720,7 @@ fn ingest_loop(
         let mut by_mission: Vec<(MissionName, Vec<Record>)> = Vec::new();
         let mut next_seq: HashMap<MissionName, u64> = HashMap::new();
         for s in &staged {
-            let seq = next_seq.entry(s.mission.clone()).or_insert_with(|| admissions[&s.mission].utterances as u64);
+            let seq = next_seq.entry(s.mission.clone()).or_insert_with(|| ingest.admissions[&s.mission].utterances as u64);
             *seq += 1;
             let rec = Record::Utterance {
                 seq: *seq,
@@ -630,7 +737,7 @@ fn ingest_loop(
         }
         let mut failed: HashSet<MissionName> = HashSet::new();
         for (m, records) in &by_mission {
-            if let Err(e) = journal.append(m, records) {
+            if let Err(e) = ingest.journal.append(m, records) {
                 failed.insert(m.clone());
                 for s in staged.iter().filter(|s| s.mission == *m) {
                     shared.error(&s.key, Some(m), "journal", format!("cannot journal the utterance, so it was not accepted: {e}"), &s.payload, s.source.clone());
@@ -639,7 +746,7 @@ fn ingest_loop(
         }
         // What is on disk goes to its mission's inbox, in order.
         for s in staged.into_iter().filter(|s| !failed.contains(&s.mission)) {
-            let adm = admissions.get_mut(&s.mission).expect("staged missions are admitted");
+            let adm = ingest.admissions.get_mut(&s.mission).expect("staged missions are admitted");
             adm.admit(&s.msg.utterance, s.msg.id.as_deref());
             let n = adm.utterances;
             s.handle.inbox.lock_robust().push((s.msg.utterance.clone(), s.msg.id.clone()));
@@ -648,7 +755,7 @@ fn ingest_loop(
         }
         for c in commits {
             if let Inbound::Commit { key, mission, payload, source, reply } = c {
-                let result = commit(shared, &mut journal, &mut admissions, &key, &mission, &payload, source);
+                let result = commit(shared, &mut ingest, &key, &mission, &payload, source);
                 if let Some(r) = reply {
                     let _ = r.send(result);
                 }
@@ -660,7 +767,7 @@ fn ingest_loop(
 /// Decodes and checks an utterance against its mission and the limits; errors are published.
 fn stage(
     shared: &Shared,
-    admissions: &mut HashMap<MissionName, Admission>,
+    ingest: &mut Ingest,
     key: String,
     mission: MissionName,
     payload: Vec<u8>,
@@ -682,11 +789,11 @@ fn stage(
     if msg.utterance.len() > limits.max_predicates_per_utterance {
         return fail("limit", format!("the utterance has {} predicates; the limit is {}", msg.utterance.len(), limits.max_predicates_per_utterance));
     }
-    let handle = match shared.handle(&mission) {
-        Ok(h) => h,
+    let busy: HashSet<MissionName> = staged.iter().map(|s| s.mission.clone()).collect();
+    let (handle, adm) = match ingest.load(shared, &mission, &busy) {
+        Ok(loaded) => loaded,
         Err((reason, detail)) => return fail(&reason, detail),
     };
-    let adm = admissions.entry(mission.clone()).or_insert_with(|| Admission::new(handle.mission.clone()));
     let in_batch: Vec<&Staged> = staged.iter().filter(|s| s.mission == mission).collect();
     if let Some(id) = &msg.id
         && (adm.seen_ids.contains(id) || in_batch.iter().any(|s| s.msg.id.as_ref() == Some(id))) {
@@ -713,8 +820,7 @@ fn stage(
 /// Commits the best plan or an operator's plan, after validating it.
 fn commit(
     shared: &Shared,
-    journal: &mut Journal,
-    admissions: &mut HashMap<MissionName, Admission>,
+    ingest: &mut Ingest,
     key: &str,
     mission: &MissionName,
     payload: &[u8],
@@ -728,15 +834,18 @@ fn commit(
         Ok(r) => r,
         Err(e) => return err(e.kind(), e.to_string()),
     };
-    let handle = match shared.handle(mission) {
-        Ok(h) => h,
+    let (handle, adm) = match ingest.load(shared, mission, &HashSet::new()) {
+        Ok(loaded) => loaded,
         Err((reason, detail)) => return err(&reason, detail),
     };
-    let adm = admissions.entry(mission.clone()).or_insert_with(|| Admission::new(handle.mission.clone()));
+    adm.last_input = Instant::now();
     let latest = handle.latest.lock_robust().as_ref().map(|s| (s.plan.clone(), s.utterances));
     let (plan, plan_source, utterances) = match (&req.plan, latest) {
         (Some(p), _) => (p.clone(), PlanSource::Operator, adm.utterances),
         (None, Some((p, u))) => (p, PlanSource::Posterior, u),
+        (None, None) if adm.utterances > 0 => {
+            return err("no_plan", format!("mission {mission} has no posterior yet (it is sampling its first, or reloading from its journal): retry shortly, or send a plan"));
+        }
         (None, None) => return err("no_plan", format!("mission {mission} has no posterior yet: send utterances first, or a plan")),
     };
     let mut steps: Vec<Vec<ActionCall>> = Vec::new();
@@ -759,10 +868,12 @@ fn commit(
     }
     let seq = adm.commits + 1;
     let at = now_ms();
-    if let Err(e) = journal.append(mission, &[Record::Commit { seq, plan: plan.clone(), at_unix_ms: at }]) {
+    if let Err(e) = ingest.journal.append(mission, &[Record::Commit { seq, plan: plan.clone(), at_unix_ms: at }]) {
         return err("journal", format!("cannot journal the commit, so it was not made: {e}"));
     }
-    adm.commits = seq;
+    if let Some(adm) = ingest.admissions.get_mut(mission) {
+        adm.commits = seq;
+    }
     let committed = CommittedPlan {
         mission: mission.to_string(),
         seq,
