@@ -263,6 +263,9 @@ pub struct BenchArgs {
     /// Load: the daemon's per-mission utterance limit (a soak fills it, then is refused).
     #[arg(long, default_value_t = crate::daemon::Limits::default().max_utterances_per_mission)]
     pub max_utterances: usize,
+    /// Load: missions the daemon holds in memory; below --missions it unloads and reloads.
+    #[arg(long, default_value_t = crate::daemon::Limits::default().max_missions)]
+    pub max_missions: usize,
 }
 
 /// Runs a command, writing its output to `out`.
@@ -408,6 +411,7 @@ fn bench(a: BenchArgs, out: &mut impl Write) -> Result<()> {
                 threads: a.threads,
                 rounds: a.rounds,
                 max_utterances: a.max_utterances,
+                max_missions: a.max_missions,
             };
             let line = rt.block_on(crate::loadbench::run(&a.mission, spec))?;
             writeln!(out, "{line}")?;

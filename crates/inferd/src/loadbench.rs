@@ -67,6 +67,8 @@ pub struct LoadSpec {
     pub rounds: usize,
     /// The daemon's per-mission utterance limit.
     pub max_utterances: usize,
+    /// Missions the daemon holds in memory; fewer than `missions` makes it unload and reload.
+    pub max_missions: usize,
 }
 
 /// One load run: `missions` missions, one utterance each every `pace_ms`.
@@ -81,6 +83,7 @@ pub async fn run(mission_dir: &Path, spec: LoadSpec) -> Result<serde_json::Value
             config.threads = t.max(1);
         }
         config.limits.max_utterances_per_mission = spec.max_utterances;
+        config.limits.max_missions = spec.max_missions;
     })
     .await?;
     let s = bus::open(&bus::BusConfig::peer_connecting(&daemon.endpoint)).await?;
@@ -182,13 +185,19 @@ pub async fn run(mission_dir: &Path, spec: LoadSpec) -> Result<serde_json::Value
     latencies.sort_by(f64::total_cmp);
     let last_reflected = m.values().max().map_or(0.0, |t| t.duration_since(start).as_secs_f64());
 
-    // Completeness, asked of the daemon itself.
+    // Completeness, asked of the daemon itself. A mission it unloaded answers so; what it
+    // accepted is counted from the summaries seen instead (each reflects all before it).
     let mut unreflected = 0usize;
+    let mut unloaded = 0usize;
     for (i, name) in names.iter().enumerate() {
         let replies = s.get(format!("huddle/{name}/plan")).timeout(Duration::from_secs(5)).await.map_err(|e| anyhow!("{e}"))?;
-        let got = match replies.recv_async().await {
-            Ok(r) => r.result().ok().and_then(|x| serde_json::from_slice::<PosteriorSummary>(&x.payload().to_bytes()).ok()).map_or(0, |x| x.utterances),
-            Err(_) => 0,
+        let got = match replies.recv_async().await.map(|r| r.into_result()) {
+            Ok(Ok(x)) => serde_json::from_slice::<PosteriorSummary>(&x.payload().to_bytes()).map_or(0, |x| x.utterances),
+            Ok(Err(e)) if String::from_utf8_lossy(&e.payload().to_bytes()).contains("is unloaded") => {
+                unloaded += 1;
+                m.keys().filter(|(n, _)| n == name).map(|(_, u)| *u).max().unwrap_or(0)
+            }
+            _ => 0,
         };
         unreflected += wanted[i].saturating_sub(got);
     }
@@ -204,6 +213,8 @@ pub async fn run(mission_dir: &Path, spec: LoadSpec) -> Result<serde_json::Value
         "pace_ms": pace_ms,
         "rounds": rounds,
         "max_utterances_per_mission": spec.max_utterances,
+        "max_missions": spec.max_missions,
+        "unloaded_at_end": unloaded,
         "utterances": sent.len(),
         "accepted": accepted.len(),
         "refused": refused.load(std::sync::atomic::Ordering::Relaxed),
