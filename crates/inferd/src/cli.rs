@@ -95,7 +95,7 @@ pub struct LimitArgs {
     /// Most utterances accepted into one mission.
     #[arg(long, default_value_t = crate::daemon::Limits::default().max_utterances_per_mission)]
     pub max_utterances: usize,
-    /// Most missions this daemon serves at once.
+    /// Most missions held in memory; when full, the one idle longest is unloaded to its journal.
     #[arg(long, default_value_t = crate::daemon::Limits::default().max_missions)]
     pub max_missions: usize,
     /// Most distinct predicates (the plan universe) in one mission.
