@@ -171,7 +171,6 @@ async fn a_plan_query_it_cannot_answer_gets_an_error_message_only_the_asker_sees
     tokio::time::sleep(Duration::from_millis(200)).await;
     for (key, reason, detail) in [
         ("huddle/zulu/plan", "no_summary", "no summary of mission zulu yet"),
-        ("huddle/*/plan", "bad_key", "`*` is not a mission name"),
     ] {
         let replies = s.get(key).await.unwrap();
         let reply = replies.recv_async().await.unwrap_or_else(|_| panic!("{key}: no reply"));
@@ -274,6 +273,38 @@ async fn a_daemon_restarted_on_more_journalled_missions_than_it_holds_resumes_th
     let alpha = summaries.wait_for("alpha loaded", Duration::from_secs(30), |x| x.mission == "alpha" && x.utterances == 2).await;
     assert!(alpha.marginals.iter().any(|m| m.predicate.to_string() == "ST(rr,B)"), "alpha's journalled utterance is in");
     assert!(errors.drain().is_empty());
+    s.close().await.unwrap();
+    d.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_wildcard_plan_query_gets_one_summary_per_mission_it_covers() {
+    let d = Daemon::start(|_| {}).await;
+    let s = d.client().await;
+    let errors: Inbox<ErrorMessage> = inbox(&s, "huddle/**/errors").await;
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    for (mission, utterance) in [("alpha-1", "({ST(rr,B)})"), ("alpha-2", "({ST(br,G)})"), ("bravo", "({ST(rm,B)})")] {
+        put(&s, &format!("huddle/{mission}/utterance"), utterance).await;
+        query_until(&s, mission, 30, |x| x.utterances == 1).await;
+    }
+    // (query, the missions whose summaries come back)
+    for (query, want) in [
+        ("huddle/*/plan", &["alpha-1", "alpha-2", "bravo"][..]),
+        ("huddle/alpha-$*/plan", &["alpha-1", "alpha-2"][..]),
+        ("huddle/charlie-$*/plan", &[][..]),
+    ] {
+        let replies = s.get(query).timeout(Duration::from_secs(5)).await.unwrap();
+        let mut got = Vec::new();
+        while let Ok(r) = replies.recv_async().await {
+            let sample = r.result().unwrap_or_else(|e| panic!("{query}: an error reply {e:?}"));
+            let x: PosteriorSummary = serde_json::from_slice(&sample.payload().to_bytes()).unwrap();
+            assert_eq!(sample.key_expr().as_str(), format!("huddle/{}/plan", x.mission), "each reply on its mission's key");
+            got.push(x.mission);
+        }
+        got.sort();
+        assert_eq!(got, want, "{query}");
+    }
+    assert!(errors.drain().is_empty(), "a question is not an input");
     s.close().await.unwrap();
     d.stop().await;
 }

@@ -573,6 +573,21 @@ pub async fn run(config: Config, shutdown: impl Future<Output = ()>) -> Result<(
                     payload: String::new(),
                     at_unix_ms: now_ms(),
                 };
+                // A wildcard query (`huddle/*/plan`) gets one reply per mission it covers that
+                // has a summary, and no error: other daemons may serve the rest.
+                if zenoh::key_expr::nonwild_keyexpr::new(key.as_str()).is_err() {
+                    let asked = query.key_expr().clone();
+                    let latest: Vec<(MissionName, Arc<Vec<u8>>)> = shared.latest.lock_robust().iter().map(|(m, j)| (m.clone(), j.clone())).collect();
+                    for (m, json) in latest {
+                        let Ok(theirs) = zenoh::key_expr::KeyExpr::try_from(m.key(Topic::Plan)) else { continue };
+                        if asked.intersects(&theirs)
+                            && let Err(e) = query.reply(theirs, json.as_slice()).encoding(Encoding::APPLICATION_JSON).await
+                        {
+                            eprintln!("inferd: cannot reply to {key} for {m}: {e}");
+                        }
+                    }
+                    continue;
+                }
                 let reply = match keys::parse(&key) {
                     Ok((m, _)) => {
                         let found = shared.latest.lock_robust().get(&m).cloned();
