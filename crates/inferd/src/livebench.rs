@@ -12,6 +12,7 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use anyhow::{Result, anyhow};
+use protocol::keys::{self, MissionName, Topic};
 use protocol::messages::PosteriorSummary;
 
 use crate::benchdaemon::{BenchDaemon, percentile};
@@ -25,7 +26,7 @@ pub async fn run(mission_dir: &Path, sessions: usize, pace_ms: u64, seed: u64) -
     let seen: Arc<Mutex<HashMap<(String, usize, bool), Instant>>> = Arc::default();
     let sink = seen.clone();
     let _sub = s
-        .declare_subscriber("huddle/*/posterior")
+        .declare_subscriber(keys::every_mission(Topic::Posterior))
         .callback(move |sample| {
             if let Ok(x) = serde_json::from_slice::<PosteriorSummary>(&sample.payload().to_bytes()) {
                 let now = Instant::now();
@@ -45,7 +46,7 @@ pub async fn run(mission_dir: &Path, sessions: usize, pace_ms: u64, seed: u64) -
     let mut worst: Vec<(f64, usize, usize)> = Vec::new();
     for (i, session) in corpus.iter().enumerate() {
         let name = format!("bench-{i}");
-        let key = format!("huddle/{name}/utterance");
+        let key = MissionName::new(&name).expect("a valid mission name").key(Topic::Utterance);
         let mut sent = Vec::new();
         for line in session.dialogue.lines() {
             let t = Instant::now();

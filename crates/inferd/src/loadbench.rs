@@ -26,6 +26,7 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use anyhow::{Result, anyhow};
+use protocol::keys::{self, MissionName, Topic};
 use protocol::messages::PosteriorSummary;
 
 use crate::benchdaemon::{BenchDaemon, percentile};
@@ -91,7 +92,7 @@ pub async fn run(mission_dir: &Path, spec: LoadSpec) -> Result<serde_json::Value
     let seen: Arc<Mutex<HashMap<(String, usize), Instant>>> = Arc::default();
     let sink = seen.clone();
     let _sub = s
-        .declare_subscriber("huddle/*/posterior")
+        .declare_subscriber(keys::every_mission(Topic::Posterior))
         .callback(move |sample| {
             if let Ok(x) = serde_json::from_slice::<PosteriorSummary>(&sample.payload().to_bytes()) {
                 sink.lock().unwrap_or_else(|p| p.into_inner()).entry((x.mission, x.utterances)).or_insert_with(Instant::now);
@@ -102,7 +103,7 @@ pub async fn run(mission_dir: &Path, spec: LoadSpec) -> Result<serde_json::Value
     let refused = Arc::new(std::sync::atomic::AtomicUsize::new(0));
     let refusals = refused.clone();
     let _errors = s
-        .declare_subscriber("huddle/*/errors")
+        .declare_subscriber(keys::every_mission(Topic::Errors))
         .callback(move |sample| {
             if let Ok(e) = serde_json::from_slice::<protocol::messages::ErrorMessage>(&sample.payload().to_bytes())
                 && e.reason == "limit"
@@ -129,6 +130,7 @@ pub async fn run(mission_dir: &Path, spec: LoadSpec) -> Result<serde_json::Value
     // The schedule: mission i's j-th utterance at (i / missions + j) * pace, where j runs
     // over `rounds` copies of its conversation.
     let names: Vec<String> = (0..missions).map(|i| format!("load-{i}")).collect();
+    let keys: Vec<MissionName> = names.iter().map(|n| MissionName::new(n).expect("a valid mission name")).collect();
     let mut schedule: Vec<(Duration, usize, usize)> = Vec::new();
     for i in 0..missions {
         let n = corpus[i % corpus.len()].dialogue.len();
@@ -150,7 +152,7 @@ pub async fn run(mission_dir: &Path, spec: LoadSpec) -> Result<serde_json::Value
         let u = &lines[*j % lines.len()].utterance;
         let body = serde_json::json!({ "id": format!("{i}-{j}"), "utterance": u }).to_string();
         let t = Instant::now();
-        s.put(format!("huddle/{}/utterance", names[*i]), body).await.map_err(|e| anyhow!("{e}"))?;
+        s.put(keys[*i].key(Topic::Utterance), body).await.map_err(|e| anyhow!("{e}"))?;
         sent.push((*i, *j, t));
     }
     let send_seconds = start.elapsed().as_secs_f64();
@@ -190,7 +192,7 @@ pub async fn run(mission_dir: &Path, spec: LoadSpec) -> Result<serde_json::Value
     let mut unreflected = 0usize;
     let mut unloaded = 0usize;
     for (i, name) in names.iter().enumerate() {
-        let replies = s.get(format!("huddle/{name}/plan")).timeout(Duration::from_secs(5)).await.map_err(|e| anyhow!("{e}"))?;
+        let replies = s.get(keys[i].key(Topic::Plan)).timeout(Duration::from_secs(5)).await.map_err(|e| anyhow!("{e}"))?;
         let got = match replies.recv_async().await.map(|r| r.into_result()) {
             Ok(Ok(x)) => serde_json::from_slice::<PosteriorSummary>(&x.payload().to_bytes()).map_or(0, |x| x.utterances),
             Ok(Err(e)) if String::from_utf8_lossy(&e.payload().to_bytes()).contains("is unloaded") => {

@@ -27,6 +27,11 @@ pub const DAEMONS: &str = "huddle/@daemons";
 /// Where errors about keys that name no mission go.
 pub const DAEMON_ERRORS: &str = "huddle/@daemons/errors";
 
+/// `topic` of every mission (`huddle/*/posterior`), for subscribers that watch them all.
+pub fn every_mission(topic: Topic) -> String {
+    format!("{ROOT}/*/{}", topic.as_str())
+}
+
 /// A daemon's liveliness token; `daemon_token("*")` matches every daemon.
 pub fn daemon_token(zid: &str) -> String {
     format!("{DAEMONS}/inferd/{zid}")
@@ -178,7 +183,10 @@ mod tests {
         for t in Topic::ALL {
             if t != Topic::Sim {
                 assert_eq!(parse(&m.key(t)).unwrap().1, t);
+                // A subscriber to every mission's topic is one wildcard chunk away from each key.
+                assert_eq!(every_mission(t).replace('*', "rescue"), m.key(t));
             }
         }
+        assert_eq!(every_mission(Topic::Errors), "huddle/*/errors");
     }
 }
