@@ -195,7 +195,7 @@ pub async fn run(mission_dir: &Path, spec: LoadSpec) -> Result<serde_json::Value
         let replies = s.get(keys[i].key(Topic::Plan)).timeout(Duration::from_secs(5)).await.map_err(|e| anyhow!("{e}"))?;
         let got = match replies.recv_async().await.map(|r| r.into_result()) {
             Ok(Ok(x)) => serde_json::from_slice::<PosteriorSummary>(&x.payload().to_bytes()).map_or(0, |x| x.utterances),
-            Ok(Err(e)) if String::from_utf8_lossy(&e.payload().to_bytes()).contains("is unloaded") => {
+            Ok(Err(e)) if serde_json::from_slice::<protocol::messages::ErrorMessage>(&e.payload().to_bytes()).is_ok_and(|e| e.reason == "unloaded") => {
                 unloaded += 1;
                 m.keys().filter(|(n, _)| n == name).map(|(_, u)| *u).max().unwrap_or(0)
             }

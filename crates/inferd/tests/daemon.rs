@@ -215,7 +215,8 @@ async fn a_full_daemon_unloads_the_mission_idle_longest_and_reloads_it_whole_on_
     let errors: Inbox<ErrorMessage> = inbox(&s, "huddle/**/errors").await;
     let summaries: Inbox<PosteriorSummary> = inbox(&s, "huddle/*/posterior").await;
     tokio::time::sleep(Duration::from_millis(300)).await;
-    let settled = |mission: &'static str, utterances: usize| move |x: &PosteriorSummary| x.mission == mission && x.utterances == utterances && x.diagnostics.settled();
+    // `stopped`: the mission's last summary until its next input — it is idle, so unloadable.
+    let settled = |mission: &'static str, utterances: usize| move |x: &PosteriorSummary| x.mission == mission && x.utterances == utterances && x.diagnostics.stopped;
     // alpha, then beta, each at rest before the next arrives.
     put(&s, "huddle/alpha/utterance", "({ST(rr,B), ST(br,G)}, {ST(rm,B)})").await;
     summaries.wait_for("alpha at rest", Duration::from_secs(60), settled("alpha", 1)).await;
@@ -225,8 +226,12 @@ async fn a_full_daemon_unloads_the_mission_idle_longest_and_reloads_it_whole_on_
     put(&s, "huddle/gamma/utterance", "({ST(br,E)})").await;
     summaries.wait_for("gamma at rest", Duration::from_secs(60), settled("gamma", 1)).await;
     let e = plan_query_error(&s, "alpha").await;
-    assert_eq!(e.reason, "no_summary");
+    assert_eq!(e.reason, "unloaded");
     assert!(e.detail.contains("mission alpha is unloaded"), "{}", e.detail);
+    // A bad utterance for a new mission is refused before it takes a place: beta stays.
+    put(&s, "huddle/zulu/utterance", "({ST(zz,B)})").await;
+    errors.wait_for("zulu refused", Duration::from_secs(10), |e| e.key == "huddle/zulu/utterance" && e.reason == "unknown_predicate").await;
+    query_until(&s, "beta", 5, |x| x.utterances == 1).await;
     // alpha's next utterance reloads it from its journal with what it had: both utterances
     // count, and the first one's predicates are in its universe. beta, idle longest now, goes.
     put(&s, "huddle/alpha/utterance", "({ST(rr,D)})").await;
@@ -235,12 +240,38 @@ async fn a_full_daemon_unloads_the_mission_idle_longest_and_reloads_it_whole_on_
     for p in ["ST(rr,B)", "ST(br,G)", "ST(rm,B)", "ST(rr,D)"] {
         assert!(universe.contains(p), "{p} in alpha's reloaded universe {universe:?}");
     }
-    assert!(plan_query_error(&s, "beta").await.detail.contains("mission beta is unloaded"));
+    assert_eq!(plan_query_error(&s, "beta").await.reason, "unloaded");
     let replies = s.get("huddle/gamma/plan").await.unwrap();
     assert!(replies.recv_async().await.unwrap().result().is_ok(), "gamma stayed in memory");
     // Nothing was refused, and the journals hold every input once.
     assert!(errors.drain().is_empty());
     assert_eq!((d.journal_lines("alpha"), d.journal_lines("beta"), d.journal_lines("gamma")), (2, 1, 1));
+    s.close().await.unwrap();
+    d.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_full_daemon_whose_missions_all_sample_refuses_a_new_one_and_takes_it_once_one_rests() {
+    let d = Daemon::start(|c| c.limits.max_missions = 1).await;
+    let s = d.client().await;
+    let errors: Inbox<ErrorMessage> = inbox(&s, "huddle/**/errors").await;
+    let summaries: Inbox<PosteriorSummary> = inbox(&s, "huddle/*/posterior").await;
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    // A whole conversation at once: alpha samples for a good while after its last utterance.
+    let (dialogue, _) = corpus_session();
+    for line in dialogue.lines() {
+        put(&s, "huddle/alpha/utterance", &line.utterance.to_string()).await;
+    }
+    put(&s, "huddle/bravo/utterance", "({ST(rr,B)})").await;
+    let e = errors.wait_for("bravo refused", Duration::from_secs(10), |e| e.key == "huddle/bravo/utterance").await;
+    assert_eq!(e.reason, "limit");
+    assert!(e.detail.contains("every one is busy"), "{}", e.detail);
+    let n = dialogue.len();
+    summaries.wait_for("alpha at rest", Duration::from_secs(90), |x| x.mission == "alpha" && x.utterances == n && x.diagnostics.stopped).await;
+    // The sender saw the refusal and sends again: now alpha is idle and gives up its place.
+    put(&s, "huddle/bravo/utterance", "({ST(rr,B)})").await;
+    summaries.wait_for("bravo's summary", Duration::from_secs(30), |x| x.mission == "bravo" && x.utterances == 1).await;
+    assert_eq!((d.journal_lines("alpha"), d.journal_lines("bravo")), (n, 1));
     s.close().await.unwrap();
     d.stop().await;
 }
@@ -265,10 +296,11 @@ async fn a_daemon_restarted_on_more_journalled_missions_than_it_holds_resumes_th
     let errors: Inbox<ErrorMessage> = inbox(&s, "huddle/**/errors").await;
     // beta and gamma, the newest, are resumed; alpha waits on disk.
     for mission in ["beta", "gamma"] {
-        let x = query_until(&s, mission, 30, |_| true).await;
+        // Until both stop sampling neither may be unloaded, and alpha would be refused.
+        let x = query_until(&s, mission, 30, |x| x.diagnostics.stopped).await;
         assert_eq!(x.utterances, 1, "{mission} resumed from its journal");
     }
-    assert!(plan_query_error(&s, "alpha").await.detail.contains("mission alpha is unloaded"));
+    assert_eq!(plan_query_error(&s, "alpha").await.reason, "unloaded");
     put(&s, "huddle/alpha/utterance", "({ST(rr,D)})").await;
     let alpha = summaries.wait_for("alpha loaded", Duration::from_secs(30), |x| x.mission == "alpha" && x.utterances == 2).await;
     assert!(alpha.marginals.iter().any(|m| m.predicate.to_string() == "ST(rr,B)"), "alpha's journalled utterance is in");

@@ -84,17 +84,28 @@ impl Journal {
     /// Reads every mission's journal, dropping (and truncating away) torn tails.
     pub fn replay(&mut self) -> std::io::Result<BTreeMap<MissionName, Replayed>> {
         let mut out = BTreeMap::new();
-        let mut entries: Vec<PathBuf> = std::fs::read_dir(&self.dir)?
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.extension().is_some_and(|x| x == "journal"))
-            .collect();
-        entries.sort();
-        for path in entries {
+        for (name, _) in self.missions()? {
+            out.insert(name.clone(), replay_file(&self.path(&name))?);
+        }
+        Ok(out)
+    }
+
+    /// The journalled missions and when each last had a record appended (the file's
+    /// modification time), without reading them: start-up reads only those it resumes.
+    pub fn missions(&self) -> std::io::Result<Vec<(MissionName, std::time::SystemTime)>> {
+        let mut out = Vec::new();
+        for entry in std::fs::read_dir(&self.dir)? {
+            let path = entry?.path();
+            if path.extension().is_none_or(|x| x != "journal") {
+                continue;
+            }
             let Some(name) = path.file_stem().and_then(|s| s.to_str()).and_then(|s| MissionName::new(s).ok()) else {
                 continue;
             };
-            out.insert(name, replay_file(&path)?);
+            let modified = std::fs::metadata(&path)?.modified()?;
+            out.push((name, modified));
         }
+        out.sort();
         Ok(out)
     }
 

@@ -46,8 +46,9 @@ pub struct Limits {
     pub max_predicates_per_utterance: usize,
     pub max_utterances_per_mission: usize,
     /// Missions held in memory at once. When a new one arrives and the daemon is full, the
-    /// mission idle longest is unloaded (everything it accepted is in its journal) and reloads
-    /// on its next input; only when none is idle is the new one refused.
+    /// mission idle longest — not sampling, nothing queued or waiting — is unloaded (everything
+    /// it accepted is in its journal) and reloads on its next input; only when none is idle is
+    /// the new one refused.
     pub max_missions: usize,
     pub max_universe: usize,
 }
@@ -377,6 +378,7 @@ fn resume(shared: &Shared, name: &MissionName, handle: &MissionHandle, adm: &mut
         eprintln!("inferd: {name}: dropped a torn last journal record ({} bytes)", rep.dropped_bytes);
     }
     let any = !rep.records.is_empty();
+    let last_at = rep.records.iter().map(Record::at_unix_ms).max();
     for r in rep.records {
         match r {
             Record::Utterance { id, label, utterance, .. } => {
@@ -393,6 +395,12 @@ fn resume(shared: &Shared, name: &MissionName, handle: &MissionHandle, adm: &mut
             Record::Commit { seq, .. } => adm.commits = adm.commits.max(seq),
         }
     }
+    // Idle since its last journalled input, not since it was read back: the idle-longest order
+    // holds across restarts and reloads.
+    if let Some(at) = last_at {
+        let ago = std::time::Duration::from_millis(now_ms().saturating_sub(at));
+        adm.last_input = Instant::now().checked_sub(ago).unwrap_or(adm.last_input);
+    }
     if any {
         shared.enqueue(name, Need::Fresh);
     }
@@ -403,25 +411,45 @@ struct Ingest {
     journal: Journal,
     /// The missions in memory, as admission sees them.
     admissions: HashMap<MissionName, Admission>,
-    /// Journalled missions not in memory: left on disk at start-up, or unloaded since. Only
-    /// these are read back: a journal file is the daemon's own, read at start-up or after it
-    /// unloaded the mission, never because a file appeared.
-    on_disk: HashSet<MissionName>,
+    /// Journalled missions not in memory — left on disk at start-up (their utterances are not
+    /// in this run's recording yet) or unloaded since (they are). Only these are read back: a
+    /// journal file is the daemon's own, read at start-up or after it unloaded the mission,
+    /// never because a file appeared.
+    on_disk: HashMap<MissionName, Rerecord>,
 }
 
 impl Ingest {
+    /// Whether the mission is in memory or can be brought back from its journal.
+    fn knows(&self, shared: &Shared, name: &MissionName) -> bool {
+        self.on_disk.contains_key(name) || shared.missions.lock_robust().contains_key(name)
+    }
+
     /// The mission's handle and admission, loaded — from its journal, if it was unloaded or
     /// left on disk — when it is not in memory. A daemon already holding `max_missions` first
-    /// unloads the mission idle longest: one with no input waiting, no slice queued or
-    /// running, and none of `busy` (which have inputs staged but not yet applied). Everything
-    /// an unloaded mission accepted is in its journal, so its next input brings it back as it
-    /// was (its summaries' `seq` starts again).
-    fn load(&mut self, shared: &Shared, name: &MissionName, busy: &HashSet<MissionName>) -> Result<(Arc<MissionHandle>, &mut Admission), (String, String)> {
+    /// unloads the mission idle longest: one with no input waiting, no slice queued or running,
+    /// and none of `staged_in_batch` (inputs accepted but not yet journalled). Its definition
+    /// and journal are read first, so that a mission that cannot be loaded costs no other its
+    /// place. Everything an unloaded mission accepted is in its journal, so its next input
+    /// brings it back as it was (its summaries' `seq` starts again).
+    fn load(
+        &mut self,
+        shared: &Shared,
+        name: &MissionName,
+        staged_in_batch: &HashSet<MissionName>,
+    ) -> Result<(Arc<MissionHandle>, &mut Admission), (String, String)> {
         let existing = shared.missions.lock_robust().get(name).cloned();
         if let Some(h) = existing {
             let adm = self.admissions.entry(name.clone()).or_insert_with(|| Admission::new(h.mission.clone()));
             return Ok((h, adm));
         }
+        let mut adm = Admission::new(shared.definition(name).map_err(|e| ("mission".to_string(), format!("cannot load the mission definition: {e}")))?);
+        let replayed = match self.on_disk.get(name) {
+            Some(&rerecord) => match self.journal.replay_mission(name) {
+                Ok(r) => r.map(|r| (r, rerecord)),
+                Err(e) => return Err(("journal".into(), format!("cannot read mission {name}'s journal to reload it: {e}"))),
+            },
+            None => None,
+        };
         let held = shared.missions.lock_robust().len();
         if held >= shared.config.limits.max_missions {
             let victim = {
@@ -429,7 +457,7 @@ impl Ingest {
                 let missions = shared.missions.lock_robust();
                 self.admissions
                     .iter()
-                    .filter(|(m, _)| !busy.contains(*m) && !q.queued.contains_key(*m) && !q.running.contains_key(*m))
+                    .filter(|(m, _)| !staged_in_batch.contains(*m) && !q.queued.contains_key(*m) && !q.running.contains_key(*m))
                     .filter(|(m, _)| missions.get(*m).is_some_and(|h| h.inbox.lock_robust().is_empty()))
                     .min_by_key(|(_, a)| a.last_input)
                     .map(|(m, _)| m.clone())
@@ -439,30 +467,23 @@ impl Ingest {
             };
             self.unload(shared, &victim);
         }
-        let mut adm = Admission::new(shared.definition(name).map_err(|e| ("mission".to_string(), format!("cannot load the mission definition: {e}")))?);
-        let replayed = if self.on_disk.contains(name) {
-            match self.journal.replay_mission(name) {
-                Ok(r) => r,
-                Err(e) => return Err(("journal".into(), format!("cannot read mission {name}'s journal to reload it: {e}"))),
-            }
-        } else {
-            None
-        };
         let h = shared.create(name)?;
         self.on_disk.remove(name);
-        if let Some(rep) = replayed {
-            resume(shared, name, &h, &mut adm, rep, Rerecord::No);
+        if let Some((rep, rerecord)) = replayed {
+            resume(shared, name, &h, &mut adm, rep, rerecord);
         }
         Ok((h, self.admissions.entry(name.clone()).or_insert(adm)))
     }
 
-    /// Drops a mission from memory; its journal keeps everything it accepted.
+    /// Drops a mission from memory; its journal, if it has one, keeps everything it accepted.
     fn unload(&mut self, shared: &Shared, m: &MissionName) {
         shared.missions.lock_robust().remove(m);
         shared.latest.lock_robust().remove(m);
         self.admissions.remove(m);
         self.journal.close(m);
-        self.on_disk.insert(m.clone());
+        if journal::file_of(self.journal.dir(), m).exists() {
+            self.on_disk.insert(m.clone(), Rerecord::No);
+        }
     }
 }
 
@@ -480,8 +501,8 @@ pub async fn run(config: Config, shutdown: impl Future<Output = ()>) -> Result<(
     let session = bus::open(&config.bus).await?;
     let (out_tx, mut out_rx) = tokio::sync::mpsc::unbounded_channel::<Out>();
     let recorder = Recorder::start(&config.rerun, config.rerun_stream.clone())?;
-    let mut journal = Journal::open(&config.journal).with_context(|| format!("cannot open the journal in {}", config.journal.display()))?;
-    let replayed = journal.replay().context("cannot replay the journal")?;
+    let journal = Journal::open(&config.journal).with_context(|| format!("cannot open the journal in {}", config.journal.display()))?;
+    let journalled = journal.missions().context("cannot list the journal")?;
 
     let shared = Arc::new(Shared {
         missions: Mutex::new(HashMap::new()),
@@ -499,20 +520,20 @@ pub async fn run(config: Config, shutdown: impl Future<Output = ()>) -> Result<(
     }
 
     // Resume the journalled missions this daemon serves — the `max_missions` most recently
-    // active, oldest first so that the idle-longest order carries on; the rest stay on disk
-    // until their next input.
+    // appended to, oldest first; the rest stay on disk, unread, until their next input.
     let mut resumable = Vec::new();
-    for (name, rep) in replayed {
+    for (name, modified) in journalled {
         let key = zenoh::key_expr::KeyExpr::try_from(format!("{}/{name}", keys::ROOT)).map_err(|e| anyhow!("{e}"))?;
         if served.intersects(&key) {
-            resumable.push((rep.records.iter().map(journal::Record::at_unix_ms).max().unwrap_or(0), name, rep));
+            resumable.push((modified, name));
         }
     }
-    resumable.sort_by_key(|(last, name, _)| (std::cmp::Reverse(*last), name.clone()));
+    resumable.sort_by(|a, b| b.cmp(a));
     let left = resumable.split_off(resumable.len().min(config.limits.max_missions));
-    let mut ingest = Ingest { journal, admissions: HashMap::new(), on_disk: left.into_iter().map(|(_, name, _)| name).collect() };
+    let mut ingest = Ingest { journal, admissions: HashMap::new(), on_disk: left.into_iter().map(|(_, name)| (name, Rerecord::Yes)).collect() };
     resumable.reverse();
-    for (_, name, rep) in resumable {
+    for (_, name) in resumable {
+        let Some(rep) = ingest.journal.replay_mission(&name).with_context(|| format!("cannot replay the journal of {name}"))? else { continue };
         let handle = shared.create(&name).map_err(|(_, e)| anyhow!("{name}: {e}"))?;
         let mut adm = Admission::new(handle.mission.clone());
         resume(&shared, &name, &handle, &mut adm, rep, Rerecord::Yes);
@@ -574,7 +595,8 @@ pub async fn run(config: Config, shutdown: impl Future<Output = ()>) -> Result<(
                     at_unix_ms: now_ms(),
                 };
                 // A wildcard query (`huddle/*/plan`) gets one reply per mission it covers that
-                // has a summary, and no error: other daemons may serve the rest.
+                // has a summary in memory (not those unloaded), and no error: other daemons may
+                // serve the rest.
                 if zenoh::key_expr::nonwild_keyexpr::new(key.as_str()).is_err() {
                     let asked = query.key_expr().clone();
                     let latest: Vec<(MissionName, Arc<Vec<u8>>)> = shared.latest.lock_robust().iter().map(|(m, j)| (m.clone(), j.clone())).collect();
@@ -591,7 +613,10 @@ pub async fn run(config: Config, shutdown: impl Future<Output = ()>) -> Result<(
                 let reply = match keys::parse(&key) {
                     Ok((m, _)) => {
                         let found = shared.latest.lock_robust().get(&m).cloned();
-                        found.ok_or_else(|| refuse("no_summary", why_no_summary(&shared, &m)))
+                        found.ok_or_else(|| {
+                            let (reason, detail) = why_no_summary(&shared, &m);
+                            refuse(reason, detail)
+                        })
                     }
                     Err(e) => Err(refuse("bad_key", e.to_string())),
                 };
@@ -646,13 +671,13 @@ pub async fn run(config: Config, shutdown: impl Future<Output = ()>) -> Result<(
     Ok(())
 }
 
-/// What a plan query for a mission with no summary in memory is told.
-fn why_no_summary(shared: &Shared, m: &MissionName) -> String {
+/// Why a plan query for a mission finds no summary in memory: its reason and detail.
+fn why_no_summary(shared: &Shared, m: &MissionName) -> (&'static str, String) {
     let unloaded = !shared.missions.lock_robust().contains_key(m) && journal::file_of(&shared.config.journal, m).exists();
     if unloaded {
-        format!("mission {m} is unloaded (it was idle longest when the daemon held --max-missions missions); its next utterance or commit reloads it from its journal")
+        ("unloaded", format!("mission {m} is unloaded: the daemon holds --max-missions missions and this one was idle longest; its next utterance or commit reloads it from its journal"))
     } else {
-        format!("no summary of mission {m} yet")
+        ("no_summary", format!("no summary of mission {m} yet"))
     }
 }
 
@@ -804,8 +829,19 @@ fn stage(
     if msg.utterance.len() > limits.max_predicates_per_utterance {
         return fail("limit", format!("the utterance has {} predicates; the limit is {}", msg.utterance.len(), limits.max_predicates_per_utterance));
     }
-    let busy: HashSet<MissionName> = staged.iter().map(|s| s.mission.clone()).collect();
-    let (handle, adm) = match ingest.load(shared, &mission, &busy) {
+    if !ingest.knows(shared, &mission) {
+        // A new mission: the utterance must fit its definition before the mission takes a
+        // place in memory (and perhaps costs another its place).
+        let def = match shared.definition(&mission) {
+            Ok(d) => d,
+            Err(e) => return fail("mission", format!("cannot load the mission definition: {e}")),
+        };
+        if let Some(e) = msg.utterance.steps().iter().flatten().find_map(|p| def.resolve(p).err()) {
+            return fail("unknown_predicate", e.to_string());
+        }
+    }
+    let staged_in_batch: HashSet<MissionName> = staged.iter().map(|s| s.mission.clone()).collect();
+    let (handle, adm) = match ingest.load(shared, &mission, &staged_in_batch) {
         Ok(loaded) => loaded,
         Err((reason, detail)) => return fail(&reason, detail),
     };
@@ -849,6 +885,9 @@ fn commit(
         Ok(r) => r,
         Err(e) => return err(e.kind(), e.to_string()),
     };
+    if req.plan.is_none() && !ingest.knows(shared, mission) {
+        return err("no_plan", format!("mission {mission} has no posterior yet: send utterances first, or a plan"));
+    }
     let (handle, adm) = match ingest.load(shared, mission, &HashSet::new()) {
         Ok(loaded) => loaded,
         Err((reason, detail)) => return err(&reason, detail),
