@@ -277,14 +277,20 @@ pub fn run(cli: Cli, out: &mut impl Write) -> Result<()> {
         Command::Bench(a) => bench(a, out),
         Command::Run(a) => {
             let config = a.config()?;
-            let rt = tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build()?;
+            let rt = runtime()?;
             rt.block_on(crate::daemon::run(config, shutdown_signal()))
         }
         Command::Demo(a) => {
-            let rt = tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build()?;
+            let rt = runtime()?;
             rt.block_on(crate::demo::run(a, shutdown_signal(), out)).map(|_| ())
         }
     }
+}
+
+/// The runtime of the async commands. Two workers: they only move messages (sampling has its
+/// own threads), and the machines this runs on have few cores.
+fn runtime() -> Result<tokio::runtime::Runtime> {
+    Ok(tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build()?)
 }
 
 pub fn load_mission(dir: &Path) -> Result<Arc<Mission>> {
@@ -402,7 +408,7 @@ fn eval_cmd(a: EvalArgs, out: &mut impl Write) -> Result<()> {
 
 fn bench(a: BenchArgs, out: &mut impl Write) -> Result<()> {
     if a.load {
-        let rt = tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build()?;
+        let rt = runtime()?;
         for &m in &a.missions {
             let spec = crate::loadbench::LoadSpec {
                 missions: m,
@@ -420,7 +426,7 @@ fn bench(a: BenchArgs, out: &mut impl Write) -> Result<()> {
         return Ok(());
     }
     if a.live {
-        let rt = tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build()?;
+        let rt = runtime()?;
         let line = rt.block_on(crate::livebench::run(&a.mission, a.sessions, a.pace_ms, a.seed))?;
         writeln!(out, "{line}")?;
         return Ok(());

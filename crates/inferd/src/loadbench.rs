@@ -129,8 +129,7 @@ pub async fn run(mission_dir: &Path, spec: LoadSpec) -> Result<serde_json::Value
 
     // The schedule: mission i's j-th utterance at (i / missions + j) * pace, where j runs
     // over `rounds` copies of its conversation.
-    let names: Vec<String> = (0..missions).map(|i| format!("load-{i}")).collect();
-    let keys: Vec<MissionName> = names.iter().map(|n| MissionName::new(n).expect("a valid mission name")).collect();
+    let names: Vec<MissionName> = (0..missions).map(|i| MissionName::new(&format!("load-{i}")).expect("a valid mission name")).collect();
     let mut schedule: Vec<(Duration, usize, usize)> = Vec::new();
     for i in 0..missions {
         let n = corpus[i % corpus.len()].dialogue.len();
@@ -152,7 +151,7 @@ pub async fn run(mission_dir: &Path, spec: LoadSpec) -> Result<serde_json::Value
         let u = &lines[*j % lines.len()].utterance;
         let body = serde_json::json!({ "id": format!("{i}-{j}"), "utterance": u }).to_string();
         let t = Instant::now();
-        s.put(keys[*i].key(Topic::Utterance), body).await.map_err(|e| anyhow!("{e}"))?;
+        s.put(names[*i].key(Topic::Utterance), body).await.map_err(|e| anyhow!("{e}"))?;
         sent.push((*i, *j, t));
     }
     let send_seconds = start.elapsed().as_secs_f64();
@@ -162,7 +161,7 @@ pub async fn run(mission_dir: &Path, spec: LoadSpec) -> Result<serde_json::Value
     let end = Instant::now() + Duration::from_secs(30);
     while Instant::now() < end {
         let m = seen.lock().unwrap_or_else(|p| p.into_inner());
-        if (0..missions).all(|i| m.contains_key(&(names[i].clone(), wanted[i]))) {
+        if (0..missions).all(|i| m.contains_key(&(names[i].to_string(), wanted[i]))) {
             break;
         }
         drop(m);
@@ -179,7 +178,7 @@ pub async fn run(mission_dir: &Path, spec: LoadSpec) -> Result<serde_json::Value
     let accepted: Vec<&(usize, usize, Instant)> = sent.iter().filter(|(i, j, _)| *j < wanted[*i]).collect();
     for (i, j, t) in &accepted {
         // The first summary reflecting utterance j+1 of mission i, or a later one.
-        match (j + 1..=wanted[*i]).filter_map(|u| m.get(&(names[*i].clone(), u))).min() {
+        match (j + 1..=wanted[*i]).filter_map(|u| m.get(&(names[*i].to_string(), u))).min() {
             Some(at) => latencies.push(at.saturating_duration_since(*t).as_secs_f64() * 1e3),
             None => missed_summaries += 1,
         }
@@ -192,12 +191,12 @@ pub async fn run(mission_dir: &Path, spec: LoadSpec) -> Result<serde_json::Value
     let mut unreflected = 0usize;
     let mut unloaded = 0usize;
     for (i, name) in names.iter().enumerate() {
-        let replies = s.get(keys[i].key(Topic::Plan)).timeout(Duration::from_secs(5)).await.map_err(|e| anyhow!("{e}"))?;
+        let replies = s.get(names[i].key(Topic::Plan)).timeout(Duration::from_secs(5)).await.map_err(|e| anyhow!("{e}"))?;
         let got = match replies.recv_async().await.map(|r| r.into_result()) {
             Ok(Ok(x)) => serde_json::from_slice::<PosteriorSummary>(&x.payload().to_bytes()).map_or(0, |x| x.utterances),
             Ok(Err(e)) if serde_json::from_slice::<protocol::messages::ErrorMessage>(&e.payload().to_bytes()).is_ok_and(|e| e.reason == "unloaded") => {
                 unloaded += 1;
-                m.keys().filter(|(n, _)| n == name).map(|(_, u)| *u).max().unwrap_or(0)
+                m.keys().filter(|(n, _)| n == name.as_str()).map(|(_, u)| *u).max().unwrap_or(0)
             }
             _ => 0,
         };

@@ -8,60 +8,42 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use common::{log_posterior, query_until, root};
-use inferd::daemon::{self, Config};
+use inferd::benchdaemon::BenchDaemon;
+use inferd::daemon::Config;
 use inferd::model::{Model, Params, Prior};
 use mission::Mission;
 use protocol::Dialogue;
 use protocol::messages::{CommittedPlan, ErrorMessage, PosteriorSummary};
 use zenoh::Session;
 
-struct Daemon {
-    endpoint: String,
-    stop: Option<tokio::sync::oneshot::Sender<()>>,
-    task: Option<tokio::task::JoinHandle<anyhow::Result<()>>>,
-    journal: tempfile::TempDir,
-}
+/// The bench daemon on the rescue mission, with the tests' conveniences.
+struct Daemon(BenchDaemon);
 
 impl Daemon {
     async fn start(tweak: impl FnOnce(&mut Config)) -> Daemon {
-        Daemon::start_on(tempfile::tempdir().unwrap(), tweak).await
+        Daemon(BenchDaemon::start(&root().join("missions/rescue"), tweak).await.unwrap())
     }
 
     /// A daemon on an existing journal directory (another daemon's, stopped).
     async fn start_on(journal: tempfile::TempDir, tweak: impl FnOnce(&mut Config)) -> Daemon {
-        let port = bus::free_loopback_port();
-        let endpoint = format!("tcp/127.0.0.1:{port}");
-        let mut config = Config::embedded(journal.path().to_path_buf());
-        config.bus = bus::BusConfig::peer_listening(&endpoint);
-        config.definition = root().join("missions/rescue");
-        config.missions_root = None;
-        tweak(&mut config);
-        let (tx, rx) = tokio::sync::oneshot::channel::<()>();
-        let task = tokio::spawn(daemon::run(config, async move {
-            let _ = rx.await;
-        }));
-        // Give the listener a moment.
-        tokio::time::sleep(Duration::from_millis(300)).await;
-        Daemon { endpoint, stop: Some(tx), task: Some(task), journal }
+        Daemon(BenchDaemon::start_on(&root().join("missions/rescue"), journal, tweak).await.unwrap())
     }
 
     async fn client(&self) -> Session {
-        bus::open(&bus::BusConfig::peer_connecting(&self.endpoint)).await.unwrap()
+        bus::open(&bus::BusConfig::peer_connecting(&self.0.endpoint)).await.unwrap()
     }
 
     async fn stop(self) {
-        self.stop_keeping_journal().await;
+        self.0.stop().await.unwrap();
     }
 
     /// Stops the daemon, handing back its journal directory.
-    async fn stop_keeping_journal(mut self) -> tempfile::TempDir {
-        let _ = self.stop.take().unwrap().send(());
-        self.task.take().unwrap().await.unwrap().unwrap();
-        self.journal
+    async fn stop_keeping_journal(self) -> tempfile::TempDir {
+        self.0.stop_keeping_journal().await.unwrap()
     }
 
     fn journal_lines(&self, mission: &str) -> usize {
-        std::fs::read_to_string(self.journal.path().join(format!("{mission}.journal"))).map_or(0, |s| s.lines().count())
+        std::fs::read_to_string(self.0.journal().join(format!("{mission}.journal"))).map_or(0, |s| s.lines().count())
     }
 }
 
@@ -451,7 +433,7 @@ async fn every_limit_is_enforced_with_an_error_that_names_it_and_keeps_what_was_
 async fn a_full_disk_refuses_utterances_with_an_error_and_takes_them_again_when_space_returns() {
     let d = Daemon::start(|_| {}).await;
     // The kernel's "disk full": every write to /dev/full fails with ENOSPC.
-    let path = d.journal.path().join("delta.journal");
+    let path = d.0.journal().join("delta.journal");
     std::os::unix::fs::symlink("/dev/full", &path).unwrap();
     let s = d.client().await;
     let errors: Inbox<ErrorMessage> = inbox(&s, "huddle/delta/errors").await;

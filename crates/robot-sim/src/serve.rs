@@ -158,9 +158,9 @@ async fn run_plan(
 ) -> Result<SimReport> {
     let plan = actions_of(&committed).with_context(|| format!("committed plan #{}", committed.seq))?;
     let flat: Vec<String> = plan.iter().flatten().map(ToString::to_string).collect();
-    let state = from.clone().unwrap_or(RunState { committed: committed.clone(), done: Vec::new(), time_s: 0.0, finished: false });
+    let mut progress = from.clone().unwrap_or(RunState { committed: committed.clone(), done: Vec::new(), time_s: 0.0, finished: false });
     if let Some(path) = &options.state {
-        state.save(path)?;
+        progress.save(path)?;
     }
     let put = |kind: &str, body: Vec<u8>| session.put(name.sim_key(kind), body).encoding(Encoding::APPLICATION_JSON);
     if let Some(s) = &from {
@@ -178,9 +178,9 @@ async fn run_plan(
     let (tx, mut rx) = tokio::sync::mpsc::unbounded_channel::<SimEvent>();
     let (m, n, cfg, r, state_path) = (mission.clone(), name.to_string(), options.config.clone(), rec, options.state.clone());
     let resume = from.map(|s| (s.done, s.time_s));
-    let mut progress = state.clone();
+    // The progress comes back with the report, to be marked finished.
     let job = tokio::task::spawn_blocking(move || {
-        simulate(&m, &n, &plan, cfg, r, resume.as_ref().map(|(d, t)| (d.as_slice(), *t)), |e| {
+        let report = simulate(&m, &n, &plan, cfg, r, resume.as_ref().map(|(d, t)| (d.as_slice(), *t)), |e| {
             if e.kind == SimEventKind::Done {
                 // Identical actions are interchangeable: mark the first not yet done.
                 if let Some(i) = (0..flat.len()).find(|i| flat[*i] == e.action && !progress.done.contains(i)) {
@@ -194,18 +194,17 @@ async fn run_plan(
                 }
             }
             let _ = tx.send(e.clone());
-        })
+        });
+        report.map(|r| (r, progress))
     });
     while let Some(e) = rx.recv().await {
         let _ = put(e.kind.as_str(), serde_json::to_vec(&e)?).await;
     }
-    let mut report = job.await??;
+    let (mut report, mut progress) = job.await??;
     report.plan_seq = Some(committed.seq);
     if let Some(path) = &options.state {
-        if let Ok(Some(mut s)) = RunState::load(path) {
-            s.finished = true;
-            s.save(path)?;
-        }
+        progress.finished = true;
+        progress.save(path)?;
     }
     put("report", serde_json::to_vec(&report)?).await.map_err(|e| anyhow!("zenoh: {e}"))?;
     Ok(report)

@@ -81,15 +81,6 @@ impl Journal {
         self.files.remove(mission);
     }
 
-    /// Reads every mission's journal, dropping (and truncating away) torn tails.
-    pub fn replay(&mut self) -> std::io::Result<BTreeMap<MissionName, Replayed>> {
-        let mut out = BTreeMap::new();
-        for (name, _) in self.missions()? {
-            out.insert(name.clone(), replay_file(&self.path(&name))?);
-        }
-        Ok(out)
-    }
-
     /// The journalled missions and when each last had a record appended (the file's
     /// modification time), without reading them: start-up reads only those it resumes.
     pub fn missions(&self) -> std::io::Result<Vec<(MissionName, std::time::SystemTime)>> {
@@ -218,10 +209,9 @@ mod tests {
         let mut j = Journal::open(dir.path()).unwrap();
         j.append(&m, &[utt(1, "({ST(rr,B)})"), utt(2, "({ST(rm,B)})")]).unwrap();
         j.append(&m, &[utt(3, "({ST(br,G)})")]).unwrap();
-        let mut j2 = Journal::open(dir.path()).unwrap();
-        let r = j2.replay().unwrap();
-        assert_eq!(r[&m].records, vec![utt(1, "({ST(rr,B)})"), utt(2, "({ST(rm,B)})"), utt(3, "({ST(br,G)})")]);
-        assert_eq!(r[&m].dropped_bytes, 0);
+        let r = Journal::open(dir.path()).unwrap().replay_mission(&m).unwrap().unwrap();
+        assert_eq!(r.records, vec![utt(1, "({ST(rr,B)})"), utt(2, "({ST(rm,B)})"), utt(3, "({ST(br,G)})")]);
+        assert_eq!(r.dropped_bytes, 0);
     }
 
     #[test]
@@ -236,16 +226,16 @@ mod tests {
         let mut f = OpenOptions::new().append(true).open(&path).unwrap();
         f.write_all(b"1234abcd {\"kind\":\"utterance\",\"seq\":3,\"utter").unwrap();
         drop(f);
-        let r = Journal::open(dir.path()).unwrap().replay().unwrap();
-        assert_eq!(r[&m].records.len(), 2);
-        assert!(r[&m].dropped_bytes > 0);
+        let r = Journal::open(dir.path()).unwrap().replay_mission(&m).unwrap().unwrap();
+        assert_eq!(r.records.len(), 2);
+        assert!(r.dropped_bytes > 0);
         assert_eq!(std::fs::metadata(&path).unwrap().len(), good, "truncated back to the last good record");
         // A flipped byte is caught by the CRC.
         let mut bytes = std::fs::read(&path).unwrap();
         let last = bytes.len() - 3;
         bytes[last] ^= 1;
         std::fs::write(&path, &bytes).unwrap();
-        let r = Journal::open(dir.path()).unwrap().replay().unwrap();
-        assert_eq!(r[&m].records.len(), 1);
+        let r = Journal::open(dir.path()).unwrap().replay_mission(&m).unwrap().unwrap();
+        assert_eq!(r.records.len(), 1);
     }
 }

@@ -332,7 +332,7 @@ impl Shared {
 
     /// The definition a mission uses: its own directory under the missions root, else the
     /// default.
-    fn definition(&self, name: &MissionName) -> Result<Arc<Mission>, String> {
+    fn definition(&self, name: &MissionName) -> Result<Arc<Mission>, (String, String)> {
         let dir = self
             .config
             .missions_root
@@ -344,15 +344,14 @@ impl Shared {
         if let Some(m) = defs.get(&dir) {
             return Ok(m.clone());
         }
-        let m = Arc::new(Mission::load(&dir).map_err(|e| e.to_string())?);
+        let m = Arc::new(Mission::load(&dir).map_err(|e| ("mission".to_string(), format!("cannot load the mission definition: {e}")))?);
         defs.insert(dir, m.clone());
         Ok(m)
     }
 
     /// A new, empty handle for the mission, now among those in memory. Only the ingest thread
-    /// (and start-up, before it runs) makes handles, through [`load`].
-    fn create(&self, name: &MissionName) -> Result<Arc<MissionHandle>, (String, String)> {
-        let def = self.definition(name).map_err(|e| ("mission".to_string(), format!("cannot load the mission definition: {e}")))?;
+    /// (and start-up, before it runs) makes handles, through [`Ingest::load`].
+    fn create(&self, name: &MissionName, def: Arc<Mission>) -> Arc<MissionHandle> {
         let h = Arc::new(MissionHandle {
             mission: def.clone(),
             live: Mutex::new(Live::new(name.clone(), def, self.config.sampling.clone())),
@@ -360,7 +359,7 @@ impl Shared {
             latest: Mutex::new(None),
         });
         self.missions.lock_robust().insert(name.clone(), h.clone());
-        Ok(h)
+        h
     }
 }
 
@@ -442,7 +441,8 @@ impl Ingest {
             let adm = self.admissions.entry(name.clone()).or_insert_with(|| Admission::new(h.mission.clone()));
             return Ok((h, adm));
         }
-        let mut adm = Admission::new(shared.definition(name).map_err(|e| ("mission".to_string(), format!("cannot load the mission definition: {e}")))?);
+        let def = shared.definition(name)?;
+        let mut adm = Admission::new(def.clone());
         let replayed = match self.on_disk.get(name) {
             Some(&rerecord) => match self.journal.replay_mission(name) {
                 Ok(r) => r.map(|r| (r, rerecord)),
@@ -467,7 +467,7 @@ impl Ingest {
             };
             self.unload(shared, &victim);
         }
-        let h = shared.create(name)?;
+        let h = shared.create(name, def);
         self.on_disk.remove(name);
         if let Some((rep, rerecord)) = replayed {
             resume(shared, name, &h, &mut adm, rep, rerecord);
@@ -528,16 +528,14 @@ pub async fn run(config: Config, shutdown: impl Future<Output = ()>) -> Result<(
             resumable.push((modified, name));
         }
     }
+    // Newest first. Every journalled mission counts as on disk; the kept ones (oldest of them
+    // first) are loaded now as any mission is later, their utterances going into this run's
+    // recording.
     resumable.sort_by(|a, b| b.cmp(a));
-    let left = resumable.split_off(resumable.len().min(config.limits.max_missions));
-    let mut ingest = Ingest { journal, admissions: HashMap::new(), on_disk: left.into_iter().map(|(_, name)| (name, Rerecord::Yes)).collect() };
-    resumable.reverse();
-    for (_, name) in resumable {
-        let Some(rep) = ingest.journal.replay_mission(&name).with_context(|| format!("cannot replay the journal of {name}"))? else { continue };
-        let handle = shared.create(&name).map_err(|(_, e)| anyhow!("{name}: {e}"))?;
-        let mut adm = Admission::new(handle.mission.clone());
-        resume(&shared, &name, &handle, &mut adm, rep, Rerecord::Yes);
-        ingest.admissions.insert(name, adm);
+    let on_disk = resumable.iter().map(|(_, name)| (name.clone(), Rerecord::Yes)).collect();
+    let mut ingest = Ingest { journal, admissions: HashMap::new(), on_disk };
+    for (_, name) in resumable.iter().take(config.limits.max_missions).rev() {
+        ingest.load(&shared, name, &HashSet::new()).map_err(|(_, e)| anyhow!("{name}: {e}"))?;
     }
 
     // The sampler pool.
@@ -834,7 +832,7 @@ fn stage(
         // place in memory (and perhaps costs another its place).
         let def = match shared.definition(&mission) {
             Ok(d) => d,
-            Err(e) => return fail("mission", format!("cannot load the mission definition: {e}")),
+            Err((reason, detail)) => return fail(&reason, detail),
         };
         if let Some(e) = msg.utterance.steps().iter().flatten().find_map(|p| def.resolve(p).err()) {
             return fail("unknown_predicate", e.to_string());

@@ -238,39 +238,28 @@ fn times(rec: &rerun::RecordingStream, utterance: usize, sample: Option<u64>) {
 pub fn log_gantt(rec: &rerun::RecordingStream, path: &str, g: &Gantt) -> Result<()> {
     const HEADER: f32 = 3.4; // lane header width, in steps: room for "mech (mechanic1)"
     const LABEL_Y: f32 = 0.22; // a label point's offset into its box; the text hangs below it
+    const GREY: [u8; 3] = [200, 200, 200];
+    // Text at points too small to see.
+    let texts = |at: Vec<(f32, f32)>, text: Vec<String>, colors: Vec<[u8; 3]>| {
+        rerun::Points2D::new(at).with_labels(text).with_colors(colors).with_radii([0.01]).with_show_labels(true)
+    };
     let mins: Vec<(f32, f32)> = g.boxes.iter().map(|b| (b.step as f32, b.lane as f32)).collect();
     let sizes: Vec<(f32, f32)> = g.boxes.iter().map(|_| (0.92, 0.8)).collect();
     let colors: Vec<[u8; 3]> = g.boxes.iter().map(|b| color_of(&b.kind)).collect();
     rec.log(format!("{path}/actions"), &rerun::Boxes2D::from_mins_and_sizes(mins, sizes).with_colors(colors.clone()))?;
-    let label_pos: Vec<(f32, f32)> = g.boxes.iter().map(|b| (b.step as f32 + 0.46, b.lane as f32 + LABEL_Y)).collect();
-    let labels: Vec<String> = g.boxes.iter().map(|b| b.label.clone()).collect();
-    rec.log(
-        format!("{path}/action_labels"),
-        &rerun::Points2D::new(label_pos).with_labels(labels).with_colors(colors).with_radii([0.01]).with_show_labels(true),
-    )?;
+    let label_pos = g.boxes.iter().map(|b| (b.step as f32 + 0.46, b.lane as f32 + LABEL_Y)).collect();
+    rec.log(format!("{path}/action_labels"), &texts(label_pos, g.boxes.iter().map(|b| b.label.clone()).collect(), colors))?;
     let lanes = g.lanes.len();
     rec.log(
         format!("{path}/lane_headers"),
         &rerun::Boxes2D::from_mins_and_sizes((0..lanes).map(|i| (-HEADER - 0.1, i as f32)), (0..lanes).map(|_| (HEADER, 0.8)))
             .with_colors([[70, 70, 70]]),
     )?;
-    rec.log(
-        format!("{path}/lanes"),
-        &rerun::Points2D::new((0..lanes).map(|i| (-HEADER / 2.0 - 0.1, i as f32 + LABEL_Y)))
-            .with_labels(g.lanes.clone())
-            .with_colors([[200, 200, 200]])
-            .with_radii([0.01])
-            .with_show_labels(true),
-    )?;
+    let lane_pos = (0..lanes).map(|i| (-HEADER / 2.0 - 0.1, i as f32 + LABEL_Y)).collect();
+    rec.log(format!("{path}/lanes"), &texts(lane_pos, g.lanes.clone(), vec![GREY]))?;
     let steps = g.steps();
-    rec.log(
-        format!("{path}/steps"),
-        &rerun::Points2D::new((0..steps).map(|j| (j as f32 + 0.46, -0.55)))
-            .with_labels((1..=steps).map(|j| j.to_string()))
-            .with_colors([[200, 200, 200]])
-            .with_radii([0.01])
-            .with_show_labels(true),
-    )?;
+    let step_pos = (0..steps).map(|j| (j as f32 + 0.46, -0.55)).collect();
+    rec.log(format!("{path}/steps"), &texts(step_pos, (1..=steps).map(|j| j.to_string()).collect(), vec![GREY]))?;
     Ok(())
 }
 
