@@ -3,7 +3,7 @@
 //! - The daemon and the simulator as separate processes (the real binaries) that talk only
 //!   over Zenoh on loopback: a dialogue goes in, the inferred plan is committed, the simulator
 //!   achieves every goal with zero safety violations, and both recordings pass `rerun rrd verify`.
-//! - `inferd demo`, the README's main command: one recording holding the talk, the posterior,
+//! - `huddle demo`, the README's main command: one recording holding the talk, the posterior,
 //!   the commit and the execution, verified by the `rerun` CLI.
 
 use std::io::{BufRead, BufReader};
@@ -151,12 +151,18 @@ async fn daemon_and_simulator_processes_carry_a_dialogue_over_zenoh_to_robots_th
     }
 }
 
-/// Runs `inferd demo --fast` in `cwd` and returns its account.
+/// Runs `huddle demo --fast` in `cwd` and returns its account.
 fn demo(cwd: &Path, args: &[&str]) -> String {
     let mission = rescue_dir();
-    let out = inferd(&["demo", "--fast", "--mission", mission.to_str().unwrap()]).args(args).current_dir(cwd).output().expect("run inferd demo");
+    let out = Command::new(env!("CARGO_BIN_EXE_e2e-huddle"))
+        .args(["demo", "--fast", "--mission", mission.to_str().unwrap()])
+        .args(args)
+        .env("RERUN_ANALYTICS", "0")
+        .current_dir(cwd)
+        .output()
+        .expect("run huddle demo");
     let account = String::from_utf8_lossy(&out.stdout).into_owned();
-    assert!(out.status.success(), "inferd demo {args:?} failed:\n{account}\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(out.status.success(), "huddle demo {args:?} failed:\n{account}\n{}", String::from_utf8_lossy(&out.stderr));
     account
 }
 

@@ -9,11 +9,11 @@ use clap::{Args, Parser, Subcommand};
 use mission::Mission;
 use protocol::Dialogue;
 
-use crate::corpus;
-use crate::eval::{self, Condition};
-use crate::model::{Model, Params};
-use crate::sampler::{self, SamplerKind, Schedule};
-use crate::summary::summarize;
+use inference::corpus;
+use inference::eval::{self, Condition};
+use inference::model::{Model, Params};
+use inference::sampler::{self, SamplerKind, Schedule};
+use inference::summary::summarize;
 
 #[derive(Parser, Debug)]
 #[command(name = "inferd", version, about = "Infer a team's final plan from its planning conversation")]
@@ -34,9 +34,6 @@ pub enum Command {
     Bench(BenchArgs),
     /// Run the live daemon: utterances in over Zenoh, posteriors out over Zenoh and to Rerun.
     Run(RunArgs),
-    /// The whole system on one machine: replay a conversation into the daemon, commit its
-    /// plan, execute it in the simulator, record everything to one .rrd.
-    Demo(crate::demo::DemoArgs),
 }
 
 /// `inferd run`. With no options: a peer on tcp/127.0.0.1:7447 serving every mission.
@@ -142,11 +139,18 @@ impl RunArgs {
     }
 }
 
+/// `--sampler`'s values, listed in `--help` (the `inference` crate knows nothing of clap).
+fn sampler_kind() -> impl clap::builder::TypedValueParser<Value = SamplerKind> {
+    use clap::builder::TypedValueParser as _;
+    clap::builder::PossibleValuesParser::new(SamplerKind::ALL.map(SamplerKind::name))
+        .map(|s| s.parse::<SamplerKind>().expect("one of the listed names"))
+}
+
 /// The model and sampler settings shared by `infer` and `eval`.
 #[derive(Args, Debug, Clone)]
 pub struct SamplingArgs {
     /// Which sampler: the paper's, or the marginal sampler (default).
-    #[arg(long, value_enum, default_value_t = SamplerKind::Marginal)]
+    #[arg(long, default_value_t = SamplerKind::Marginal, value_parser = sampler_kind())]
     pub sampler: SamplerKind,
     /// Seed of every random choice; the same seed gives the same result.
     #[arg(long, default_value_t = 1)]
@@ -236,7 +240,7 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Only this sampler (default: both).
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = sampler_kind())]
     pub sampler: Option<SamplerKind>,
     /// Measure the live daemon instead: latency from an utterance's put to the first summary
     /// reflecting it, and time to convergence after the last utterance, on corpus sessions.
@@ -280,16 +284,12 @@ pub fn run(cli: Cli, out: &mut impl Write) -> Result<()> {
             let rt = runtime()?;
             rt.block_on(crate::daemon::run(config, shutdown_signal()))
         }
-        Command::Demo(a) => {
-            let rt = runtime()?;
-            rt.block_on(crate::demo::run(a, shutdown_signal(), out)).map(|_| ())
-        }
     }
 }
 
 /// The runtime of the async commands. Two workers: they only move messages (sampling has its
 /// own threads), and the machines this runs on have few cores.
-fn runtime() -> Result<tokio::runtime::Runtime> {
+pub fn runtime() -> Result<tokio::runtime::Runtime> {
     Ok(tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build()?)
 }
 
@@ -307,6 +307,21 @@ pub fn load_dialogue(path: &Path) -> Result<Dialogue> {
 /// The model of a dialogue under a condition.
 pub fn build_model(mission: &Arc<Mission>, dialogue: &Dialogue, condition: &Condition, params: Params, source: &Path) -> Result<Model> {
     let prior = condition.prior(mission).map_err(anyhow::Error::msg)?;
+    // Every predicate the mission cannot resolve, each where it is, before any is modelled.
+    let mut errors = Vec::new();
+    for (i, line) in dialogue.lines().iter().enumerate() {
+        for (set, step) in line.utterance.steps().iter().enumerate() {
+            for (k, p) in step.iter().enumerate() {
+                if let Err(e) = mission.resolve(p) {
+                    let at = dialogue.position(i, set, k).map_or_else(|| line.line.to_string(), |p| p.to_string());
+                    errors.push(format!("{}:{at}: {e}", source.display()));
+                }
+            }
+        }
+    }
+    if !errors.is_empty() {
+        bail!("{}", errors.join("\n"));
+    }
     let mut model = Model::new(mission.clone(), prior, params);
     for line in dialogue.lines() {
         model
@@ -465,6 +480,25 @@ fn bench(a: BenchArgs, out: &mut impl Write) -> Result<()> {
         )?;
     }
     Ok(())
+}
+
+/// How a huddle program ends: success, or its error printed once on stderr as `NAME: …`
+/// (with its causes joined by `: `, never anyhow's `Caused by:` list or a backtrace, which
+/// say nothing to someone who mistyped a file) and a failure exit code. A reader that
+/// closed the pipe early (`inferd eval | head`) had all it wanted: not an error.
+pub fn exit_code(program: &str, result: Result<()>) -> std::process::ExitCode {
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) if is_broken_pipe(&e) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("{program}: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| c.downcast_ref::<std::io::Error>().is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe))
 }
 
 /// Completes on SIGINT or SIGTERM.

@@ -19,7 +19,7 @@ use crate::benchdaemon::{BenchDaemon, percentile};
 
 pub async fn run(mission_dir: &Path, sessions: usize, pace_ms: u64, seed: u64) -> Result<serde_json::Value> {
     let mission = mission::Mission::load(mission_dir)?;
-    let corpus = crate::corpus::generate(&mission, sessions, seed).map_err(anyhow::Error::msg)?;
+    let corpus = inference::corpus::generate(&mission, sessions, seed).map_err(anyhow::Error::msg)?;
     let daemon = BenchDaemon::start(mission_dir, |_| {}).await?;
     let s = bus::open(&bus::BusConfig::peer_connecting(&daemon.endpoint)).await?;
     // (mission → (utterances reflected, converged) first seen at)

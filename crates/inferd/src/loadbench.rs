@@ -78,7 +78,7 @@ pub async fn run(mission_dir: &Path, spec: LoadSpec) -> Result<serde_json::Value
     let rounds = spec.rounds.max(1);
     let mission = mission::Mission::load(mission_dir)?;
     // A few distinct conversations, reused round-robin: what matters is the load.
-    let corpus = crate::corpus::generate(&mission, missions.min(23), seed).map_err(anyhow::Error::msg)?;
+    let corpus = inference::corpus::generate(&mission, missions.min(23), seed).map_err(anyhow::Error::msg)?;
     let daemon = BenchDaemon::start(mission_dir, |config| {
         if let Some(t) = threads {
             config.threads = t.max(1);

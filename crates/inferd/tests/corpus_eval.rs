@@ -26,13 +26,13 @@ fn the_corpus_is_reproducible_from_its_seed_and_reads_back() {
     for f in ["corpus.json", "session-01.dialogue", "session-05.plan"] {
         assert_eq!(std::fs::read(a.path().join(f)).unwrap(), std::fs::read(b.path().join(f)).unwrap(), "{f}");
     }
-    let (name, sessions) = inferd::corpus::read(a.path()).unwrap();
+    let (name, sessions) = inference::corpus::read(a.path()).unwrap();
     assert_eq!(name, "rescue");
     assert_eq!(sessions.len(), 5);
     let mission = mission::Mission::load(&m).unwrap();
     for s in &sessions {
         // Every predicate of the true plan is discussed, and every utterance resolves.
-        let mut model = inferd::model::Model::new(mission.clone().into(), inferd::model::Prior::Uniform, Default::default());
+        let mut model = inference::model::Model::new(mission.clone().into(), inference::model::Prior::Uniform, Default::default());
         for u in s.dialogue.utterances() {
             model.add_utterance(u).unwrap();
         }

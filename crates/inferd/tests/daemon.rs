@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 use common::{log_posterior, query_until, root};
 use inferd::benchdaemon::BenchDaemon;
 use inferd::daemon::Config;
-use inferd::model::{Model, Params, Prior};
+use inference::model::{Model, Params, Prior};
 use mission::Mission;
 use protocol::Dialogue;
 use protocol::messages::{CommittedPlan, ErrorMessage, PosteriorSummary};
@@ -93,7 +93,7 @@ async fn put(s: &Session, key: &str, payload: &str) {
 
 fn corpus_session() -> (Dialogue, protocol::Plan) {
     let mission = Mission::load(root().join("missions/rescue")).unwrap();
-    let s = inferd::corpus::generate(&mission, 1, 3).unwrap().remove(0);
+    let s = inference::corpus::generate(&mission, 1, 3).unwrap().remove(0);
     (s.dialogue, s.truth)
 }
 
@@ -119,7 +119,7 @@ async fn a_dialogue_in_gives_the_batch_answer_out_then_a_commit() {
     for u in dialogue.utterances() {
         model.add_utterance(u).unwrap();
     }
-    let run = inferd::sampler::run_marginal(&model, &inferd::sampler::Schedule::marginal(), 1);
+    let run = inference::sampler::run_marginal(&model, &inference::sampler::Schedule::marginal(), 1);
     let batch = model.to_plan(&run.map.0);
     let (live_lp, batch_lp) = (log_posterior(&dialogue, &last.plan), log_posterior(&dialogue, &batch));
     assert!(
@@ -511,8 +511,8 @@ async fn the_recording_holds_the_operators_entities_and_timelines() {
 
 /// (is blueprint, entity path) → timeline names, and whether the footer is there.
 fn read_rrd(path: &Path) -> (std::collections::BTreeMap<(bool, String), std::collections::BTreeSet<String>>, bool) {
-    use rerun::external::re_log_encoding::DecoderApp;
-    use rerun::log::{Chunk, LogMsg};
+    use recording::rerun::external::re_log_encoding::DecoderApp;
+    use recording::rerun::log::{Chunk, LogMsg};
     let mut out: std::collections::BTreeMap<(bool, String), std::collections::BTreeSet<String>> = Default::default();
     let file = std::io::BufReader::new(std::fs::File::open(path).unwrap());
     let mut it = DecoderApp::decode_eager(file).unwrap();

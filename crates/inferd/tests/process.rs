@@ -9,7 +9,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use common::{Proc, log_posterior, query_until, root, summaries, wait};
-use inferd::model::{Model, Params, Prior};
+use inference::model::{Model, Params, Prior};
 use mission::Mission;
 
 fn spawn(endpoint: &str, journal: &Path) -> Proc {
@@ -27,7 +27,7 @@ fn spawn(endpoint: &str, journal: &Path) -> Proc {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn killed_mid_dialogue_and_restarted_it_loses_and_duplicates_nothing() {
     let mission = Mission::load(root().join("missions/rescue")).unwrap();
-    let dialogue = inferd::corpus::generate(&mission, 1, 11).unwrap().remove(0).dialogue;
+    let dialogue = inference::corpus::generate(&mission, 1, 11).unwrap().remove(0).dialogue;
     let n = dialogue.len();
     let half = n / 2;
     let journal = tempfile::tempdir().unwrap();
@@ -66,7 +66,7 @@ async fn killed_mid_dialogue_and_restarted_it_loses_and_duplicates_nothing() {
     for u in dialogue.utterances() {
         model.add_utterance(u).unwrap();
     }
-    let batch = model.to_plan(&inferd::sampler::run_marginal(&model, &inferd::sampler::Schedule::marginal(), 2).map.0);
+    let batch = model.to_plan(&inference::sampler::run_marginal(&model, &inference::sampler::Schedule::marginal(), 2).map.0);
     let (a, b) = (log_posterior(&dialogue, &last.plan), log_posterior(&dialogue, &batch));
     assert!(last.plan == batch || (a - b).abs() < 1.0, "restarted {} ({a:.2}) vs batch {batch} ({b:.2})", last.plan);
     s.close().await.unwrap();

@@ -4,7 +4,7 @@
 use std::fmt;
 use std::str::FromStr;
 
-use crate::diagnostic::Diagnostic;
+use crate::diagnostic::{Diagnostic, Position};
 use crate::notation::{NotationError, Utterance, is_name};
 
 /// One accepted utterance and where it came from.
@@ -17,14 +17,23 @@ pub struct DialogueLine {
 }
 
 /// The utterances of a dialogue file, in file order.
-#[derive(Debug, Clone, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Default)]
 pub struct Dialogue {
     lines: Vec<DialogueLine>,
+    /// Where each predicate of each line begins in the text it was read from (empty for a
+    /// dialogue built in memory).
+    positions: Vec<Vec<Vec<Position>>>,
 }
 
 impl Dialogue {
     pub fn new(lines: Vec<DialogueLine>) -> Self {
-        Self { lines }
+        Self { lines, positions: Vec::new() }
+    }
+
+    /// Where predicate `k` of set `set` of line `line` (an index into [`Dialogue::lines`])
+    /// begins in the text the dialogue was read from; `None` for a dialogue built in memory.
+    pub fn position(&self, line: usize, set: usize, k: usize) -> Option<Position> {
+        self.positions.get(line)?.get(set)?.get(k).copied()
     }
 
     pub fn lines(&self) -> &[DialogueLine] {
@@ -47,6 +56,7 @@ impl Dialogue {
     /// so one typo does not hide the rest of the file.
     pub fn parse_lenient(text: &str) -> (Dialogue, Vec<Diagnostic>) {
         let mut lines = Vec::new();
+        let mut positions = Vec::new();
         let mut diagnostics = Vec::new();
         for (index, raw) in text.lines().enumerate() {
             let line_no = index as u32 + 1;
@@ -55,14 +65,29 @@ impl Dialogue {
                 continue;
             }
             let (label, body, body_column) = split_label(content);
-            match body.parse::<Utterance>() {
-                Ok(utterance) => lines.push(DialogueLine { label, utterance, line: line_no }),
+            match Utterance::parse_located(body) {
+                Ok((utterance, at)) => {
+                    lines.push(DialogueLine { label, utterance, line: line_no });
+                    // The body was parsed alone: its first line sits `body_column` in.
+                    positions.push(
+                        at.into_iter()
+                            .map(|s| {
+                                s.into_iter()
+                                    .map(|p| Position {
+                                        line: p.line + line_no - 1,
+                                        column: p.column + if p.line == 1 { body_column } else { 0 },
+                                    })
+                                    .collect()
+                            })
+                            .collect(),
+                    );
+                }
                 Err(e) => diagnostics.extend(
                     e.at_line(line_no, body_column).diagnostics().iter().cloned(),
                 ),
             }
         }
-        (Dialogue { lines }, diagnostics)
+        (Dialogue { lines, positions }, diagnostics)
     }
 }
 
@@ -79,6 +104,15 @@ fn split_label(content: &str) -> (Option<String>, &str, u32) {
     }
     (None, content, 0)
 }
+
+/// Two dialogues are equal when they say the same; where their text put it does not count.
+impl PartialEq for Dialogue {
+    fn eq(&self, other: &Self) -> bool {
+        self.lines == other.lines
+    }
+}
+
+impl Eq for Dialogue {}
 
 impl FromStr for Dialogue {
     type Err = NotationError;
@@ -147,6 +181,17 @@ U4: ({ST(rr,B)}, {ST(rr,D)}, {ST(rr,C)}, {ST(rr,A)})   # a revision, out of cont
             "2:8: expected '(' to open the tuple, found '{'",
         ]);
         check("U5: ()", 0, &["1:5: an utterance needs at least one set of predicates"]);
+    }
+
+    #[test]
+    fn a_read_dialogue_knows_where_each_predicate_is() {
+        let d: Dialogue = TABLE1.parse().unwrap();
+        // Line 5 (index 2): `U4: ({ST(rr,B)}, {ST(rr,D)}, …`: set 2's predicate begins at column 19.
+        assert_eq!(d.position(2, 1, 0), Some(Position { line: 5, column: 19 }));
+        assert_eq!(d.position(0, 0, 1), Some(Position { line: 2, column: 17 }));
+        assert_eq!(d.position(3, 0, 0), Some(Position { line: 6, column: 3 }));
+        assert_eq!(d.position(9, 0, 0), None);
+        assert_eq!(Dialogue::new(d.lines().to_vec()).position(0, 0, 0), None);
     }
 
     #[test]

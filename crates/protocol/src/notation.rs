@@ -229,16 +229,42 @@ impl fmt::Display for Plan {
 impl FromStr for Utterance {
     type Err = NotationError;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        let steps = parse_all(s, tuple)?;
-        let start = Position::of_offset(s, s.len() - s.trim_start().len());
-        Utterance::new(steps).map_err(|e| e.relocate(start))
+        Utterance::parse_located(s).map(|(u, _)| u)
     }
+}
+
+impl Utterance {
+    /// Parses an utterance and says where each predicate begins in `text`, set by set (as
+    /// [`Plan::parse_located`]).
+    pub fn parse_located(text: &str) -> Result<(Utterance, Vec<Vec<Position>>), NotationError> {
+        let sets = parse_all(text, located_tuple)?;
+        let positions = locate(text, &sets);
+        let steps = sets.into_iter().map(|s| s.into_iter().map(|(_, p)| p).collect()).collect();
+        let start = Position::of_offset(text, text.len() - text.trim_start().len());
+        Utterance::new(steps).map(|u| (u, positions)).map_err(|e| e.relocate(start))
+    }
+}
+
+fn locate(text: &str, sets: &[Vec<(usize, Predicate)>]) -> Vec<Vec<Position>> {
+    sets.iter().map(|s| s.iter().map(|(left, _)| Position::of_offset(text, text.len() - left)).collect()).collect()
 }
 
 impl FromStr for Plan {
     type Err = NotationError;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         parse_all(s, tuple).map(Plan::new)
+    }
+}
+
+impl Plan {
+    /// Parses a plan and says where each predicate is in `text`: `positions[j][k]` is where
+    /// the `k`-th predicate of step `j` begins, so that a later check (an unknown agent, an
+    /// action the mission cannot resolve) can point at it.
+    pub fn parse_located(text: &str) -> Result<(Plan, Vec<Vec<Position>>), NotationError> {
+        let sets = parse_all(text, located_tuple)?;
+        let positions = locate(text, &sets);
+        let steps = sets.into_iter().map(|s| s.into_iter().map(|(_, p)| p).collect()).collect();
+        Ok((Plan::new(steps), positions))
     }
 }
 
@@ -357,21 +383,32 @@ pub(crate) fn predicate(i: &mut &str) -> ModalResult<Predicate> {
     Ok(Predicate { name: pred_name.to_string(), args: args.into_iter().map(String::from).collect() })
 }
 
-fn set(i: &mut &str) -> ModalResult<Step> {
+/// A predicate with the input left when it began (`text.len() - left` is its offset).
+fn located_predicate(i: &mut &str) -> ModalResult<(usize, Predicate)> {
+    let left = i.len();
+    predicate(i).map(|p| (left, p))
+}
+
+fn set(i: &mut &str) -> ModalResult<Vec<(usize, Predicate)>> {
     '{'.context(expected("'{' to open a set")).parse_next(i)?;
     ws(i)?;
-    let preds = list(i, predicate, '}')?;
+    let preds = list(i, located_predicate, '}')?;
     cut_err('}').context(expected("',' or '}' after a predicate")).parse_next(i)?;
     Ok(preds)
 }
 
-pub(crate) fn tuple(i: &mut &str) -> ModalResult<Vec<Step>> {
+/// A tuple of sets, each predicate with the input left where it began.
+fn located_tuple(i: &mut &str) -> ModalResult<Vec<Vec<(usize, Predicate)>>> {
     ws(i)?;
     cut_err('(').context(expected("'(' to open the tuple")).parse_next(i)?;
     ws(i)?;
     let sets = list(i, set, ')')?;
     cut_err(')').context(expected("',' or ')' after a set")).parse_next(i)?;
     Ok(sets)
+}
+
+pub(crate) fn tuple(i: &mut &str) -> ModalResult<Vec<Step>> {
+    located_tuple(i).map(|sets| sets.into_iter().map(|s| s.into_iter().map(|(_, p)| p).collect()).collect())
 }
 
 /// Runs `parser` over the whole of `text`; on failure reports line, column, what was expected
@@ -462,6 +499,17 @@ mod tests {
         check("()", Err("1:1: an utterance needs at least one set of predicates"));
         check("({})", Err("1:1: set 1 of the utterance is empty: every set needs a predicate"));
         check("({ST(rr,A)},\n {ST(rm,})", Err("2:9: expected an argument name, found '}'"));
+    }
+
+    #[test]
+    fn a_located_plan_says_where_each_predicate_begins() {
+        let text = "\n  ({ST(rr,A), ST(br,G)},\n   {ST(rm,A)})";
+        let (plan, at) = Plan::parse_located(text).unwrap();
+        assert_eq!(plan, "({ST(rr,A), ST(br,G)}, {ST(rm,A)})".parse().unwrap());
+        let at: Vec<Vec<String>> = at.iter().map(|s| s.iter().map(ToString::to_string).collect()).collect();
+        assert_eq!(at, [vec!["2:5", "2:15"], vec!["3:5"]]);
+        let err = Plan::parse_located("\n({ST(rr,A)}, {ST(rr B)})").unwrap_err();
+        assert_eq!(err.to_string(), "2:21: expected ',' or ')' after a predicate argument, found 'B'");
     }
 
     #[test]

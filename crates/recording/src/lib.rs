@@ -7,7 +7,17 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
-pub use rerun;
+
+/// The Rerun SDK as huddle uses it: `re_sdk` (the recording stream, sinks, blueprints, the
+/// gRPC server) and `re_sdk_types`' archetypes, under the names the `rerun` crate gives them.
+/// Every huddle crate logs through this module, so this crate alone depends on the SDK.
+pub mod rerun {
+    pub use re_sdk::*;
+    pub use re_sdk_types::archetypes::*;
+    pub use re_sdk_types::components::TextLogLevel;
+    pub use re_sdk_types::datatypes::{TensorBuffer, TensorData};
+    pub use re_sdk_types::{archetypes, components, datatypes};
+}
 
 /// Where a recording goes.
 #[derive(Debug, Clone, Default)]

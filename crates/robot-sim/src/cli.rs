@@ -138,17 +138,20 @@ impl RunArgs {
 }
 
 /// A plan from a file: committed-plan JSON (its PDDL actions), or the paper's notation
-/// resolved through the mission.
+/// resolved through the mission. Every problem is reported as `file:line:column: …`, every
+/// predicate the mission cannot resolve at once.
 pub fn load_plan(mission: &Mission, path: &Path) -> Result<(Vec<Vec<ActionCall>>, Option<u64>)> {
     let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let file = path.display().to_string();
     if text.trim_start().starts_with('{') {
-        let c: CommittedPlan = serde_json::from_str(&text).with_context(|| format!("{}: not a committed plan", path.display()))?;
-        return Ok((actions_of(&c)?, Some(c.seq)));
+        let c: CommittedPlan = serde_json::from_str(&text)
+            .map_err(|e| anyhow!("{file}:{}:{}: not a committed plan: {e:#}", e.line(), e.column()))?;
+        return Ok((actions_of(&c).map_err(|e| anyhow!("{file}: {e:#}"))?, Some(c.seq)));
     }
-    let plan: protocol::Plan = text.trim().parse().map_err(|e: protocol::NotationError| {
-        anyhow!(e.diagnostics().iter().map(|d| d.in_file(&path.display().to_string())).collect::<Vec<_>>().join("\n"))
+    let (plan, positions) = protocol::Plan::parse_located(&text).map_err(|e: protocol::NotationError| {
+        anyhow!(e.diagnostics().iter().map(|d| d.in_file(&file)).collect::<Vec<_>>().join("\n"))
     })?;
-    Ok((resolve(mission, &plan)?, None))
+    resolve_located(mission, &plan, |j, k| format!("{file}:{}", positions[j][k])).map(|steps| (steps, None))
 }
 
 pub fn actions_of(c: &CommittedPlan) -> Result<Vec<Vec<ActionCall>>> {
@@ -159,19 +162,29 @@ pub fn actions_of(c: &CommittedPlan) -> Result<Vec<Vec<ActionCall>>> {
 }
 
 pub fn resolve(mission: &Mission, plan: &protocol::Plan) -> Result<Vec<Vec<ActionCall>>> {
+    resolve_located(mission, plan, |j, k| format!("step {}, action {}", j + 1, k + 1))
+}
+
+/// Each predicate as the one PDDL action it stands for; `at(step, index)` says where a
+/// predicate is, for the errors (all of them, one a line).
+fn resolve_located(mission: &Mission, plan: &protocol::Plan, at: impl Fn(usize, usize) -> String) -> Result<Vec<Vec<ActionCall>>> {
     let mut steps = Vec::new();
-    for step in plan.steps() {
+    let mut errors = Vec::new();
+    for (j, step) in plan.steps().iter().enumerate() {
         let mut calls = Vec::new();
-        for p in step {
-            let mut c = mission.resolve(p).map_err(|e| anyhow!("{e}"))?;
-            if c.len() != 1 {
-                bail!("{p} stands for several actions; a plan to execute names one");
+        for (k, p) in step.iter().enumerate() {
+            match mission.resolve(p) {
+                Ok(mut c) if c.len() == 1 => calls.push(c.remove(0)),
+                Ok(_) => errors.push(format!("{}: {p} stands for several actions; a plan to execute names one", at(j, k))),
+                Err(e) => errors.push(format!("{}: {e}", at(j, k))),
             }
-            calls.push(c.remove(0));
         }
         if !calls.is_empty() {
             steps.push(calls);
         }
+    }
+    if !errors.is_empty() {
+        bail!("{}", errors.join("\n"));
     }
     Ok(steps)
 }

@@ -8,12 +8,12 @@ use mission::Mission;
 use protocol::keys::MissionName;
 use protocol::messages::{PlanSample, PosteriorSummary};
 
-use crate::diagnostics::{Convergence, ess, split_rhat};
-use crate::model::{Model, Params, Prior};
-use crate::moves::MoveMix;
-use crate::plan_state::PlanState;
-use crate::sampler::{MarginalChain, Sample, SamplerKind, Stats};
-use crate::summary::{SummaryInput, summarize_input};
+use inference::diagnostics::{Convergence, ess, split_rhat};
+use inference::model::{Model, Params, Prior};
+use inference::moves::MoveMix;
+use inference::plan_state::PlanState;
+use inference::sampler::{MarginalChain, Sample, SamplerKind, Stats};
+use inference::summary::{SummaryInput, summarize_input};
 
 /// Samples per chain the convergence diagnostics look at.
 const DIAGNOSTIC_WINDOW: usize = 400;

@@ -27,6 +27,7 @@ use std::time::{Instant, SystemTime, UNIX_EPOCH};
 
 use anyhow::{Context, Result, anyhow};
 use bus::BusConfig;
+use ::recording::rerun;
 use mission::Mission;
 use protocol::keys::{self, MissionName, Topic};
 use protocol::messages::{CommitRequest, CommittedPlan, ErrorMessage, PlanSource, UtteranceMessage};
@@ -37,7 +38,7 @@ use zenoh::sample::Locality;
 use self::journal::{Journal, Record};
 use self::live::{Live, SamplingSettings};
 use self::recording::{Gantt, RecEvent, Recorder, RerunSinks};
-use crate::moves::MoveMix;
+use inference::moves::MoveMix;
 
 /// Bounds on what the daemon accepts; each is checked with a clear error.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -77,7 +78,7 @@ pub struct Config {
     pub journal: PathBuf,
     pub rerun: RerunSinks,
     /// An open recording to log into instead of opening `rerun`'s sinks: an embedding
-    /// process (`inferd demo`) shares one recording between the daemon and the simulator.
+    /// process (`huddle demo`) shares one recording between the daemon and the simulator.
     pub rerun_stream: Option<rerun::RecordingStream>,
     pub sampling: SamplingSettings,
     pub threads: usize,

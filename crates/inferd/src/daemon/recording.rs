@@ -19,7 +19,8 @@ use std::thread::JoinHandle;
 
 use anyhow::{Context, Result};
 use protocol::messages::{CommittedPlan, PosteriorSummary};
-use rerun::blueprint::{
+use ::recording::rerun;
+use ::recording::rerun::blueprint::{
     BarChartView, Blueprint, BlueprintActivation, BlueprintPanel, Grid, Horizontal, SelectionPanel, Spatial2DView, Tabs,
     TensorView, TextDocumentView, TextLogView, TimePanel, TimeSeriesView, Vertical, components::PanelState,
 };

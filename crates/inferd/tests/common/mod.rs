@@ -9,7 +9,7 @@ use std::process::{Child, Command};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use inferd::model::{LikelihoodBuf, Model, Params, PlanChecker, Prior};
+use inference::model::{LikelihoodBuf, Model, Params, PlanChecker, Prior};
 use mission::Mission;
 use protocol::Dialogue;
 use protocol::messages::PosteriorSummary;

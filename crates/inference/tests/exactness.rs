@@ -14,11 +14,11 @@ use std::collections::HashMap;
 use std::path::Path;
 use std::sync::Arc;
 
-use inferd::diagnostics::ess;
-use inferd::model::{LikelihoodBuf, Model, Params, PlanChecker, Prior};
-use inferd::plan_state::PlanState;
-use inferd::moves::{Move, MoveMix, PaperPredicate, PaperSwap, Ratio};
-use inferd::sampler::{self, Run, SamplerKind, Schedule};
+use inference::diagnostics::ess;
+use inference::model::{LikelihoodBuf, Model, Params, PlanChecker, Prior};
+use inference::plan_state::PlanState;
+use inference::moves::{Move, MoveMix, PaperPredicate, PaperSwap, Ratio};
+use inference::sampler::{self, Run, SamplerKind, Schedule};
 use mission::Mission;
 use protocol::Dialogue;
 
@@ -61,7 +61,7 @@ fn tv_and_bound(exact: &[(PlanState, f64)], run: &Run) -> (f64, f64, f64) {
     let tv = 0.5 * exact.iter().map(|(p, q)| (counts.get(p).copied().unwrap_or(0.0) / n - q).abs()).sum::<f64>();
     // Effective sample size: the smallest among the log density and the top plans' indicators.
     let chains = run.traces.len();
-    let per_chain = |f: &dyn Fn(&inferd::sampler::Sample) -> f64| -> Vec<Vec<f64>> {
+    let per_chain = |f: &dyn Fn(&inference::sampler::Sample) -> f64| -> Vec<Vec<f64>> {
         (0..chains).map(|c| run.samples.iter().filter(|s| s.chain == c).map(f).collect()).collect()
     };
     let mut top: Vec<&(PlanState, f64)> = exact.iter().collect();
@@ -165,7 +165,7 @@ fn the_marginal_likelihood_is_the_brute_force_sum_over_latent_steps() {
             let t = plan.len() as f64;
             let mut brute = 0.0;
             for obs in model.observations() {
-                let mentions: Vec<&inferd::model::Mention> = obs.mentions().collect();
+                let mentions: Vec<&inference::model::Mention> = obs.mentions().collect();
                 let relative: Vec<usize> = obs.levels.iter().enumerate().flat_map(|(r, l)| std::iter::repeat_n(r, l.len())).collect();
                 let mut sum = 0.0;
                 let mut s = vec![0usize; mentions.len()];

@@ -1,4 +1,4 @@
-//! `inferd demo`: the whole system on one machine, in about half a minute.
+//! `huddle demo`: the whole system on one machine, in about half a minute.
 //!
 //! Three parties meet on an embedded Zenoh bus on loopback (a free `127.0.0.1` port, so a
 //! daemon already running on 7447 is left alone), each with its own session, exactly as they
@@ -31,7 +31,7 @@ use protocol::Dialogue;
 use robot_sim::sim::{Pace, SimConfig};
 use zenoh::bytes::Encoding;
 
-use crate::daemon::{self, Config};
+use inferd::daemon::{self, Config};
 
 /// Which conversation to replay.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -42,7 +42,7 @@ pub enum SessionChoice {
     Corpus,
 }
 
-/// `inferd demo`.
+/// `huddle demo`.
 #[derive(Args, Debug, Clone)]
 pub struct DemoArgs {
     /// The mission directory.
@@ -108,18 +108,18 @@ fn load_lines(a: &DemoArgs, mission: &Mission) -> Result<(String, Vec<Line>)> {
     let (title, text, dialogue) = match (&a.dialogue, a.session) {
         (Some(path), _) => {
             let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-            let d = crate::cli::load_dialogue(path)?;
+            let d = inferd::cli::load_dialogue(path)?;
             (path.display().to_string(), text, d)
         }
         (None, SessionChoice::Table1) => {
             let path = mission.dir().join("dialogues/table1.dialogue");
             let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
-            let d = crate::cli::load_dialogue(&path)?;
+            let d = inferd::cli::load_dialogue(&path)?;
             ("the seed paper's Table 1 excerpt".to_string(), text, d)
         }
         (None, SessionChoice::Corpus) => {
             let n = a.corpus_session.max(1);
-            let sessions = crate::corpus::generate(mission, n, a.corpus_seed).map_err(anyhow::Error::msg)?;
+            let sessions = inference::corpus::generate(mission, n, a.corpus_seed).map_err(anyhow::Error::msg)?;
             let s = sessions.into_iter().nth(n - 1).ok_or_else(|| anyhow!("the corpus has no session {n}"))?;
             (format!("corpus session {n} (seed {})", a.corpus_seed), String::new(), s.dialogue)
         }

@@ -20,7 +20,7 @@ use crate::model::{Latents, LikelihoodBuf, Model, PlanChecker};
 use crate::moves::MoveMix;
 use crate::plan_state::PlanState;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum SamplerKind {
     /// The seed paper's Gibbs + Metropolis-Hastings schedule, reproduced faithfully.
@@ -29,12 +29,31 @@ pub enum SamplerKind {
     Marginal,
 }
 
-impl std::fmt::Display for SamplerKind {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
+impl SamplerKind {
+    /// Every sampler, by the name the command line and JSON use.
+    pub const ALL: [SamplerKind; 2] = [SamplerKind::Paper, SamplerKind::Marginal];
+
+    pub fn name(self) -> &'static str {
+        match self {
             SamplerKind::Paper => "paper",
             SamplerKind::Marginal => "marginal",
-        })
+        }
+    }
+}
+
+impl std::str::FromStr for SamplerKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        SamplerKind::ALL
+            .into_iter()
+            .find(|k| k.name() == s)
+            .ok_or_else(|| format!("no sampler `{s}` (paper or marginal)"))
+    }
+}
+
+impl std::fmt::Display for SamplerKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 

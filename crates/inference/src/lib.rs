@@ -1,0 +1,29 @@
+//! # inference
+//!
+//! Plan inference from a team's planning conversation: the seed paper's generative model, its
+//! sampler reproduced faithfully and a better one, posterior summaries, and the evaluation the
+//! paper reports. Pure computation — no bus, no recording, no async runtime — so the daemon
+//! (`inferd`) and the offline commands share one implementation, and its tests build without
+//! the Zenoh and Rerun stack.
+//!
+//! - [`model`]: the generative model — universe, observations, prior, likelihoods — and
+//!   [`model::PlanChecker`], the validator in the sampling loop.
+//! - [`plan_state`]: the sampler's plan representation.
+//! - [`moves`], [`kernel`]: proposals (each knowing its reverse probability) and the
+//!   Metropolis-Hastings kernel that accepts or rejects them.
+//! - [`latent`]: the paper sampler's exact Gibbs draw of the latent steps.
+//! - [`sampler`]: the paper sampler and the marginal sampler.
+//! - [`diagnostics`]: split R-hat, effective sample size, the convergence rule.
+//! - [`summary`]: marginals, pairwise orders, the consensus plan, the `PosteriorSummary`.
+//! - [`corpus`], [`eval`]: the synthetic corpus and the paper's metrics and conditions.
+
+pub mod corpus;
+pub mod diagnostics;
+pub mod eval;
+pub mod kernel;
+pub mod latent;
+pub mod model;
+pub mod moves;
+pub mod plan_state;
+pub mod sampler;
+pub mod summary;
