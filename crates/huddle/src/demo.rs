@@ -360,10 +360,16 @@ async fn operate(
     let converged = settled && d.converged;
     let rhat = d.rhat.map_or("n/a".to_string(), |r| format!("{r:.3}"));
     let ess = d.ess.map_or("n/a".to_string(), |e| format!("{e:.0}"));
-    match converged {
-        true => writeln!(out, "\nthe talk ended after {:.1} s; the chains converged {:.1} s later (R-hat {rhat}, ESS {ess})", talk_started.elapsed().as_secs_f64() - last_put.elapsed().as_secs_f64(), last_put.elapsed().as_secs_f64())?,
-        _ if settled => writeln!(out, "\nthe talk ended; the chains stopped at their step cap without converging (R-hat {rhat}, ESS {ess}): committing the best plan found")?,
-        _ => writeln!(out, "\nthe talk ended; not converged after {:.0} s (R-hat {rhat}, ESS {ess}): committing the best plan so far", a.converge_timeout_s)?,
+    let talk = talk_started.elapsed().as_secs_f64() - last_put.elapsed().as_secs_f64();
+    match (settled, converged) {
+        (true, true) => writeln!(out, "\nthe talk ended after {talk:.1} s; the posterior settled {:.1} s later, converged (R-hat {rhat}, ESS {ess})", last_put.elapsed().as_secs_f64())?,
+        (true, false) => writeln!(out, "\nthe talk ended after {talk:.1} s; the posterior settled {:.1} s later without converging (R-hat {rhat}, ESS {ess}): committing the best plan found", last_put.elapsed().as_secs_f64())?,
+        _ => writeln!(out, "\nthe talk ended; not settled after {:.0} s (R-hat {rhat}, ESS {ess}): committing the best plan so far", a.converge_timeout_s)?,
+    }
+    if !converged {
+        for why in &d.not_converged {
+            writeln!(out, "    not converged: {why}")?;
+        }
     }
     writeln!(out, "    best plan: {}", plan_line(&summary))?;
 

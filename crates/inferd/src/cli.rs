@@ -11,8 +11,8 @@ use protocol::Dialogue;
 
 use inference::corpus;
 use inference::eval::{self, Condition};
-use inference::model::{Model, Params};
-use inference::sampler::{self, SamplerKind, Schedule};
+use inference::model::{Model, Params, Wildcard};
+use inference::sampler::{self, SamplerKind, Schedule, Starts};
 use inference::summary::summarize;
 
 #[derive(Parser, Debug)]
@@ -167,15 +167,56 @@ pub struct SamplingArgs {
     /// β: log weight of an utterance's order agreeing with the plan.
     #[arg(long, default_value_t = Params::default().beta)]
     pub beta: f64,
+    /// How a wildcard mention counts a step holding several of its groundings: summed, as the
+    /// paper (default), or once.
+    #[arg(long, default_value = "sum", value_parser = wildcard())]
+    pub wildcard: Wildcard,
+    /// Marginal sampler: where chains start — every chain from a random plan, or every other
+    /// one from a plan built from the dialogue (default).
+    #[arg(long, default_value = "mixed", value_parser = starts())]
+    pub starts: Starts,
+    /// Marginal sampler: return the best plan the chains visited, without climbing from it to
+    /// the best plan no single move improves.
+    #[arg(long)]
+    pub no_polish: bool,
+    /// Marginal sampler: parallel tempering with this many rungs per chain (1: none), the
+    /// hottest at inverse temperature --hottest.
+    #[arg(long)]
+    pub rungs: Option<usize>,
+    #[arg(long)]
+    pub hottest: Option<f64>,
+    /// Marginal sampler: the first move mix (relocate, swap, merge/split), without exchanges
+    /// and substitutions.
+    #[arg(long)]
+    pub classic_moves: bool,
+}
+
+fn wildcard() -> impl clap::builder::TypedValueParser<Value = Wildcard> {
+    use clap::builder::TypedValueParser as _;
+    clap::builder::PossibleValuesParser::new(["sum", "once"]).map(|s| if s == "once" { Wildcard::Once } else { Wildcard::Sum })
+}
+
+fn starts() -> impl clap::builder::TypedValueParser<Value = Starts> {
+    use clap::builder::TypedValueParser as _;
+    clap::builder::PossibleValuesParser::new(["random", "mixed"])
+        .map(|s| if s == "random" { Starts::Random } else { Starts::Mixed })
 }
 
 impl SamplingArgs {
     pub fn params(&self) -> Params {
-        Params { w_p: self.w_p, alpha: self.alpha, beta: self.beta }
+        Params { w_p: self.w_p, alpha: self.alpha, beta: self.beta, wildcard: self.wildcard }
     }
 
     pub fn schedule(&self) -> Schedule {
-        Schedule::for_kind(self.sampler).scaled(self.budget)
+        let mut s = Schedule::for_kind(self.sampler).scaled(self.budget);
+        if self.sampler == SamplerKind::Marginal {
+            s.starts = self.starts;
+            s.polish = !self.no_polish;
+            s.rungs = self.rungs.unwrap_or(s.rungs).max(1);
+            s.hottest = self.hottest.unwrap_or(s.hottest);
+            s.classic_moves = self.classic_moves;
+        }
+        s
     }
 }
 
@@ -474,6 +515,7 @@ fn bench(a: BenchArgs, out: &mut impl Write) -> Result<()> {
                 "threads": 1,
                 "acceptance": run.stats.acceptance(),
                 "validations": run.stats.validations,
+                "climb_evaluations": run.stats.climb_evaluations,
                 "validity_cache_hits": run.stats.cache_hits,
                 "target_seconds": if kind == SamplerKind::Marginal { Some(1.0) } else { None },
             })

@@ -527,3 +527,101 @@ fn read_rrd(path: &Path) -> (std::collections::BTreeMap<(bool, String), std::col
     let footer = !it.rrd_manifests().unwrap().is_empty();
     (out, footer)
 }
+
+/// Streams `dialogue` into mission `m` of a daemon `gap` apart without waiting for summaries, and
+/// returns every summary up to the one that says sampling stopped with all of it.
+async fn stream_until_stopped(s: &Session, m: &str, dialogue: &Dialogue, gap: Duration) -> Vec<PosteriorSummary> {
+    let summaries: Inbox<PosteriorSummary> = inbox(s, &format!("huddle/{m}/posterior")).await;
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    for (i, line) in dialogue.lines().iter().enumerate() {
+        let msg = serde_json::json!({ "id": format!("u{i}"), "utterance": line.utterance });
+        put(s, &format!("huddle/{m}/utterance"), &msg.to_string()).await;
+        tokio::time::sleep(gap).await;
+    }
+    let mut seen = Vec::new();
+    let end = Instant::now() + Duration::from_secs(120);
+    loop {
+        seen.extend(summaries.drain());
+        if seen.last().is_some_and(|x| x.utterances == dialogue.len() && x.diagnostics.stopped) {
+            return seen;
+        }
+        assert!(Instant::now() < end, "mission {m} never stopped sampling");
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+}
+
+/// `inferd infer`'s answer (the default sampler and budget) on the whole dialogue, and its log
+/// posterior.
+fn offline(dialogue: &Dialogue) -> (protocol::Plan, f64) {
+    let mission = Arc::new(Mission::load(root().join("missions/rescue")).unwrap());
+    let mut model = Model::new(mission.clone(), Prior::Pddl(mission.task().clone()), Params::default());
+    for u in dialogue.utterances() {
+        model.add_utterance(u).unwrap();
+    }
+    let run = inference::sampler::run_marginal(&model, &inference::sampler::Schedule::marginal(), 1);
+    let plan = model.to_plan(&run.map.0);
+    let lp = log_posterior(dialogue, &plan);
+    (plan, lp)
+}
+
+/// A summary that calls itself converged never holds an invalid plan while a valid one has been
+/// seen (the s07 failure: four chains agreeing on an invalid region, reported converged).
+fn assert_never_converged_on_an_invalid_plan(summaries: &[PosteriorSummary]) {
+    for x in summaries {
+        let d = &x.diagnostics;
+        let invalid = x.validation.as_ref().is_some_and(|r| !r.is_valid());
+        assert!(
+            !(d.converged && invalid && d.best_valid_log_posterior.is_some()),
+            "summary {} calls an invalid plan converged while a valid one ({:?}) was seen: {}",
+            x.seq,
+            d.best_valid_log_posterior,
+            x.plan
+        );
+        assert_eq!(d.converged, d.not_converged.is_empty(), "converged exactly when no reason says otherwise: {:?}", d.not_converged);
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn streamed_fast_the_live_plan_is_as_good_as_the_offline_one() {
+    let d = Daemon::start(|_| {}).await;
+    let s = d.client().await;
+    let mission = Mission::load(root().join("missions/rescue")).unwrap();
+    let sessions = inference::corpus::generate(&mission, 4, 2).unwrap();
+    for (i, session) in sessions.iter().enumerate() {
+        let m = format!("fast-{i}");
+        let summaries = stream_until_stopped(&s, &m, &session.dialogue, Duration::from_millis(20)).await;
+        assert_never_converged_on_an_invalid_plan(&summaries);
+        let last = summaries.last().unwrap();
+        let live = log_posterior(&session.dialogue, &last.plan);
+        let (batch, batch_lp) = offline(&session.dialogue);
+        assert!(live >= batch_lp - 0.1, "{m}: live {} ({live:.2}) is worse than offline {batch} ({batch_lp:.2})", last.plan);
+    }
+    s.close().await.unwrap();
+    d.stop().await;
+}
+
+/// The chains are led into an invalid region first — the crews' routes alone, which no valid
+/// plan can hold without the inspections — and only then hear the inspections. Warm chains
+/// would stay where the first utterances put them; the daemon must still end on a valid plan
+/// (one exists, and the offline sampler finds it) and never call an invalid one converged.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn chains_that_start_in_an_invalid_region_are_not_reported_converged_there() {
+    let d = Daemon::start(|_| {}).await;
+    let s = d.client().await;
+    let text = "\
+        ({ST(rm,B), ST(bm,F)}, {ST(rm,C), ST(bm,H)})\n\
+        ({ST(mech,G)}, {ST(mech,D)}, {ST(mech,E)}, {ST(mech,A)})\n\
+        ({ST(rm,B)}, {ST(rm,C)})\n\
+        ({ST(bm,F)}, {ST(bm,H)})\n\
+        ({ST(mech,G), ST(rm,B)}, {ST(mech,D), ST(bm,F)})\n\
+        ({ST(rr,B), ST(br,G)}, {ST(rr,D), ST(br,F)}, {ST(rr,C), ST(br,E)}, {ST(rr,A), ST(br,H)})\n";
+    let dialogue: Dialogue = text.parse().unwrap();
+    let summaries = stream_until_stopped(&s, "invalid-first", &dialogue, Duration::from_millis(20)).await;
+    assert_never_converged_on_an_invalid_plan(&summaries);
+    let (batch, batch_lp) = offline(&dialogue);
+    let last = summaries.last().unwrap();
+    let live = log_posterior(&dialogue, &last.plan);
+    assert!(live >= batch_lp - 0.1, "live {} ({live:.2}) is worse than offline {batch} ({batch_lp:.2})", last.plan);
+    s.close().await.unwrap();
+    d.stop().await;
+}

@@ -21,7 +21,7 @@ use protocol::Plan;
 use validator::ActionCall;
 
 use crate::corpus::Session;
-use crate::model::{Model, Params, Prior};
+use crate::model::{LikelihoodBuf, Model, Params, PlanChecker, Prior};
 use crate::plan_state::PlanState;
 use crate::sampler::{self, SamplerKind, Schedule};
 use crate::summary::summarize;
@@ -195,6 +195,54 @@ impl Mean {
     }
 }
 
+/// What kind of loss a returned plan is, judged by the model itself: whether the true final
+/// plan scores higher under the model than the plan returned (the search missed it) or lower
+/// (the model prefers a wrong plan, and no search can fix that).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Loss {
+    /// The returned plan is the true plan.
+    Exact,
+    /// The true plan has the higher log posterior: a search failure.
+    Search,
+    /// The returned plan has the higher log posterior: a model failure.
+    Model,
+    /// Different plans with the same log posterior (within [`TIE_NATS`]).
+    Tie,
+    /// The true plan uses a predicate outside the universe (never discussed, or only as a
+    /// wildcard), so the model cannot express it.
+    Outside,
+}
+
+impl Loss {
+    pub const ALL: [Loss; 5] = [Loss::Exact, Loss::Search, Loss::Model, Loss::Tie, Loss::Outside];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Loss::Exact => "exact",
+            Loss::Search => "search",
+            Loss::Model => "model",
+            Loss::Tie => "tie",
+            Loss::Outside => "outside",
+        }
+    }
+
+    /// Classifies a returned plan against the truth by their log posteriors (`None`: the
+    /// truth is outside the universe).
+    pub fn classify(exact: bool, returned: f64, truth: Option<f64>) -> Loss {
+        match truth {
+            _ if exact => Loss::Exact,
+            None => Loss::Outside,
+            Some(t) if t > returned + TIE_NATS => Loss::Search,
+            Some(t) if returned > t + TIE_NATS => Loss::Model,
+            Some(_) => Loss::Tie,
+        }
+    }
+}
+
+/// Log posteriors closer than this are equal (the likelihood's rounding is far below it).
+pub const TIE_NATS: f64 = 1e-6;
+
 /// One session under one condition.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Outcome {
@@ -208,6 +256,11 @@ pub struct Outcome {
     pub consensus: Metrics,
     pub returned_plan: Plan,
     pub truth: Plan,
+    /// Log posteriors under the condition's model: of the plan returned, and of the true plan
+    /// (`None` when the truth is outside the universe).
+    pub returned_log_posterior: f64,
+    pub truth_log_posterior: Option<f64>,
+    pub loss: Loss,
     pub seconds: f64,
     pub rhat: Option<f64>,
     pub ess: Option<f64>,
@@ -242,15 +295,23 @@ pub fn evaluate(
     let score = |p: &PlanState| metrics(&steps_of(&model.to_actions(p)), &truth, &discussed);
     let per_sample: Vec<Metrics> = run.samples.iter().map(|s| score(&s.plan)).collect();
     let summarized = summarize(&model, &run, kind, mission.name(), 0);
+    let mut checker = PlanChecker::new(&model);
+    let mut buf = LikelihoodBuf::default();
+    let returned_log_posterior = model.log_posterior(&summarized.best, &mut checker, &mut buf);
+    let truth_log_posterior = model.from_plan(&session.truth).ok().map(|t| model.log_posterior(&t, &mut checker, &mut buf));
+    let returned = score(&summarized.best);
     Ok(Outcome {
         session: session.name.clone(),
         condition: condition.to_string(),
         sampler: kind.to_string(),
         samples: Mean::of(&per_sample),
-        returned: score(&summarized.best),
+        returned,
         consensus: score(&summarized.consensus),
         returned_plan: summarized.summary.plan.clone(),
         truth: session.truth.clone(),
+        returned_log_posterior,
+        truth_log_posterior,
+        loss: Loss::classify(returned.exact, returned_log_posterior, truth_log_posterior),
         seconds: run.elapsed.as_secs_f64(),
         rhat: summarized.summary.diagnostics.rhat,
         ess: summarized.summary.diagnostics.ess,
@@ -290,6 +351,32 @@ pub fn table(kind: SamplerKind, sessions: usize, rows: &[(Condition, Vec<Outcome
             outs.iter().filter(|o| o.returned.exact).count(), outs.len(), pct(k.average)
         ));
     }
+    s.push_str("\nlosses of the returned plan, judged by the model (search: the true plan scores higher; model: lower)\n");
+    s.push_str("condition  | exact | search | model | tie | outside | search gap (nats, max)\n");
+    s.push_str("-----------|-------|--------|-------|-----|---------|-----------------------\n");
+    for (c, outs) in rows {
+        let count = |l: Loss| outs.iter().filter(|o| o.loss == l).count();
+        let gap = outs
+            .iter()
+            .filter(|o| o.loss == Loss::Search)
+            .filter_map(|o| o.truth_log_posterior.map(|t| t - o.returned_log_posterior))
+            .fold(0.0f64, f64::max);
+        s.push_str(&format!(
+            "{:<10} | {:5} | {:6} | {:5} | {:3} | {:7} | {:.2}\n",
+            c.to_string(),
+            count(Loss::Exact), count(Loss::Search), count(Loss::Model), count(Loss::Tie), count(Loss::Outside), gap
+        ));
+    }
+    for (c, outs) in rows {
+        let search: Vec<String> = outs
+            .iter()
+            .filter(|o| o.loss == Loss::Search)
+            .map(|o| format!("{} (+{:.2})", o.session, o.truth_log_posterior.unwrap_or(f64::NAN) - o.returned_log_posterior))
+            .collect();
+        if !search.is_empty() {
+            s.push_str(&format!("{c} search losses (true plan's lead in nats): {}\n", search.join(", ")));
+        }
+    }
     s
 }
 
@@ -300,6 +387,16 @@ pub fn seconds(d: Duration) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn losses_are_classified_by_which_plan_the_model_prefers() {
+        let check = |exact, returned, truth, want: Loss| assert_eq!(Loss::classify(exact, returned, truth), want, "{exact} {returned} {truth:?}");
+        check(true, -10.0, Some(-10.0), Loss::Exact);
+        check(false, -12.0, Some(-10.0), Loss::Search);
+        check(false, -10.0, Some(-12.0), Loss::Model);
+        check(false, -10.0, Some(-10.0 + 1e-9), Loss::Tie);
+        check(false, -10.0, None, Loss::Outside);
+    }
 
     fn steps(s: &[&[&str]]) -> Steps {
         steps_of(&s.iter().map(|st| st.iter().map(|a| ActionCall::new(a, Vec::<String>::new())).collect()).collect::<Vec<_>>())

@@ -45,6 +45,10 @@ pub enum StepOutcome {
 /// `proposal` is the chain's scratch plan: the move writes into it, and on acceptance it is
 /// swapped with the current plan, so a step allocates nothing. `checker` tracks the current
 /// plan, to validate proposals from the first step they change.
+///
+/// `beta` tempers the target to `π^β` (1 for the posterior itself; parallel tempering's hotter
+/// chains use less): the log density difference is scaled by it, the proposal ratio is not.
+#[allow(clippy::too_many_arguments)]
 pub fn mh_step(
     state: &mut ChainState,
     proposal: &mut PlanState,
@@ -52,6 +56,7 @@ pub fn mh_step(
     model: &Model,
     checker: &mut PlanChecker,
     log_lik: &mut dyn FnMut(&PlanState) -> f64,
+    beta: f64,
     rng: &mut impl Rng,
 ) -> StepOutcome {
     let Some(ratio) = mv.propose(&state.plan, proposal, &mut *rng as &mut dyn rand::RngCore) else {
@@ -65,12 +70,12 @@ pub fn mh_step(
         return StepOutcome::Rejected;
     }
     let log_u = rng.random::<f64>().ln();
-    let base = new_lik - state.log_lik + ratio.log_reverse - ratio.log_forward - model.log_prior(state.valid);
-    if log_u >= base + model.log_prior(true).max(model.log_prior(false)) {
+    let base = beta * (new_lik - state.log_lik - model.log_prior(state.valid)) + ratio.log_reverse - ratio.log_forward;
+    if log_u >= base + beta * model.log_prior(true).max(model.log_prior(false)) {
         return StepOutcome::Rejected;
     }
     let valid = checker.check_proposal(&state.plan, proposal);
-    if log_u < base + model.log_prior(valid) {
+    if log_u < base + beta * model.log_prior(valid) {
         std::mem::swap(&mut state.plan, proposal);
         state.log_lik = new_lik;
         state.valid = valid;
@@ -79,4 +84,11 @@ pub fn mh_step(
     } else {
         StepOutcome::Rejected
     }
+}
+
+/// `ln` of the probability of accepting an exchange of states between two tempered chains —
+/// one at inverse temperature `beta_a` holding a plan of log density `ld_a`, one at `beta_b`
+/// holding `ld_b` — under the product target `π(a)^β_a π(b)^β_b`: `min(0, (β_a − β_b)(ld_b − ld_a))`.
+pub fn swap_log_acceptance(beta_a: f64, ld_a: f64, beta_b: f64, ld_b: f64) -> f64 {
+    ((beta_a - beta_b) * (ld_b - ld_a)).min(0.0)
 }

@@ -25,7 +25,7 @@ pub fn sample_latents(model: &Model, plan: &PlanState, rng: &mut impl Rng) -> La
     for obs in model.observations() {
         qs.clear();
         for m in obs.mentions() {
-            qs.push((0..k).map(|j| q(m, plan, j, noise, w_t)).collect());
+            qs.push((0..k).map(|j| q(m, plan, j, noise, w_t, p.wildcard)).collect());
         }
         let independent: f64 = qs.iter().map(|row| row.iter().sum::<f64>()).product();
         // F[r][j]: the ordered sum over the first r+1 sets with set r at step j.

@@ -13,6 +13,7 @@
 //!   Metropolis-Hastings kernel that accepts or rejects them.
 //! - [`latent`]: the paper sampler's exact Gibbs draw of the latent steps.
 //! - [`sampler`]: the paper sampler and the marginal sampler.
+//! - [`search`]: climbing to the posterior's mode, and starting plans built from the dialogue.
 //! - [`diagnostics`]: split R-hat, effective sample size, the convergence rule.
 //! - [`summary`]: marginals, pairwise orders, the consensus plan, the `PosteriorSummary`.
 //! - [`corpus`], [`eval`]: the synthetic corpus and the paper's metrics and conditions.
@@ -26,4 +27,5 @@ pub mod model;
 pub mod moves;
 pub mod plan_state;
 pub mod sampler;
+pub mod search;
 pub mod summary;

@@ -54,11 +54,37 @@ pub struct Params {
     pub alpha: f64,
     /// Log weight of an utterance's order agreeing with the plan.
     pub beta: f64,
+    /// How a wildcard mention's groundings in one step count.
+    #[serde(default)]
+    pub wildcard: Wildcard,
 }
 
 impl Default for Params {
     fn default() -> Self {
-        Params { w_p: 0.8, alpha: 10.0, beta: 5.0 }
+        Params { w_p: 0.8, alpha: 10.0, beta: 5.0, wildcard: Wildcard::Sum }
+    }
+}
+
+/// A wildcard mention (`ST(m,B)`: either medical crew) at step `j` of a plan.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Wildcard {
+    /// The paper's reading: the event "one of its groundings", whose probability sums over the
+    /// groundings the step holds — a step with both crews at B explains `ST(m,B)` twice as well.
+    #[default]
+    Sum,
+    /// A step explains the mention once however many of its groundings it holds.
+    Once,
+}
+
+impl Wildcard {
+    /// The groundings that count, of `m` in one step.
+    #[inline]
+    fn count(self, m: f64) -> f64 {
+        match self {
+            Wildcard::Sum => m,
+            Wildcard::Once => m.min(1.0),
+        }
     }
 }
 
@@ -296,6 +322,12 @@ impl Model {
         }
     }
 
+    /// `log p(plan) + log p(dialogue | plan)` up to a constant: the marginal log posterior that
+    /// every sampler's MAP and every summary's `map_log_posterior` report.
+    pub fn log_posterior(&self, plan: &PlanState, checker: &mut PlanChecker, buf: &mut LikelihoodBuf) -> f64 {
+        self.log_prior(checker.is_valid(plan)) + self.log_marginal(plan, buf)
+    }
+
     /// `log Π_t Σ_{s_t} p(s_t, p_t, s'_t | plan)`, up to the constant normalisers of
     /// `p(s'_t | s_t)`: the plan's marginal log likelihood. `-∞` for the empty plan.
     pub fn log_marginal(&self, plan: &PlanState, buf: &mut LikelihoodBuf) -> f64 {
@@ -325,7 +357,15 @@ impl Model {
             let mut independent = 1.0;
             for &(e0, len) in &f.mentions[m0..m1] {
                 let els = &f.elements[e0 as usize..(e0 + len) as usize];
-                let in_plan = els.iter().filter(|&&x| steps[x as usize] >= 0).count() as f64;
+                // Σ_j of the groundings that count at step j.
+                let in_plan = if len == 1 || self.params.wildcard == Wildcard::Sum {
+                    els.iter().filter(|&&x| steps[x as usize] >= 0).count() as f64
+                } else {
+                    let mut held: Vec<i16> = els.iter().map(|&x| steps[x as usize]).filter(|&s| s >= 0).collect();
+                    held.sort_unstable();
+                    held.dedup();
+                    held.len() as f64
+                };
                 independent *= noise * len as f64 * t_f + w_t * in_plan;
             }
             // D_t: the assignments that keep the utterance's order, by dynamic programming
@@ -336,7 +376,7 @@ impl Model {
                 for (r, &(mf, mlen, groundings, size_index)) in f.levels[l0..l1].iter().enumerate() {
                     buf.level_row(size_index as usize, groundings);
                     for &(e0, len) in &f.mentions[mf as usize..(mf + mlen) as usize] {
-                        buf.apply_mention(&f.elements[e0 as usize..(e0 + len) as usize], steps);
+                        buf.apply_mention(&f.elements[e0 as usize..(e0 + len) as usize], steps, self.params.wildcard);
                     }
                     buf.advance(r == 0);
                 }
@@ -372,7 +412,7 @@ impl Model {
                 if j >= k {
                     return f64::NEG_INFINITY;
                 }
-                product *= q(m, plan, j, noise, w_t);
+                product *= q(m, plan, j, noise, w_t, self.params.wildcard);
             }
             if !(1e-250..=1e250).contains(&product) {
                 total += product.ln();
@@ -405,11 +445,11 @@ fn first_difference(a: &PlanState, b: &PlanState) -> usize {
     first
 }
 
-/// `q_n(j) = κ_n S_j + (w_p/T)·m_{n,j}`.
+/// `q_n(j) = κ_n S_j + (w_p/T)·m_{n,j}` (`m_{n,j}` at most 1 with [`Wildcard::Once`]).
 #[inline]
-pub(crate) fn q(m: &Mention, plan: &PlanState, j: usize, noise: f64, w_t: f64) -> f64 {
+pub(crate) fn q(m: &Mention, plan: &PlanState, j: usize, noise: f64, w_t: f64, wildcard: Wildcard) -> f64 {
     let c = m.elements.len() as f64;
-    let here = m.elements.iter().filter(|&&x| plan.step_of(x as usize) == Some(j)).count() as f64;
+    let here = wildcard.count(m.elements.iter().filter(|&&x| plan.step_of(x as usize) == Some(j)).count() as f64);
     noise * c * plan.size(j) as f64 + w_t * here
 }
 
@@ -471,7 +511,7 @@ impl LikelihoodBuf {
 
     /// Corrects `Q_r` at the steps holding one of the mention's groundings.
     #[inline]
-    fn apply_mention(&mut self, elements: &[u32], steps: &[i16]) {
+    fn apply_mention(&mut self, elements: &[u32], steps: &[i16], wildcard: Wildcard) {
         if let [x] = elements {
             let s = steps[*x as usize];
             if s >= 0 {
@@ -492,7 +532,7 @@ impl LikelihoodBuf {
         }
         let g = elements.len() as f64;
         for &(j, m) in &self.counts {
-            self.row[j] *= 1.0 + self.boost[j] * m as f64 / g;
+            self.row[j] *= 1.0 + self.boost[j] * wildcard.count(m as f64) / g;
         }
     }
 
@@ -744,6 +784,64 @@ impl PlanChecker {
 
     fn words(&self, ground: &GroundTask) -> usize {
         ground.num_facts().div_ceil(64).max(1)
+    }
+
+    /// A valid plan made of `plan`'s elements, kept in their order as far as validity allows,
+    /// and of `extra` elements where the goal needs them — or `None` when even that falls
+    /// short (or the prior is uniform: every plan is valid, nothing to repair).
+    ///
+    /// List scheduling, as the validator's step check sees it: step after step, each element
+    /// still waiting joins the step if the step stays executable with it from the state the
+    /// steps before reached (an element that needs an inspection waits for the step after
+    /// it). First with `plan`'s elements alone (by their step, then universe order); if the goal
+    /// is not met, again with `extra` after them (in the order given). An element the task
+    /// cannot apply is left out. Redundant extras stay; a climb removes what the dialogue does
+    /// not support.
+    pub fn repair(&mut self, plan: &PlanState, extra: &[usize]) -> Option<PlanState> {
+        self.ground.as_ref()?;
+        let mut order: Vec<usize> = (0..plan.universe_len()).filter(|&x| plan.step_of(x).is_some()).collect();
+        order.sort_by_key(|&x| (plan.step_of(x), x));
+        if let Some(p) = self.schedule(&order, plan.universe_len()) {
+            return Some(p);
+        }
+        order.extend(extra.iter().copied().filter(|&x| plan.step_of(x).is_none()));
+        self.schedule(&order, plan.universe_len())
+    }
+
+    /// List-schedules `order` into steps; the plan if it meets the goal.
+    fn schedule(&mut self, order: &[usize], n: usize) -> Option<PlanState> {
+        let ground = self.ground.as_ref()?;
+        let mut waiting: Vec<usize> = order.iter().copied().filter(|&x| self.ids.get(x).copied().flatten().is_some()).collect();
+        let mut steps: Vec<Vec<usize>> = Vec::new();
+        ground.begin(&mut self.scratch);
+        let mut state = self.scratch.state().to_vec();
+        let mut step_ids: Vec<ActionId> = Vec::new();
+        loop {
+            let mut step = Vec::new();
+            step_ids.clear();
+            for &x in &waiting {
+                let id = self.ids[x].expect("kept elements have actions");
+                step_ids.push(id);
+                ground.resume(&state, &mut self.scratch);
+                if ground.advance(&step_ids, &mut self.scratch) {
+                    step.push(x);
+                } else {
+                    step_ids.pop();
+                }
+            }
+            if step.is_empty() {
+                break;
+            }
+            ground.resume(&state, &mut self.scratch);
+            let ok = ground.advance(&step_ids, &mut self.scratch);
+            debug_assert!(ok, "the step was checked element by element");
+            state.clear();
+            state.extend_from_slice(self.scratch.state());
+            waiting.retain(|x| !step.contains(x));
+            steps.push(step);
+        }
+        ground.resume(&state, &mut self.scratch);
+        (!steps.is_empty() && ground.goal_holds(&self.scratch)).then(|| PlanState::from_steps(n, &steps))
     }
 
     /// The validator's report on a plan, for people.

@@ -8,9 +8,11 @@
 //!   symmetric; it is not at the boundaries (moving past the last step creates a step, moving
 //!   a predicate out of its step may empty it), so the reverse probability is computed, and a
 //!   move that cannot be undone in one step (emptying a middle step) is always rejected.
-//! - [`Relocate`], [`PaperSwap`], [`MergeSplit`]: the marginal sampler's moves. `Relocate` takes a
-//!   predicate out and puts it anywhere — into any step, alone in a new step at any position,
-//!   or nowhere — which is symmetric; `MergeSplit` joins two adjacent steps or splits one in two.
+//! - [`Relocate`], [`PaperSwap`], [`MergeSplit`], [`Exchange`], [`Substitute`]: the marginal
+//!   sampler's moves. `Relocate` takes a predicate out and puts it anywhere — into any step,
+//!   alone in a new step at any position, or nowhere — which is symmetric; `MergeSplit` joins
+//!   two adjacent steps or splits one in two; `Exchange` swaps two predicates' steps and
+//!   `Substitute` puts a predicate outside the plan in place of one inside, both symmetric.
 
 use rand::Rng;
 
@@ -405,6 +407,110 @@ impl Move for MergeSplit {
     }
 }
 
+/// Two predicates of the plan in different steps exchange their steps (the rooms of two agents
+/// swapped, an agent's two tasks put the other way round). The pair is uniform among the
+/// `T(T−1)/2` pairs of the plan's `T` predicates (a pair in one step stays); the reverse is the
+/// same pair from a plan with the same `T`, so the proposal is symmetric.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Exchange;
+
+impl Move for Exchange {
+    fn name(&self) -> &'static str {
+        "exchange"
+    }
+
+    fn propose(&self, plan: &PlanState, out: &mut PlanState, rng: &mut dyn rand::RngCore) -> Option<Ratio> {
+        let t = plan.len();
+        if t < 2 {
+            return None;
+        }
+        let a = rng.random_range(0..t);
+        let mut b = rng.random_range(0..t - 1);
+        if b >= a {
+            b += 1;
+        }
+        let (x, y) = (nth_inside(plan, a), nth_inside(plan, b));
+        let (sx, sy) = (plan.step_of(x)?, plan.step_of(y)?);
+        if sx == sy {
+            return None;
+        }
+        out.clone_from(plan);
+        out.exchange(x, y);
+        Some(Ratio::SYMMETRIC)
+    }
+
+    fn outcomes(&self, plan: &PlanState) -> Vec<(PlanState, f64)> {
+        let inside: Vec<usize> = (0..plan.universe_len()).filter(|&x| plan.step_of(x).is_some()).collect();
+        let t = inside.len();
+        let mut out = Vec::new();
+        for (i, &x) in inside.iter().enumerate() {
+            for &y in &inside[i + 1..] {
+                let (sx, sy) = (plan.step_of(x).unwrap(), plan.step_of(y).unwrap());
+                if sx != sy {
+                    let mut p = plan.clone();
+                    p.exchange(x, y);
+                    out.push((p, 2.0 / (t * (t - 1)) as f64));
+                }
+            }
+        }
+        out
+    }
+}
+
+/// A predicate of the plan replaced, at its step, by one outside it (another robot for the room,
+/// the other crew for the patient): the alternatives a team discusses and drops. `x` uniform
+/// among the plan's `T` predicates, `y` among the `N − T` others; the reverse picks `y` and `x`
+/// from a plan with the same `T`, so the proposal is symmetric.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Substitute;
+
+impl Move for Substitute {
+    fn name(&self) -> &'static str {
+        "substitute"
+    }
+
+    fn propose(&self, plan: &PlanState, out: &mut PlanState, rng: &mut dyn rand::RngCore) -> Option<Ratio> {
+        let (n, t) = (plan.universe_len(), plan.len());
+        if t == 0 || t == n {
+            return None;
+        }
+        let x = nth_inside(plan, rng.random_range(0..t));
+        let y = nth_outside(plan, rng.random_range(0..n - t));
+        let s = plan.step_of(x)?;
+        out.clone_from(plan);
+        out.insert_into(y, s);
+        out.remove(x);
+        Some(Ratio::SYMMETRIC)
+    }
+
+    fn outcomes(&self, plan: &PlanState) -> Vec<(PlanState, f64)> {
+        let (n, t) = (plan.universe_len(), plan.len());
+        let mut out = Vec::new();
+        if t == 0 || t == n {
+            return out;
+        }
+        for x in (0..n).filter(|&x| plan.step_of(x).is_some()) {
+            for y in (0..n).filter(|&y| plan.step_of(y).is_none()) {
+                let mut p = plan.clone();
+                p.insert_into(y, plan.step_of(x).unwrap());
+                p.remove(x);
+                out.push((p, 1.0 / (t * (n - t)) as f64));
+            }
+        }
+        out
+    }
+}
+
+/// The `i`-th element (in universe order) of the plan.
+fn nth_inside(plan: &PlanState, i: usize) -> usize {
+    (0..plan.universe_len()).filter(|&x| plan.step_of(x).is_some()).nth(i).expect("i < the plan's size")
+}
+
+/// The `i`-th element (in universe order) outside the plan.
+fn nth_outside(plan: &PlanState, i: usize) -> usize {
+    (0..plan.universe_len()).filter(|&x| plan.step_of(x).is_none()).nth(i).expect("i < the elements outside")
+}
+
 /// A move chosen at random, with fixed weights, from several; each step of the chain is an
 /// MH step of the chosen move, so the mixture keeps every move's stationary distribution.
 pub struct MoveMix {
@@ -423,9 +529,20 @@ impl MoveMix {
         MoveMix::new(vec![(Box::new(PaperPredicate), 0.8), (Box::new(PaperSwap), 0.2)])
     }
 
+    /// The marginal sampler's first proposal, without the exchange and substitution moves.
+    pub fn classic() -> Self {
+        MoveMix::new(vec![(Box::new(Relocate), 0.6), (Box::new(PaperSwap), 0.15), (Box::new(MergeSplit), 0.25)])
+    }
+
     /// The marginal sampler's proposal.
     pub fn marginal() -> Self {
-        MoveMix::new(vec![(Box::new(Relocate), 0.6), (Box::new(PaperSwap), 0.15), (Box::new(MergeSplit), 0.25)])
+        MoveMix::new(vec![
+            (Box::new(Relocate), 0.5),
+            (Box::new(PaperSwap), 0.1),
+            (Box::new(MergeSplit), 0.2),
+            (Box::new(Exchange), 0.1),
+            (Box::new(Substitute), 0.1),
+        ])
     }
 
     pub fn choose(&self, rng: &mut impl Rng) -> &dyn Move {
@@ -481,6 +598,8 @@ mod tests {
             check_reverse_probabilities(&PaperSwap, n);
             check_reverse_probabilities(&Relocate, n);
             check_reverse_probabilities(&MergeSplit, n);
+            check_reverse_probabilities(&Exchange, n);
+            check_reverse_probabilities(&Substitute, n);
         }
     }
 

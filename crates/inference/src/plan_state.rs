@@ -128,6 +128,12 @@ impl PlanState {
         }
     }
 
+    /// Exchanges the steps of `x` and `y` (both in the plan); step sizes do not change.
+    pub fn exchange(&mut self, x: usize, y: usize) {
+        debug_assert!(self.step_of[x] >= 0 && self.step_of[y] >= 0);
+        self.step_of.swap(x, y);
+    }
+
     /// Puts absent `x` into existing step `j`.
     pub fn insert_into(&mut self, x: usize, j: usize) {
         debug_assert_eq!(self.step_of[x], ABSENT);

@@ -3,10 +3,10 @@
 
 use protocol::messages::{BestKind, Diagnostics, PairOrder, PosteriorSummary, PredicateMarginal};
 
-use crate::diagnostics::{ess, split_rhat};
+use crate::diagnostics::{Assessment, ChainEvidence, Convergence};
 use crate::model::{Model, PlanChecker};
 use crate::plan_state::PlanState;
-use crate::sampler::{Run, SamplerKind};
+use crate::sampler::{Best, Run, SamplerKind, Sample};
 
 /// Marginals of the samples, over universe elements.
 #[derive(Debug, Clone)]
@@ -117,18 +117,36 @@ pub const BEST: BestKind = BestKind::Map;
 
 pub fn summarize(model: &Model, run: &Run, kind: SamplerKind, mission: &str, seq: u64) -> Summarized {
     let plans: Vec<&PlanState> = run.samples.iter().map(|s| &s.plan).collect();
+    let convergence = Convergence::DEFAULT;
+    let by_chain: Vec<Vec<&Sample>> = (0..run.chain_bests.len()).map(|c| run.samples.iter().filter(|s| s.chain == c).collect()).collect();
+    let mut checker = PlanChecker::new(model);
+    let returned = (run.map.1, checker.is_valid(&run.map.0));
+    let assessment = convergence.assess(&evidence(&by_chain, &run.chain_bests), returned);
     let input = SummaryInput {
         plans: &plans,
         map: &run.map,
         chains: run.traces.len(),
-        rhat: split_rhat(&run.traces),
-        ess: ess(&run.traces),
+        assessment: &assessment,
         stats: run.stats,
         seconds: run.elapsed.as_secs_f64(),
-        convergence: crate::diagnostics::Convergence::DEFAULT,
+        convergence,
         stopped: true,
     };
     summarize_input(model, &input, kind, mission, seq)
+}
+
+/// What the convergence rule needs of chains: each one's samples, in order, and its best plans.
+pub fn evidence<'a>(samples: &[Vec<&'a Sample>], bests: &[Best]) -> Vec<ChainEvidence<'a>> {
+    samples
+        .iter()
+        .zip(bests)
+        .map(|(s, b)| ChainEvidence {
+            samples: s.iter().map(|s| (&s.plan, s.log_post, s.valid)).collect(),
+            best: b.log_post,
+            best_is_valid: b.valid,
+            best_valid: b.best_valid.as_ref().map(|v| v.1),
+        })
+        .collect()
 }
 
 /// What a summary is made from, borrowed (the daemon summarizes its window in place).
@@ -136,11 +154,10 @@ pub struct SummaryInput<'a> {
     pub plans: &'a [&'a PlanState],
     pub map: &'a (PlanState, f64),
     pub chains: usize,
-    pub rhat: Option<f64>,
-    pub ess: Option<f64>,
+    pub assessment: &'a Assessment,
     pub stats: crate::sampler::Stats,
     pub seconds: f64,
-    pub convergence: crate::diagnostics::Convergence,
+    pub convergence: Convergence,
     /// No more samples will come (a finished run, or a daemon mission gone idle).
     pub stopped: bool,
 }
@@ -160,16 +177,23 @@ pub fn summarize_input(model: &Model, input: &SummaryInput<'_>, kind: SamplerKin
         BestKind::Map => map.clone(),
         BestKind::Consensus => consensus.clone(),
     };
-    let (rhat, ess_value) = (input.rhat, input.ess);
+    let a = input.assessment;
+    let name = |x: usize| model.notation(x).to_string();
     let diagnostics = Diagnostics {
         sampler: kind.to_string(),
         chains: input.chains,
         samples: plans.len(),
         mh_steps: input.stats.mh_steps,
         acceptance: input.stats.acceptance(),
-        rhat,
-        ess: ess_value,
-        converged: input.convergence.reached(rhat, ess_value),
+        rhat: a.rhat,
+        ess: a.ess,
+        converged: a.converged(),
+        not_converged: a.reasons.iter().map(|r| r.explain(&input.convergence, &name)).collect(),
+        validity_rhat: a.validity_rhat,
+        inclusion_rhat: a.inclusion_rhat.map(|w| w.1),
+        inclusion_rhat_predicate: a.inclusion_rhat.map(|w| model.notation(w.0)),
+        chain_best: a.chain_best.clone(),
+        best_valid_log_posterior: a.best_valid,
         stopped: input.stopped,
         seconds: input.seconds,
     };

@@ -1,5 +1,6 @@
 //! The samplers against the exact posterior. On a mission small enough to enumerate every
-//! plan (4 predicates in the universe: 150 plans, validity mattering), the exact posterior is
+//! plan (5 predicates in the universe, one reached only through a wildcard: 1082 plans, validity
+//! mattering), the exact posterior is
 //! computed by enumeration, and each sampler's empirical distribution over plans must be
 //! within a total-variation bound derived from its effective sample size:
 //!
@@ -15,9 +16,9 @@ use std::path::Path;
 use std::sync::Arc;
 
 use inference::diagnostics::ess;
-use inference::model::{LikelihoodBuf, Model, Params, PlanChecker, Prior};
+use inference::model::{LikelihoodBuf, Model, Params, PlanChecker, Prior, Wildcard};
 use inference::plan_state::PlanState;
-use inference::moves::{Move, MoveMix, PaperPredicate, PaperSwap, Ratio};
+use inference::moves::{Exchange, MergeSplit, Move, MoveMix, PaperPredicate, PaperSwap, Ratio, Relocate, Substitute};
 use inference::sampler::{self, Run, SamplerKind, Schedule};
 use mission::Mission;
 use protocol::Dialogue;
@@ -31,7 +32,7 @@ fn tiny(prior_pddl: bool, params: Params) -> Model {
     for u in dialogue.utterances() {
         model.add_utterance(u).unwrap();
     }
-    assert_eq!(model.universe_len(), 4);
+    assert_eq!(model.universe_len(), 5);
     model
 }
 
@@ -87,11 +88,11 @@ fn check(kind: SamplerKind, model: &Model, schedule: Schedule, seed: u64) {
 }
 
 fn marginal_schedule() -> Schedule {
-    Schedule { mh_steps: 400_000, mh_per_sweep: 0, thin: 10, chains: 4, warmup: 0.1, threads: 2 }
+    Schedule { mh_steps: 400_000, mh_per_sweep: 0, thin: 10, chains: 4, warmup: 0.1, threads: 2, ..Schedule::marginal() }
 }
 
 fn paper_schedule() -> Schedule {
-    Schedule { mh_steps: 60_000 * 40, mh_per_sweep: 40, thin: 4, chains: 1, warmup: 0.0, threads: 1 }
+    Schedule { mh_steps: 150_000 * 40, mh_per_sweep: 40, thin: 4, chains: 1, warmup: 0.0, threads: 1, ..Schedule::paper() }
 }
 
 #[test]
@@ -101,14 +102,21 @@ fn marginal_sampler_matches_the_exact_posterior() {
 
 #[test]
 fn marginal_sampler_matches_without_the_pddl_prior_and_with_other_constants() {
-    let params = Params { w_p: 0.6, alpha: 3.0, beta: 2.0 };
-    check(SamplerKind::Marginal, &tiny(false, params), marginal_schedule(), 12);
-    check(SamplerKind::Marginal, &tiny(true, params), marginal_schedule(), 13);
+    // A flatter posterior over the 1082 plans: more samples for the same bound.
+    let params = Params { w_p: 0.6, alpha: 3.0, beta: 2.0, ..Params::default() };
+    let longer = Schedule { mh_steps: 3 * marginal_schedule().mh_steps, ..marginal_schedule() };
+    check(SamplerKind::Marginal, &tiny(false, params), longer, 12);
+    check(SamplerKind::Marginal, &tiny(true, params), longer, 13);
+}
+
+#[test]
+fn marginal_sampler_matches_with_wildcards_counted_once() {
+    check(SamplerKind::Marginal, &tiny(true, Params { wildcard: Wildcard::Once, ..Params::default() }), marginal_schedule(), 15);
 }
 
 #[test]
 fn paper_sampler_matches_the_exact_posterior() {
-    let params = Params { w_p: 0.8, alpha: 3.0, beta: 2.0 };
+    let params = Params { w_p: 0.8, alpha: 3.0, beta: 2.0, ..Params::default() };
     check(SamplerKind::Paper, &tiny(true, params), paper_schedule(), 21);
 }
 
@@ -131,17 +139,17 @@ impl<M: Move> Move for AssumedSymmetric<M> {
 /// paper assumed the proposal symmetric) they do not — and this test can tell.
 #[test]
 fn the_paper_moves_need_their_hastings_correction() {
-    let model = tiny(true, Params { w_p: 0.8, alpha: 3.0, beta: 2.0 });
+    let model = tiny(true, Params { w_p: 0.8, alpha: 3.0, beta: 2.0, ..Params::default() });
     let exact = exact(&model);
     let corrected = MoveMix::new(vec![(Box::new(PaperPredicate), 0.8), (Box::new(PaperSwap), 0.2)]);
-    let run = sampler::run_marginal_with(&model, &marginal_schedule(), 31, &corrected);
+    let run = sampler::run_marginal_with(&model, &marginal_schedule(), 31, corrected);
     let (tv, bound, _) = tv_and_bound(&exact, &run);
     assert!(tv <= bound, "corrected: TV {tv:.4} > {bound:.4}");
     let uncorrected = MoveMix::new(vec![
         (Box::new(AssumedSymmetric(PaperPredicate)), 0.8),
         (Box::new(AssumedSymmetric(PaperSwap)), 0.2),
     ]);
-    let run = sampler::run_marginal_with(&model, &marginal_schedule(), 32, &uncorrected);
+    let run = sampler::run_marginal_with(&model, &marginal_schedule(), 32, uncorrected);
     let (tv, bound, _) = tv_and_bound(&exact, &run);
     eprintln!("uncorrected: TV {tv:.4} vs bound {bound:.4}");
     assert!(tv > bound, "without the correction the chain should miss the posterior: TV {tv:.4} ≤ {bound:.4}");
@@ -151,7 +159,8 @@ fn the_paper_moves_need_their_hastings_correction() {
 /// summed by brute force over every latent assignment, for every plan of the tiny mission.
 #[test]
 fn the_marginal_likelihood_is_the_brute_force_sum_over_latent_steps() {
-    for params in [Params::default(), Params { w_p: 0.6, alpha: 3.0, beta: 2.0 }] {
+    let once = Params { wildcard: Wildcard::Once, ..Params::default() };
+    for params in [Params::default(), Params { w_p: 0.6, alpha: 3.0, beta: 2.0, ..Params::default() }, once] {
         let model = tiny(true, params);
         let n = model.universe_len() as f64;
         let mut buf = LikelihoodBuf::default();
@@ -178,7 +187,10 @@ fn the_marginal_likelihood_is_the_brute_force_sum_over_latent_steps() {
                     let mut term = if ranks == relative { params.beta.exp() } else { 1.0 };
                     for (m, &j) in mentions.iter().zip(&s) {
                         let size = plan.size(j) as f64;
-                        let here = m.elements.iter().filter(|&&x| plan.step_of(x as usize) == Some(j)).count() as f64;
+                        let mut here = m.elements.iter().filter(|&&x| plan.step_of(x as usize) == Some(j)).count() as f64;
+                        if params.wildcard == Wildcard::Once {
+                            here = here.min(1.0);
+                        }
                         let p_s = size / t;
                         let p_p = params.w_p * here / size + (1.0 - params.w_p) * m.elements.len() as f64 / n;
                         term *= p_s * p_p;
@@ -253,4 +265,96 @@ fn incremental_validity_agrees_with_checking_from_scratch() {
         }
     }
     assert!(checked > 10_000 && valid_seen > 200, "{valid_seen} valid of {checked}");
+}
+
+/// Each move's Metropolis-Hastings kernel, built exactly over every plan of the tiny mission —
+/// proposals from the move's enumerated outcomes, acceptance from the Hastings ratio the move
+/// reports when it proposes — leaves the exact posterior stationary (`πP = π` to rounding); and
+/// the move's own random proposals follow its enumerated outcomes, so that a wrong reverse
+/// probability cannot hide behind `outcomes` agreeing with it. (A wrong merge/split reverse
+/// probability moves π by far more than the 1e-12 allowed; the sampling tests' TV bound is too
+/// coarse to see it.)
+#[test]
+fn every_moves_kernel_leaves_the_exact_posterior_stationary() {
+    use rand::SeedableRng;
+    let model = tiny(true, Params { w_p: 0.8, alpha: 3.0, beta: 2.0, ..Params::default() });
+    let exact = exact(&model);
+    let index: HashMap<&PlanState, usize> = exact.iter().enumerate().map(|(i, (p, _))| (p, i)).collect();
+    let log_pi: Vec<f64> = exact.iter().map(|(_, p)| p.ln()).collect();
+    let moves: Vec<Box<dyn Move>> =
+        vec![Box::new(PaperPredicate), Box::new(PaperSwap), Box::new(Relocate), Box::new(MergeSplit), Box::new(Exchange), Box::new(Substitute)];
+    let draws = 4_000u32;
+    for mv in &moves {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
+        let mut flow = vec![0.0f64; exact.len()];
+        let mut out = PlanState::empty(model.universe_len());
+        for (i, (x, px)) in exact.iter().enumerate() {
+            let outcomes = mv.outcomes(x);
+            // The move's own proposals: how often each plan, and the ratio reported for it.
+            let mut drawn: HashMap<PlanState, (u32, f64)> = HashMap::new();
+            for _ in 0..draws {
+                let Some(r) = mv.propose(x, &mut out, &mut rng) else { continue };
+                if out == *x {
+                    continue;
+                }
+                let reported = r.log_reverse - r.log_forward;
+                let e = drawn.entry(out.clone()).or_insert((0, reported));
+                e.0 += 1;
+                let same = (e.1 == reported) || (e.1 - reported).abs() < 1e-12;
+                assert!(same, "{}: two ratios for {x:?} -> {out:?}", mv.name());
+            }
+            for y in drawn.keys() {
+                assert!(outcomes.iter().any(|o| &o.0 == y), "{}: proposed {y:?} from {x:?}, not an outcome", mv.name());
+            }
+            // Binomial frequencies within 6 standard errors (+1/draws): over the ~30k cells of
+            // all plans and moves, a false alarm has probability below 1e-4.
+            let mut stay = 1.0;
+            for (y, q) in &outcomes {
+                let (count, ratio) = drawn.get(y).copied().unwrap_or_else(|| panic!("{}: {y:?} (q = {q}) never proposed from {x:?}", mv.name()));
+                let f = f64::from(count) / f64::from(draws);
+                let tolerance = 6.0 * (q * (1.0 - q) / f64::from(draws)).sqrt() + 1.0 / f64::from(draws);
+                assert!((f - q).abs() <= tolerance, "{}: {x:?} -> {y:?} proposed {f:.4} of the time, enumerated {q:.4}", mv.name());
+                let j = index[y];
+                let a = if ratio == f64::NEG_INFINITY { 0.0 } else { (log_pi[j] - log_pi[i] + ratio).exp().min(1.0) };
+                flow[j] += px * q * a;
+                stay -= q * a;
+            }
+            flow[i] += px * stay;
+        }
+        let worst = flow.iter().zip(&exact).map(|(f, (_, p))| (f - p).abs()).fold(0.0, f64::max);
+        eprintln!("{}: max |(πP − π)(y)| = {worst:.2e}", mv.name());
+        assert!(worst < 1e-12, "{}: the kernel moves the posterior by {worst:.2e}", mv.name());
+    }
+}
+
+/// The tempering swap's acceptance keeps the product target `π(x)·π(y)^β` exactly: for every
+/// pair of plans of the tiny mission, what flows into `(y, x)` — the swap from `(x, y)`, and
+/// `(y, x)` refusing its own swap — is its own mass.
+#[test]
+fn tempering_swaps_leave_the_tempered_product_stationary() {
+    use inference::kernel::swap_log_acceptance;
+    let model = tiny(true, Params { w_p: 0.8, alpha: 3.0, beta: 2.0, ..Params::default() });
+    let exact = exact(&model);
+    let ld: Vec<f64> = exact.iter().map(|(_, p)| p.ln()).collect();
+    for beta in [0.5, 0.1] {
+        // Σ_{x,y} π(x) π(y)^β = Σ_y π(y)^β, since π sums to one.
+        let z: f64 = ld.iter().map(|l| (beta * l).exp()).sum();
+        let pi = |x: usize, y: usize| (ld[x] + beta * ld[y]).exp() / z;
+        let mut worst = 0.0f64;
+        for x in 0..ld.len() {
+            for y in 0..ld.len() {
+                let a_xy = swap_log_acceptance(1.0, ld[x], beta, ld[y]).exp();
+                let a_yx = swap_log_acceptance(1.0, ld[y], beta, ld[x]).exp();
+                let into_yx = pi(x, y) * a_xy + pi(y, x) * (1.0 - a_yx);
+                worst = worst.max((into_yx - pi(y, x)).abs());
+            }
+        }
+        assert!(worst < 1e-15, "β {beta}: the swap moves the product target by {worst:.2e}");
+    }
+}
+
+#[test]
+fn the_tempered_sampler_matches_the_exact_posterior_on_its_cold_chain() {
+    let schedule = Schedule { rungs: 3, hottest: 0.2, ..marginal_schedule() };
+    check(SamplerKind::Marginal, &tiny(true, Params::default()), Schedule { mh_steps: 3 * schedule.mh_steps, ..schedule }, 14);
 }

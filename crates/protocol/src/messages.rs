@@ -63,8 +63,28 @@ pub struct Diagnostics {
     pub rhat: Option<f64>,
     /// Effective sample size of the log posterior.
     pub ess: Option<f64>,
-    /// R-hat below 1.05 with enough effective samples.
+    /// Whether the chains count as converged: R-hat of the log posterior below 1.05 with enough
+    /// effective samples, the chains agreeing on the plan's validity and on each predicate's
+    /// inclusion, their best plans within a nat of each other, and the best plan valid unless
+    /// no valid plan has been seen. `not_converged` says what is missing.
     pub converged: bool,
+    /// Why the chains do not count as converged, one sentence a reason; empty when they do.
+    #[serde(default)]
+    pub not_converged: Vec<String>,
+    /// Split R-hat of the validity indicator across chains.
+    #[serde(default)]
+    pub validity_rhat: Option<f64>,
+    /// The largest split R-hat of a predicate's inclusion indicator, and that predicate.
+    #[serde(default)]
+    pub inclusion_rhat: Option<f64>,
+    #[serde(default)]
+    pub inclusion_rhat_predicate: Option<Predicate>,
+    /// The best log posterior each chain has visited.
+    #[serde(default)]
+    pub chain_best: Vec<f64>,
+    /// The best log posterior of a valid plan seen (absent when none was).
+    #[serde(default)]
+    pub best_valid_log_posterior: Option<f64>,
     /// Sampling has stopped until the next utterance: this is the mission's last summary
     /// for now. Stopped and not converged means the sampler reached its step cap without
     /// converging — the plan is the best it found, and less to be trusted.
@@ -74,10 +94,11 @@ pub struct Diagnostics {
 }
 
 impl Diagnostics {
-    /// Worth acting on: the chains converged, or sampling stopped and no better estimate is
-    /// coming before the next utterance.
+    /// Worth acting on: sampling has stopped and no better estimate is coming before the next
+    /// utterance. (A converged summary may still be followed by a better plan: the daemon runs
+    /// the offline sampler before it stops.)
     pub fn settled(&self) -> bool {
-        self.converged || self.stopped
+        self.stopped
     }
 }
 
@@ -140,6 +161,12 @@ mod tests {
                 rhat: Some(1.01),
                 ess: None,
                 converged: true,
+                not_converged: vec![],
+                validity_rhat: Some(1.0),
+                inclusion_rhat: Some(1.02),
+                inclusion_rhat_predicate: Some("ST(rr,B)".parse().unwrap()),
+                chain_best: vec![-12.5, -12.5, -12.6, -12.5],
+                best_valid_log_posterior: Some(-12.5),
                 stopped: false,
                 seconds: 0.1,
             },

@@ -8,12 +8,13 @@ use mission::Mission;
 use protocol::keys::MissionName;
 use protocol::messages::{PlanSample, PosteriorSummary};
 
-use inference::diagnostics::{Convergence, ess, split_rhat};
-use inference::model::{Model, Params, Prior};
+use inference::diagnostics::{Assessment, Convergence};
+use inference::model::{Model, Params, PlanChecker, Prior};
 use inference::moves::MoveMix;
 use inference::plan_state::PlanState;
-use inference::sampler::{MarginalChain, Sample, SamplerKind, Stats};
-use inference::summary::{SummaryInput, summarize_input};
+use inference::sampler::{MarginalChain, MarginalRun, Sample, SamplerKind, Schedule, Stats};
+use inference::search::dialogue_starts;
+use inference::summary::{SummaryInput, evidence, summarize, summarize_input};
 
 /// Samples per chain the convergence diagnostics look at.
 const DIAGNOSTIC_WINDOW: usize = 400;
@@ -42,6 +43,12 @@ pub struct SamplingSettings {
     pub max_steps: u64,
     /// At most one summary per this interval while sampling (plus one per change).
     pub publish_every: Duration,
+    /// Once the chains have converged (or reached the step cap), the offline sampler's run
+    /// before the mission rests — exactly `inferd infer`'s with this schedule and `seed`, so the
+    /// plan a settled conversation ends on is the offline one or better; `None`: rest at once.
+    pub final_run: Option<Schedule>,
+    /// Work (MH steps, likelihoods) per slice of the final run: a new utterance waits at most one.
+    pub final_slice: u64,
 }
 
 impl Default for SamplingSettings {
@@ -58,6 +65,8 @@ impl Default for SamplingSettings {
             stop_ess: 200.0,
             max_steps: 1_500_000,
             publish_every: Duration::from_millis(200),
+            final_run: Some(Schedule::marginal()),
+            final_slice: 20_000,
         }
     }
 }
@@ -78,6 +87,10 @@ pub struct Live {
     chains: Vec<MarginalChain>,
     /// The model changed since the chains last looked at it.
     changed: bool,
+    /// The offline run, once the chains have converged on the current dialogue.
+    final_run: Option<MarginalRun>,
+    /// Validity of the plan to be returned, for the convergence rule.
+    checker: Option<PlanChecker>,
     window: Vec<Vec<Sample>>,
     /// Sampling stopped for want of a change; the window has been released.
     resting: bool,
@@ -102,6 +115,8 @@ impl Live {
             model,
             chains: Vec::new(),
             changed: true,
+            final_run: None,
+            checker: None,
             window: Vec::new(),
             resting: false,
             steps_since_change: 0,
@@ -149,12 +164,31 @@ impl Live {
             return out;
         }
         if fresh {
+            // A new utterance: the offline run of the old dialogue is moot.
+            self.final_run = None;
+        } else if self.final_run.is_some() {
+            return self.finish_slice(threads);
+        }
+        if fresh {
+            // As offline (`sampler::run_marginal`): every other chain from a plan built from the
+            // dialogue as it now stands, the rest where they were (or from a random plan), so
+            // that chains carried into a wrong region by early utterances meet chains that were
+            // not, and agreement means something.
+            let built = dialogue_starts(&self.model);
             if self.chains.is_empty() {
                 self.chains = (0..self.settings.chains).map(|c| MarginalChain::new(&self.model, self.seed(c))).collect();
-            } else {
-                for c in &mut self.chains {
-                    c.resync(&self.model);
+            }
+            for (c, chain) in self.chains.iter_mut().enumerate() {
+                chain.resync(&self.model);
+                if c % 2 == 1
+                    && let Some(start) = built.get(c / 2 % built.len().max(1))
+                {
+                    chain.jump_to(&self.model, start.clone());
                 }
+            }
+            match &mut self.checker {
+                Some(c) => c.sync(&self.model),
+                None => self.checker = Some(PlanChecker::new(&self.model)),
             }
             self.window = vec![Vec::new(); self.chains.len()];
             self.resting = false;
@@ -167,7 +201,7 @@ impl Live {
         let before: Vec<Stats> = self.chains.iter().map(|c| c.stats).collect();
         let model = &self.model;
         let run = |c: usize, chain: &mut MarginalChain, window: &mut Vec<Sample>| {
-            chain.run(model, mix, steps, thin, |p, d| window.push(Sample { chain: c, plan: p.clone(), log_post: d }));
+            chain.run(model, mix, steps, thin, |p, d, valid| window.push(Sample { chain: c, plan: p.clone(), log_post: d, valid }));
         };
         let threads = threads.clamp(1, self.chains.len().max(1));
         if threads == 1 {
@@ -208,39 +242,73 @@ impl Live {
         }
         self.sample_count += (steps / thin) * self.chains.len() as u64;
         self.steps_since_change += steps;
-        // Diagnostics on the latest samples of each chain (bounded, so a long run stays cheap).
-        let traces: Vec<Vec<f64>> = self
-            .window
-            .iter()
-            .map(|w| w[w.len().saturating_sub(DIAGNOSTIC_WINDOW)..].iter().map(|s| s.log_post).collect())
-            .collect();
-        let rhat = split_rhat(&traces);
-        let ess_value = ess(&traces);
-        let converged = self.settings.convergence.reached(rhat, ess_value);
-        let enough = converged && ess_value.is_some_and(|e| e >= self.settings.stop_ess);
-        out.idle = enough || self.steps_since_change >= self.settings.max_steps;
+        let assessment = self.assess();
+        let enough = assessment.converged() && assessment.ess.is_some_and(|e| e >= self.settings.stop_ess);
+        let done = enough || self.steps_since_change >= self.settings.max_steps;
+        // Converged (or at the cap): before resting, the offline run, unless there is none.
+        if done && let Some(schedule) = &self.settings.final_run {
+            self.final_run = Some(MarginalRun::new(&self.model, schedule, self.settings.seed));
+        }
+        out.idle = done && self.final_run.is_none();
         let due = self.last_publish.is_none_or(|t| t.elapsed() >= self.settings.publish_every);
-        if fresh || due || out.idle {
-            out.summary = Some(self.summary(rhat, ess_value, out.idle));
+        if fresh || due || done {
+            out.summary = Some(self.summary(&assessment, out.idle));
             self.last_publish = Some(Instant::now());
         }
         if out.idle {
-            // The last summary is made; until the next utterance the window is dead weight
-            // (up to `window` plans per chain), and a daemon holds many idle missions.
-            self.window = Vec::new();
-            self.resting = true;
+            self.rest();
         }
         out
     }
 
-    fn summary(&mut self, rhat: Option<f64>, ess_value: Option<f64>, stopped: bool) -> PosteriorSummary {
-        let map = self
-            .chains
-            .iter()
-            .map(|c| &c.best)
-            .max_by(|a, b| a.1.total_cmp(&b.1))
-            .cloned()
-            .expect("a live mission has chains");
+    /// One piece of the offline run; once it is complete, the mission's last summary — the
+    /// offline run's, or the live chains' best plan where that is better — and rest.
+    fn finish_slice(&mut self, threads: usize) -> SliceOutput {
+        let mut out = SliceOutput::default();
+        let run = self.final_run.as_mut().expect("a final run is under way");
+        if !run.step(&self.model, self.settings.final_slice, threads) {
+            return out;
+        }
+        let mut run = self.final_run.take().expect("a final run is under way").finish();
+        let live = self.map();
+        if live.1 > run.map.1 {
+            run.map = live;
+        }
+        run.elapsed = self.since_change.elapsed();
+        run.stats.add(&self.stats);
+        self.seq += 1;
+        let s = summarize(&self.model, &run, SamplerKind::Marginal, self.name.as_str(), self.seq).summary;
+        self.latest = Some(s.clone());
+        out.summary = Some(s);
+        self.last_publish = Some(Instant::now());
+        out.idle = true;
+        self.rest();
+        out
+    }
+
+    /// The last summary is made; until the next utterance the window is dead weight (up to
+    /// `window` plans per chain), and a daemon holds many idle missions.
+    fn rest(&mut self) {
+        self.window = Vec::new();
+        self.resting = true;
+    }
+
+    /// The best plan any chain visited.
+    fn map(&self) -> (PlanState, f64) {
+        self.chains.iter().map(|c| c.best.pair()).max_by(|a, b| a.1.total_cmp(&b.1)).expect("a live mission has chains")
+    }
+
+    /// The convergence rule on each chain's latest samples (bounded, so a long run stays cheap).
+    fn assess(&mut self) -> Assessment {
+        let (plan, lp) = self.map();
+        let valid = self.checker.get_or_insert_with(|| PlanChecker::new(&self.model)).is_valid(&plan);
+        let recent: Vec<Vec<&Sample>> = self.window.iter().map(|w| w[w.len().saturating_sub(DIAGNOSTIC_WINDOW)..].iter().collect()).collect();
+        let bests: Vec<_> = self.chains.iter().map(|c| c.best.clone()).collect();
+        self.settings.convergence.assess(&evidence(&recent, &bests), (lp, valid))
+    }
+
+    fn summary(&mut self, assessment: &Assessment, stopped: bool) -> PosteriorSummary {
+        let map = self.map();
         // Marginals from at most MARGINAL_SAMPLES samples, spread over the window.
         let all: Vec<&PlanState> = self.window.iter().flatten().map(|s| &s.plan).collect();
         let stride = all.len().div_ceil(MARGINAL_SAMPLES).max(1);
@@ -249,8 +317,7 @@ impl Live {
             plans: &plans,
             map: &map,
             chains: self.chains.len(),
-            rhat,
-            ess: ess_value,
+            assessment,
             stats: self.stats,
             seconds: self.since_change.elapsed().as_secs_f64(),
             convergence: self.settings.convergence,
@@ -321,7 +388,7 @@ mod tests {
     fn a_mission_at_its_step_cap_stops_and_says_it_did_not_converge() {
         // One first slice of 400 steps per chain keeps 16 samples each: fewer effective
         // samples than convergence asks for, so the cap, not convergence, stops it.
-        let settings = SamplingSettings { max_steps: 400, ..SamplingSettings::default() };
+        let settings = SamplingSettings { max_steps: 400, final_run: None, ..SamplingSettings::default() };
         let mut live = Live::new(MissionName::new("cap").unwrap(), rescue(), settings);
         live.apply(&utterance("({ST(rr,B), ST(br,G)}, {ST(rm,B)})"), None).unwrap();
         let out = live.slice(&MoveMix::marginal(), 1);
@@ -332,7 +399,9 @@ mod tests {
 
     #[test]
     fn a_resting_mission_holds_no_samples_and_wakes_on_its_next_utterance() {
-        let settings = SamplingSettings { max_steps: 6_000, ..SamplingSettings::default() };
+        // A short offline run before resting, so the test exercises it without waiting long.
+        let final_run = Some(Schedule { mh_steps: 40_000, ..Schedule::marginal() });
+        let settings = SamplingSettings { max_steps: 6_000, final_run, ..SamplingSettings::default() };
         let mut live = Live::new(MissionName::new("rest").unwrap(), rescue(), settings);
         let mix = MoveMix::marginal();
         live.apply(&utterance("({ST(rr,B)}, {ST(rm,B)})"), None).unwrap();

@@ -306,19 +306,22 @@ fn log(rec: &rerun::RecordingStream, ev: RecEvent) -> Result<()> {
                 .with_dim_names(["predicate", "step"]);
             rec.log(format!("{base}/step_marginal"), &rerun::Tensor::new(data).with_value_range([0.0, 1.0]))?;
             log_gantt(rec, &format!("{base}/plan"), &gantt)?;
-            let conv = match (s.diagnostics.converged, s.diagnostics.stopped) {
-                (true, _) => "converged",
-                (false, false) => "sampling",
-                (false, true) => "**not converged: stopped at the step cap**",
+            let d = &s.diagnostics;
+            let conv = match (d.converged, d.stopped) {
+                (true, _) => "converged".to_string(),
+                (false, false) => "sampling".to_string(),
+                (false, true) => "**not converged: stopped at the step cap**".to_string(),
             };
+            // Why not, in words: what an operator needs before trusting the plan.
+            let why: String = if d.converged { String::new() } else { d.not_converged.iter().map(|r| format!("- {r}\n")).collect() };
             let text = format!(
-                "### Best plan ({})\n\n`{}`\n\nprobability ≈ {:.0}% · {} utterances · {conv} (R-hat {}, ESS {})\n",
+                "### Best plan ({})\n\n`{}`\n\nprobability ≈ {:.0}% · {} utterances · {conv} (R-hat {}, ESS {})\n\n{why}",
                 s.plan_kind,
                 s.plan,
                 100.0 * s.map_probability,
                 s.utterances,
-                s.diagnostics.rhat.map_or("–".into(), |r| format!("{r:.3}")),
-                s.diagnostics.ess.map_or("–".into(), |e| format!("{e:.0}")),
+                d.rhat.map_or("–".into(), |r| format!("{r:.3}")),
+                d.ess.map_or("–".into(), |e| format!("{e:.0}")),
             );
             rec.log(format!("{base}/plan_text"), &rerun::TextDocument::from_markdown(text))?;
         }
