@@ -8,8 +8,8 @@ use std::process::Command;
 use serde_json::Value;
 
 /// Package name → the names of every package it depends on, transitively, through normal and
-/// build dependencies.
-fn closures() -> BTreeMap<String, BTreeSet<String>> {
+/// build dependencies; and the same for direct dependencies only.
+fn closures() -> (BTreeMap<String, BTreeSet<String>>, BTreeMap<String, BTreeSet<String>>) {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let out = Command::new(cargo)
         .args(["metadata", "--format-version", "1", "--locked", "--offline"])
@@ -36,7 +36,10 @@ fn closures() -> BTreeMap<String, BTreeSet<String>> {
         direct.insert(node["id"].as_str().unwrap(), deps);
     }
     let mut out = BTreeMap::new();
+    let mut first = BTreeMap::new();
     for (&id, &name) in &name_of {
+        let direct_names = direct.get(id).map(Vec::as_slice).unwrap_or_default().iter().map(|d| name_of[d].to_string()).collect();
+        first.insert(name.to_string(), direct_names);
         let mut seen = BTreeSet::new();
         let mut stack = vec![id];
         while let Some(p) = stack.pop() {
@@ -48,7 +51,7 @@ fn closures() -> BTreeMap<String, BTreeSet<String>> {
         }
         out.insert(name.to_string(), seen.into_iter().map(|d| name_of[d].to_string()).collect());
     }
-    out
+    (out, first)
 }
 
 /// `krate` depends on none of `forbidden`.
@@ -59,7 +62,7 @@ fn check(all: &BTreeMap<String, BTreeSet<String>>, krate: &str, forbidden: &[&st
 
 #[test]
 fn each_crate_depends_on_nothing_its_layer_forbids() {
-    let all = closures();
+    let (all, direct) = closures();
     let stacks = ["tokio", "zenoh", "rerun", "rapier2d"];
     let services = ["bus", "recording", "inference", "inferd", "robot-sim", "huddle"];
     let mut broken = Vec::new();
@@ -75,6 +78,10 @@ fn each_crate_depends_on_nothing_its_layer_forbids() {
     broken.extend(check(&all, "robot-sim", &["inference", "inferd", "huddle"]));
     broken.extend(check(&all, "bus", &["rerun", "rapier2d", "recording", "inference", "inferd", "robot-sim"]));
     broken.extend(check(&all, "recording", &["zenoh", "rapier2d", "bus", "inference", "inferd", "robot-sim"]));
+    // The Rerun SDK directly from `recording` only; every other crate logs through it.
+    for krate in ["protocol", "validator", "mission", "inference", "inferd", "robot-sim", "huddle", "bus"] {
+        broken.extend(check(&direct, krate, &["re_sdk", "re_sdk_types", "rerun"]));
+    }
     assert!(broken.is_empty(), "layering broken (see ARCHITECTURE.md):\n{}", broken.join("\n"));
     // And the check itself can see a dependency: the demo holds both services.
     assert!(check(&all, "huddle", &["inferd", "robot-sim", "zenoh"]).len() == 3, "cargo metadata resolved no dependencies");

@@ -202,11 +202,13 @@ pub async fn run(a: DemoArgs, shutdown: impl Future<Output = ()>, out: &mut impl
     let name = MissionName::new(mission.name()).map_err(|e| anyhow!("{e}"))?;
     let endpoint = a.listen.clone().unwrap_or_else(|| format!("tcp/127.0.0.1:{}", bus::free_loopback_port()));
     let sinks = recording::RerunSinks { save: Some(a.save.clone()), connect: a.connect.clone(), serve: a.serve, recording_id: None };
-    let stream = recording::open(&sinks)?;
+    let opened = recording::open(&sinks)?;
+    let (stream, saved) = (opened.stream, opened.file.unwrap_or_else(|| a.save.clone()));
     let journal = tempfile::tempdir().context("cannot make a temporary journal")?;
 
     writeln!(out, "huddle demo: mission {name}, {title}, {} utterances", lines.len())?;
-    writeln!(out, "  bus: Zenoh peer on {endpoint} (loopback, no scouting); recording: {}", a.save.display())?;
+    let kept = if saved != a.save { format!(" ({} exists and is kept)", a.save.display()) } else { String::new() };
+    writeln!(out, "  bus: Zenoh peer on {endpoint} (loopback, no scouting); recording: {}{kept}", saved.display())?;
 
     // The daemon.
     let mut config = Config::embedded(journal.path().to_path_buf());
@@ -264,8 +266,8 @@ pub async fn run(a: DemoArgs, shutdown: impl Future<Output = ()>, out: &mut impl
     daemon_result.context("the daemon stopped with an error")?;
     sim_result.context("the simulator stopped with an error")?;
     let (committed, report) = result?;
-    writeln!(out, "replay the recording:  rerun {}", a.save.display())?;
-    Ok(Outcome { mission: name.to_string(), committed, report, recording: a.save.clone() })
+    writeln!(out, "replay the recording:  rerun {}", saved.display())?;
+    Ok(Outcome { mission: name.to_string(), committed, report, recording: saved })
 }
 
 /// The operator's side: replay, watch, commit, follow the robots.

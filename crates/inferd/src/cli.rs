@@ -34,6 +34,31 @@ pub enum Command {
     Bench(BenchArgs),
     /// Run the live daemon: utterances in over Zenoh, posteriors out over Zenoh and to Rerun.
     Run(RunArgs),
+    /// Read a daemon's journal: what a mission accepted and what was sent to its robots.
+    Journal(JournalArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct JournalArgs {
+    #[command(subcommand)]
+    pub command: JournalCommand,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum JournalCommand {
+    /// A mission's audit trail, record by record in the order they arrived: utterances, and
+    /// each commit with its id, who sent it, whether it was forced, the validator's verdict and
+    /// the utterances it was made against. Reads the journal without changing it.
+    Show {
+        /// The mission.
+        mission: String,
+        /// The daemon's journal directory (default: the user's data directory, as `inferd run`).
+        #[arg(long)]
+        journal: Option<PathBuf>,
+        /// One JSON record per line instead (the journal's own records).
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 /// `inferd run`. With no options: a peer on tcp/127.0.0.1:7447 serving every mission.
@@ -325,6 +350,7 @@ pub fn run(cli: Cli, out: &mut impl Write) -> Result<()> {
             let rt = runtime()?;
             rt.block_on(crate::daemon::run(config, shutdown_signal()))
         }
+        Command::Journal(JournalArgs { command: JournalCommand::Show { mission, journal, json } }) => journal_show(&mission, journal, json, out),
     }
 }
 
@@ -458,6 +484,60 @@ fn eval_cmd(a: EvalArgs, out: &mut impl Write) -> Result<()> {
     bar.finish_and_clear();
     if !a.json {
         write!(out, "{}", eval::table(a.sampling.sampler, sessions.len(), &rows))?;
+    }
+    Ok(())
+}
+
+fn journal_show(mission: &str, journal: Option<PathBuf>, json: bool, out: &mut impl Write) -> Result<()> {
+    use crate::daemon::journal::{self, Record};
+    let name = protocol::keys::MissionName::new(mission).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let dir = journal.unwrap_or_else(crate::daemon::default_journal_dir);
+    let Some(read) = journal::read(&dir, &name).with_context(|| format!("cannot read {}", journal::file_of(&dir, &name).display()))? else {
+        bail!("no journal for mission {name} in {}", dir.display());
+    };
+    let at = |ms: u64| humantime::format_rfc3339_millis(std::time::UNIX_EPOCH + std::time::Duration::from_millis(ms)).to_string();
+    for r in &read.records {
+        if json {
+            writeln!(out, "{}", serde_json::to_string(r)?)?;
+            continue;
+        }
+        match r {
+            Record::Utterance { seq, id, label, speaker, utterance, at_unix_ms } => {
+                let mut who = String::new();
+                for (k, v) in [("id", id), ("label", label), ("speaker", speaker)] {
+                    if let Some(v) = v {
+                        who.push_str(&format!(" {k}={v}"));
+                    }
+                }
+                writeln!(out, "{}  utterance {seq}{who}  {utterance}", at(*at_unix_ms))?;
+            }
+            Record::Commit { seq, plan, at_unix_ms, id, principal, attachment, force, committed } => {
+                let mut who = String::new();
+                for (k, v) in [("id", id), ("by", principal), ("attachment", attachment)] {
+                    if let Some(v) = v {
+                        who.push_str(&format!(" {k}={v}"));
+                    }
+                }
+                let detail = match committed {
+                    Some(c) => format!(
+                        "{}, {}, against {} utterances{}",
+                        c.source,
+                        if c.report.is_valid() {
+                            "valid".to_string()
+                        } else {
+                            format!("INVALID ({})", c.report.to_string().lines().next().unwrap_or_default())
+                        },
+                        c.utterances,
+                        if *force { ", forced" } else { "" }
+                    ),
+                    None => "(recorded before commits carried their verdict)".to_string(),
+                };
+                writeln!(out, "{}  COMMIT {seq}{who}  {detail}\n    {plan}", at(*at_unix_ms))?;
+            }
+        }
+    }
+    if read.dropped_bytes > 0 {
+        writeln!(out, "(a torn last record of {} bytes follows; the daemon drops it when it next reads the journal)", read.dropped_bytes)?;
     }
     Ok(())
 }

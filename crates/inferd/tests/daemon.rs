@@ -625,3 +625,153 @@ async fn chains_that_start_in_an_invalid_region_are_not_reported_converged_there
     s.close().await.unwrap();
     d.stop().await;
 }
+
+/// Asks the daemon's commit queryable; the committed plan, or the error it answered with.
+async fn commit_get(s: &Session, mission: &str, request: &str) -> Result<CommittedPlan, ErrorMessage> {
+    let replies = s.get(format!("huddle/{mission}/commit")).payload(request.to_string()).await.unwrap();
+    let reply = replies.recv_async().await.expect("a reply to the commit");
+    match reply.result() {
+        Ok(sample) => Ok(serde_json::from_slice(&sample.payload().to_bytes()).expect("CommittedPlan JSON")),
+        Err(e) => Err(serde_json::from_slice(&e.payload().to_bytes()).expect("ErrorMessage JSON")),
+    }
+}
+
+/// A valid plan of the whole rescue, in notation.
+const FULL: &str = "({ST(rr,B), ST(br,G)}, {ST(rr,D), ST(br,F), ST(rm,B), ST(mech,G)}, {ST(rr,C), ST(br,E), ST(bm,F), ST(mech,D)}, \
+                    {ST(rr,A), ST(br,H), ST(rm,C), ST(mech,E)}, {ST(bm,H), ST(mech,A)})";
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_delete_on_an_input_key_is_refused_by_its_kind_and_commits_nothing() {
+    let d = Daemon::start(|_| {}).await;
+    let s = d.client().await;
+    let errors: Inbox<ErrorMessage> = inbox(&s, "huddle/**/errors").await;
+    let committed: Inbox<CommittedPlan> = inbox(&s, "huddle/alpha/committed").await;
+    let summaries: Inbox<PosteriorSummary> = inbox(&s, "huddle/alpha/posterior").await;
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    put(&s, "huddle/alpha/utterance", "({ST(rr,B)})").await;
+    summaries.wait_for("a posterior, so that there is a best plan to commit", Duration::from_secs(10), |x| x.utterances == 1).await;
+    let journal_before = d.journal_lines("alpha");
+    for (key, what) in [("huddle/alpha/commit", "a commit request"), ("huddle/alpha/utterance", "an utterance")] {
+        s.delete(key).await.unwrap();
+        let e = errors.wait_for("the refusal", Duration::from_secs(5), |e| e.key == key).await;
+        assert_eq!(e.reason, "bad_kind", "{key}");
+        assert!(e.detail.contains("a delete") && e.detail.contains(what), "{key}: {}", e.detail);
+    }
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    assert!(committed.drain().is_empty(), "a delete committed nothing");
+    assert_eq!(d.journal_lines("alpha"), journal_before, "and journalled nothing");
+    s.close().await.unwrap();
+    d.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_repeated_commit_id_gets_the_first_answer_and_moves_no_robot_twice_even_after_a_restart() {
+    let d = Daemon::start(|_| {}).await;
+    let s = d.client().await;
+    let committed: Inbox<CommittedPlan> = inbox(&s, "huddle/alpha/committed").await;
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    let request = serde_json::json!({ "id": "c-1", "by": "ops-desk", "plan": FULL.parse::<protocol::Plan>().unwrap() }).to_string();
+    let first = commit_get(&s, "alpha", &request).await.expect("the plan is valid");
+    for _ in 0..2 {
+        assert_eq!(commit_get(&s, "alpha", &request).await.expect("the same answer"), first);
+    }
+    // A put with the same id is the same commit too.
+    put(&s, "huddle/alpha/commit", &request).await;
+    tokio::time::sleep(Duration::from_millis(500)).await;
+    let published = committed.drain();
+    assert_eq!(published.len(), 1, "published once: {published:?}");
+    assert_eq!((first.seq, first.id.as_deref(), first.by.as_deref()), (1, Some("c-1"), Some("ops-desk")));
+    let other = commit_get(&s, "alpha", &serde_json::json!({ "id": "c-2", "plan": FULL.parse::<protocol::Plan>().unwrap() }).to_string()).await.unwrap();
+    assert_eq!(other.seq, 2, "a new id is a new commit");
+    assert_eq!(d.journal_lines("alpha"), 2);
+    s.close().await.unwrap();
+
+    // Restarted on its journal, the daemon still knows c-1's answer.
+    let d = Daemon::start_on(d.stop_keeping_journal().await, |_| {}).await;
+    let s = d.client().await;
+    let committed: Inbox<CommittedPlan> = inbox(&s, "huddle/alpha/committed").await;
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    assert_eq!(commit_get(&s, "alpha", &request).await.unwrap(), first);
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    assert!(committed.drain().is_empty(), "nothing re-published after the restart");
+    assert_eq!(d.journal_lines("alpha"), 2);
+    s.close().await.unwrap();
+    d.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_journal_keeps_inputs_in_the_order_they_arrived() {
+    let d = Daemon::start(|_| {}).await;
+    let s = d.client().await;
+    let committed: Inbox<CommittedPlan> = inbox(&s, "huddle/alpha/committed").await;
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    // Utterances and commits interleaved, put back to back so that the daemon's ingest thread
+    // takes several at a time: its group commit must not reorder them.
+    let rooms = ["A", "B", "C", "D", "E", "F", "G", "H"];
+    let mut sent = Vec::new();
+    for i in 0..24 {
+        if i % 3 == 2 {
+            let id = format!("c{i}");
+            let req = serde_json::json!({ "id": id, "plan": FULL.parse::<protocol::Plan>().unwrap() });
+            put(&s, "huddle/alpha/commit", &req.to_string()).await;
+            sent.push(id);
+        } else {
+            let id = format!("u{i}");
+            let msg = serde_json::json!({ "id": id, "utterance": [[format!("ST(rr,{})", rooms[i % 8])]] });
+            put(&s, "huddle/alpha/utterance", &msg.to_string()).await;
+            sent.push(id);
+        }
+    }
+    committed.wait_for("the last commit", Duration::from_secs(10), |c| c.id.as_deref() == Some("c23")).await;
+    let journal = inferd::daemon::journal::read(d.0.journal(), &protocol::keys::MissionName::new("alpha").unwrap()).unwrap().unwrap();
+    let order: Vec<String> = journal
+        .records
+        .iter()
+        .map(|r| match r {
+            inferd::daemon::journal::Record::Utterance { id, .. } | inferd::daemon::journal::Record::Commit { id, .. } => id.clone().unwrap(),
+        })
+        .collect();
+    assert_eq!(order, sent, "journal order = arrival order");
+    // Each commit was made against every utterance that came before it.
+    for c in committed.drain() {
+        let i: usize = c.id.as_ref().unwrap()[1..].parse().unwrap();
+        assert_eq!(c.utterances, sent[..i].iter().filter(|x| x.starts_with('u')).count(), "{:?}", c.id);
+    }
+    s.close().await.unwrap();
+    d.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn what_a_client_sent_is_echoed_in_an_error_only_as_an_excerpt() {
+    let d = Daemon::start(|_| {}).await;
+    let s = d.client().await;
+    let errors: Inbox<ErrorMessage> = inbox(&s, "huddle/**/errors").await;
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    let attachment = "x".repeat(1 << 20);
+    let name = "Q".repeat(10_000);
+    s.put("huddle/alpha/utterance", format!("({{ST({name},B)}})")).attachment(attachment.as_str()).await.unwrap();
+    let e = errors.wait_for("the refusal", Duration::from_secs(10), |e| e.key == "huddle/alpha/utterance").await;
+    let source = e.source.expect("the attachment is named");
+    assert!(source.chars().count() <= 201 && source.starts_with("xxx"), "{} characters of attachment echoed", source.len());
+    assert!(e.payload.chars().count() <= 201, "{} characters of payload echoed", e.payload.len());
+    assert!(e.detail.chars().count() <= 1_001, "{} characters of detail", e.detail.len());
+    s.close().await.unwrap();
+    d.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_recording_saved_where_one_exists_goes_beside_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("ops.rrd");
+    std::fs::write(&path, b"the recording of the run before the crash").unwrap();
+    let p2 = path.clone();
+    let d = Daemon::start(move |c| c.rerun.save = Some(p2)).await;
+    let s = d.client().await;
+    put(&s, "huddle/alpha/utterance", "({ST(rr,B)})").await;
+    tokio::time::sleep(Duration::from_millis(500)).await;
+    s.close().await.unwrap();
+    d.stop().await;
+    assert_eq!(std::fs::read(&path).unwrap(), b"the recording of the run before the crash", "the old recording is intact");
+    let (_, has_footer) = read_rrd(&dir.path().join("ops-1.rrd"));
+    assert!(has_footer, "the new recording went to ops-1.rrd");
+}

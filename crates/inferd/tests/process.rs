@@ -10,6 +10,7 @@ use std::time::Duration;
 
 use common::{Proc, log_posterior, query_until, root, summaries, wait};
 use inference::model::{Model, Params, Prior};
+use protocol::messages::CommittedPlan;
 use mission::Mission;
 
 fn spawn(endpoint: &str, journal: &Path) -> Proc {
@@ -121,4 +122,219 @@ fn eval_into_a_pipe_closed_early_exits_quietly() {
     let out = eval.wait_with_output().unwrap();
     assert!(out.status.success(), "exit {}", out.status);
     assert_eq!(String::from_utf8_lossy(&out.stderr), "", "nothing on stderr");
+}
+
+/// A valid plan of the whole rescue, for commits.
+const FULL: &str = "({ST(rr,B), ST(br,G)}, {ST(rr,D), ST(br,F), ST(rm,B), ST(mech,G)}, {ST(rr,C), ST(br,E), ST(bm,F), ST(mech,D)}, \
+                    {ST(rr,A), ST(br,H), ST(rm,C), ST(mech,E)}, {ST(bm,H), ST(mech,A)})";
+
+/// Waits for a daemon's liveliness token on this client's bus.
+async fn until_alive(s: &zenoh::Session) {
+    let end = std::time::Instant::now() + Duration::from_secs(30);
+    loop {
+        let replies = s.liveliness().get("huddle/@daemons/inferd/*").timeout(Duration::from_millis(300)).await.unwrap();
+        if replies.recv_async().await.is_ok() {
+            return;
+        }
+        assert!(std::time::Instant::now() < end, "the daemon never came up");
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+}
+
+/// A commit by query: `Some(Ok)` committed, `Some(Err)` refused with a reason, `None` no answer.
+async fn commit_get(s: &zenoh::Session, mission: &str, id: &str) -> Option<Result<CommittedPlan, String>> {
+    let req = serde_json::json!({ "id": id, "by": "campaign", "plan": FULL.parse::<protocol::Plan>().unwrap() }).to_string();
+    let replies = s.get(format!("huddle/{mission}/commit")).payload(req).timeout(Duration::from_secs(10)).await.ok()?;
+    let reply = replies.recv_async().await.ok()?;
+    Some(match reply.result() {
+        Ok(sample) => Ok(serde_json::from_slice(&sample.payload().to_bytes()).expect("CommittedPlan JSON")),
+        Err(e) => Err(e.payload().try_to_string().map(|s| s.into_owned()).unwrap_or_default()),
+    })
+}
+
+/// The ids a mission's journal holds, in order.
+fn journalled_ids(journal: &Path, mission: &str) -> Vec<String> {
+    use inferd::daemon::journal::{Record, read};
+    let Some(read) = read(journal, &protocol::keys::MissionName::new(mission).unwrap()).unwrap() else { return Vec::new() };
+    read.records
+        .into_iter()
+        .filter_map(|r| match r {
+            Record::Utterance { id, .. } | Record::Commit { id, .. } => id,
+        })
+        .collect()
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn commits_sent_as_the_daemon_shuts_down_are_journalled_and_answered_or_refused_never_lost() {
+    let journal = tempfile::tempdir().unwrap();
+    let endpoint = format!("tcp/127.0.0.1:{}", bus::free_loopback_port());
+    let daemon = spawn(&endpoint, journal.path());
+    let s = Arc::new(bus::open(&bus::BusConfig::peer_connecting(&endpoint)).await.unwrap());
+    until_alive(&s).await;
+    let asks: Vec<_> = (0..20)
+        .map(|i| {
+            let s = s.clone();
+            tokio::spawn(async move { (format!("c{i}"), commit_get(&s, "lima", &format!("c{i}")).await) })
+        })
+        .collect();
+    tokio::time::sleep(Duration::from_millis(5)).await;
+    daemon.signal("-TERM");
+    let mut answered = std::collections::BTreeMap::new();
+    for a in asks {
+        let (id, got) = a.await.unwrap();
+        answered.insert(id, got);
+    }
+    let mut daemon = daemon;
+    assert!(daemon.0.wait().unwrap().success(), "a clean exit");
+    let journalled = journalled_ids(journal.path(), "lima");
+    for (id, got) in &answered {
+        let times = journalled.iter().filter(|j| *j == id).count();
+        match got {
+            Some(Ok(c)) => assert_eq!((times, c.id.as_deref()), (1, Some(id.as_str())), "{id}: answered committed, journalled once"),
+            // Refused (the daemon stopping), or never received: then it must not be journalled.
+            _ => assert_eq!(times, 0, "{id}: journalled but its sender was not told: {got:?}"),
+        }
+    }
+    assert!(answered.values().any(|g| matches!(g, Some(Ok(_)))), "some commits got through before the signal: {answered:?}");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn journal_show_prints_each_commits_audit_record() {
+    let journal = tempfile::tempdir().unwrap();
+    let endpoint = format!("tcp/127.0.0.1:{}", bus::free_loopback_port());
+    let daemon = spawn(&endpoint, journal.path());
+    let s = bus::open(&bus::BusConfig::peer_connecting(&endpoint)).await.unwrap();
+    until_alive(&s).await;
+    s.put("huddle/mike/utterance", r#"{"id":"u0","label":"U1","utterance":[["ST(rr,B)"]]}"#).await.unwrap();
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    let c = commit_get(&s, "mike", "c-77").await.unwrap().unwrap();
+    let forced = serde_json::json!({ "id": "c-78", "by": "night shift", "plan": [["ST(rm,B)"]], "force": true }).to_string();
+    s.get("huddle/mike/commit").payload(forced).await.unwrap().recv_async().await.unwrap();
+    s.close().await.unwrap();
+    daemon.stop();
+    let show = |json: bool| {
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_inferd"));
+        cmd.args(["journal", "show", "mike", "--journal", journal.path().to_str().unwrap()]);
+        if json {
+            cmd.arg("--json");
+        }
+        let out = cmd.output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let text = show(false);
+    let lines: Vec<&str> = text.lines().filter(|l| !l.starts_with("    ")).collect();
+    assert_eq!(lines.len(), 3, "{text}");
+    assert!(lines[0].contains("utterance 1 id=u0 label=U1") && lines[0].contains("({ST(rr,B)})"), "{text}");
+    assert!(lines[1].contains(&format!("COMMIT {} id=c-77 by=campaign", c.seq)) && lines[1].contains("the operator's plan, valid, against 1 utterances"), "{text}");
+    assert!(lines[2].contains("id=c-78 by=night shift") && lines[2].contains("INVALID (plan invalid: unsatisfied precondition") && lines[2].ends_with(", forced"), "{text}");
+    let records: Vec<serde_json::Value> = show(true).lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    assert_eq!(records[2]["force"], true);
+    assert_eq!(records[2]["committed"]["report"]["verdict"], "invalid", "{}", records[2]);
+    // A mission with no journal is an error that says so.
+    let out = Command::new(env!("CARGO_BIN_EXE_inferd")).args(["journal", "show", "nobody", "--journal", journal.path().to_str().unwrap()]).output().unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).starts_with("inferd: no journal for mission nobody"), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
+/// SIGKILLs at random points of streamed conversations with commits. Each round starts the
+/// daemon on the same journal and streams a new mission's conversation with a commit after
+/// every fourth utterance, while resending the previous round's mission whole under the same
+/// ids (a client unsure what landed before the crash); the kill lands anywhere in that. After
+/// every kill, for every mission so far: each acknowledged utterance (reflected in a summary)
+/// and each acknowledged commit (answered) is in the journal, and no id is there twice.
+/// `kills` rounds; the kill times come from `seed`.
+async fn crash_campaign(kills: usize, seed: u64) {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+    let mission = Mission::load(root().join("missions/rescue")).unwrap();
+    let dialogue = inference::corpus::generate(&mission, 1, 5).unwrap().remove(0).dialogue;
+    let utterances: Arc<Vec<String>> = Arc::new(
+        (0..dialogue.len())
+            .map(|i| serde_json::json!({ "id": format!("u{i}"), "utterance": dialogue.lines()[i].utterance }).to_string())
+            .collect(),
+    );
+    let journal = tempfile::tempdir().unwrap();
+    let endpoint = format!("tcp/127.0.0.1:{}", bus::free_loopback_port());
+    let s = Arc::new(bus::open(&bus::BusConfig::peer_connecting(&endpoint)).await.unwrap());
+    let (rx, _sub) = summaries(&s, "huddle/*/posterior").await;
+    // Per mission: utterances acknowledged (a prefix of the sends), commits acknowledged.
+    let mut acked: Vec<(usize, std::collections::BTreeSet<String>)> = Vec::new();
+    let (mut total_utterances, mut total_commits, mut killed_mid_stream) = (0, 0, 0);
+    let stream = |s: Arc<zenoh::Session>, m: String, utterances: Arc<Vec<String>>| {
+        tokio::spawn(async move {
+            let mut commits = Vec::new();
+            for (i, u) in utterances.iter().enumerate() {
+                if s.put(format!("huddle/{m}/utterance"), u.clone()).await.is_err() {
+                    break;
+                }
+                if i % 4 == 3
+                    && let Some(Ok(c)) = commit_get(&s, &m, &format!("c{i}")).await
+                {
+                    commits.push(c.id.unwrap_or_default());
+                }
+                tokio::time::sleep(Duration::from_millis(15)).await;
+            }
+            commits
+        })
+    };
+    for round in 0..kills {
+        let daemon = spawn(&endpoint, journal.path());
+        until_alive(&s).await;
+        let kill_after = Duration::from_millis(rng.random_range(0..700));
+        let fresh = stream(s.clone(), format!("oscar-{round}"), utterances.clone());
+        let again = (round > 0).then(|| stream(s.clone(), format!("oscar-{}", round - 1), utterances.clone()));
+        tokio::time::sleep(kill_after).await;
+        killed_mid_stream += usize::from(!fresh.is_finished());
+        daemon.signal("-KILL");
+        let mut daemon = daemon;
+        daemon.0.wait().unwrap();
+        acked.push((0, Default::default()));
+        acked[round].1.extend(fresh.await.unwrap());
+        if let Some(again) = again {
+            acked[round - 1].1.extend(again.await.unwrap());
+        }
+        for x in rx.try_iter() {
+            if let Some(r) = x.mission.strip_prefix("oscar-").and_then(|r| r.parse::<usize>().ok()).filter(|r| *r < acked.len()) {
+                acked[r].0 = acked[r].0.max(x.utterances);
+            }
+        }
+        for (r, (utterances_acked, commits_acked)) in acked.iter().enumerate() {
+            let ids = journalled_ids(journal.path(), &format!("oscar-{r}"));
+            let mut seen = std::collections::BTreeSet::new();
+            for id in &ids {
+                assert!(seen.insert(id), "after kill {round}: oscar-{r}: {id} journalled twice: {ids:?}");
+            }
+            for i in 0..*utterances_acked {
+                assert!(seen.contains(&format!("u{i}")), "after kill {round}: oscar-{r}: u{i} was reflected in a summary but is not in the journal");
+            }
+            for c in commits_acked {
+                assert!(seen.contains(c), "after kill {round}: oscar-{r}: commit {c} was answered but is not in the journal");
+            }
+        }
+    }
+    for (u, c) in &acked {
+        total_utterances += u;
+        total_commits += c.len();
+    }
+    eprintln!(
+        "{kills} kills ({killed_mid_stream} mid-stream): {total_utterances} utterances and {total_commits} commits acknowledged over {} missions, every one journalled once",
+        acked.len()
+    );
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_few_kills_at_random_points_lose_and_duplicate_nothing_acknowledged() {
+    crash_campaign(5, 20_261_216).await;
+}
+
+/// The full campaign, by hand (release build): `cargo test --release -p inferd --test process
+/// -- --ignored crash_campaign_of_a_hundred_kills --nocapture` (`HUDDLE_CRASH_KILLS`,
+/// `HUDDLE_CRASH_SEED` to change it).
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+#[ignore]
+async fn crash_campaign_of_a_hundred_kills() {
+    let kills = std::env::var("HUDDLE_CRASH_KILLS").ok().and_then(|k| k.parse().ok()).unwrap_or(100);
+    let seed = std::env::var("HUDDLE_CRASH_SEED").ok().and_then(|k| k.parse().ok()).unwrap_or(1);
+    crash_campaign(kills, seed).await;
 }

@@ -44,15 +44,38 @@ pub fn split_connect(values: &[String]) -> (Vec<String>, Vec<String>) {
     (rerun.into_iter().cloned().collect(), zenoh.into_iter().cloned().collect())
 }
 
-/// A recording stream with the requested sinks (application id `huddle`).
-pub fn open(sinks: &RerunSinks) -> Result<rerun::RecordingStream> {
+/// An open recording, and the file it is written to (see [`fresh_path`]).
+pub struct Recording {
+    pub stream: rerun::RecordingStream,
+    pub file: Option<PathBuf>,
+}
+
+/// Where a recording asked for at `path` is written: `path` itself when nothing is there, else
+/// the first free `STEM-1.EXT`, `STEM-2.EXT`, … beside it — so that a restart with the same
+/// `--save` never truncates the recording of the run before it.
+pub fn fresh_path(path: &std::path::Path) -> PathBuf {
+    if !path.exists() {
+        return path.to_path_buf();
+    }
+    let stem = path.file_stem().map_or_else(|| "recording".into(), |s| s.to_string_lossy().into_owned());
+    let ext = path.extension().map(|e| format!(".{}", e.to_string_lossy())).unwrap_or_default();
+    (1..)
+        .map(|n| path.with_file_name(format!("{stem}-{n}{ext}")))
+        .find(|p| !p.exists())
+        .expect("some numbered name is free")
+}
+
+/// A recording stream with the requested sinks (application id `huddle`). A `.rrd` file that
+/// already exists is kept: the recording goes to the next free numbered name beside it.
+pub fn open(sinks: &RerunSinks) -> Result<Recording> {
     use rerun::sink::LogSink;
     let mut builder = rerun::RecordingStreamBuilder::new("huddle");
     if let Some(id) = &sinks.recording_id {
         builder = builder.recording_id(id.clone());
     }
     let mut parts: Vec<Box<dyn LogSink>> = Vec::new();
-    if let Some(path) = &sinks.save {
+    let file = sinks.save.as_deref().map(fresh_path);
+    if let Some(path) = &file {
         parts.push(Box::new(rerun::sink::FileSink::new(path.clone()).with_context(|| format!("cannot write {}", path.display()))?));
     }
     if let Some(url) = &sinks.connect {
@@ -66,5 +89,25 @@ pub fn open(sinks: &RerunSinks) -> Result<rerun::RecordingStream> {
                 .context("cannot serve rerun gRPC")?,
         ));
     }
-    builder.set_sinks(parts).context("cannot open the rerun recording")
+    let stream = builder.set_sinks(parts).context("cannot open the rerun recording")?;
+    Ok(Recording { stream, file })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_existing_recording_is_never_overwritten() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("huddle.rrd");
+        assert_eq!(fresh_path(&path), path);
+        std::fs::write(&path, b"the run before").unwrap();
+        assert_eq!(fresh_path(&path), dir.path().join("huddle-1.rrd"));
+        std::fs::write(dir.path().join("huddle-1.rrd"), b"and the one before that").unwrap();
+        assert_eq!(fresh_path(&path), dir.path().join("huddle-2.rrd"));
+        let bare = dir.path().join("noext");
+        std::fs::write(&bare, b"x").unwrap();
+        assert_eq!(fresh_path(&bare), dir.path().join("noext-1"));
+    }
 }

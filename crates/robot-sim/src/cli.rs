@@ -260,7 +260,17 @@ async fn run_cmd(a: RunArgs, shutdown: impl Future<Output = ()>, out: &mut (impl
     let name = a.name.clone().unwrap_or_else(|| mission.name().to_string());
     let name = MissionName::new(&name).map_err(|e| anyhow!("{e}"))?;
     let sinks = a.sinks();
-    let rec = if sinks.any() { Some(recording::open(&sinks)?) } else { None };
+    let rec = if sinks.any() {
+        let opened = recording::open(&sinks)?;
+        if let (Some(asked), Some(file)) = (&sinks.save, &opened.file)
+            && asked != file
+        {
+            eprintln!("robot-sim: {} exists; recording to {} instead", asked.display(), file.display());
+        }
+        Some(opened.stream)
+    } else {
+        None
+    };
     if let Some(path) = &a.plan {
         let (plan, seq) = load_plan(&mission, path)?;
         let mut report = simulate(&mission, name.as_str(), &plan, a.sim_config(), rec, None, |_| {})?;

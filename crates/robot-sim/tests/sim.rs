@@ -122,7 +122,7 @@ fn the_recording_has_the_scene_on_the_simulation_timeline() {
     let m = mission();
     let steps = resolve(&m, &"({ST(rr,B)}, {ST(rm,B)})".parse().unwrap()).unwrap();
     let sinks = recording::RerunSinks { save: Some(path.clone()), ..Default::default() };
-    let rec = recording::open(&sinks).unwrap();
+    let rec = recording::open(&sinks).unwrap().stream;
     simulate(&m, "rescue", &steps, SimConfig::default(), Some(rec), None, |_| {}).unwrap();
     use recording::rerun::external::re_log_encoding::DecoderApp;
     use recording::rerun::log::{Chunk, LogMsg};

@@ -12,6 +12,7 @@ use std::io::{BufRead, BufReader, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
 use protocol::keys::MissionName;
+use protocol::messages::CommittedPlan;
 use protocol::{Plan, Utterance};
 use serde::{Deserialize, Serialize};
 
@@ -31,8 +32,29 @@ pub enum Record {
         utterance: Utterance,
         at_unix_ms: u64,
     },
-    /// A plan committed to the robots (kept so the commit count survives a restart).
-    Commit { seq: u64, plan: Plan, at_unix_ms: u64 },
+    /// A plan committed to the robots: the audit trail of what was sent to them, by whom, and
+    /// what the validator said. `committed` is the answer the sender got, kept so that a repeat
+    /// of the same commit id — after a restart too — gets it back instead of a second commit.
+    /// (Records written before these fields existed hold only `seq`, `plan` and the time.)
+    Commit {
+        seq: u64,
+        plan: Plan,
+        at_unix_ms: u64,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        id: Option<String>,
+        /// Who committed: the request's `by` (Zenoh 1.10 does not expose the authenticated user
+        /// of a sample or query to the receiver; a router's ACL decides who may commit at all).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        principal: Option<String>,
+        /// The sample's attachment, when the sender gave one (bounded like every echo).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        attachment: Option<String>,
+        /// Committed although the validator rejected it.
+        #[serde(default)]
+        force: bool,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        committed: Option<Box<CommittedPlan>>,
+    },
 }
 
 /// What replay found for one mission.
@@ -149,7 +171,20 @@ impl Record {
     }
 }
 
-fn replay_file(path: &Path) -> std::io::Result<Replayed> {
+/// Reads a mission's journal in `dir` without changing it (a torn tail is reported, not cut
+/// off): for looking at a journal a daemon may be writing. `None` if there is none.
+pub fn read(dir: &Path, mission: &MissionName) -> std::io::Result<Option<Replayed>> {
+    let path = file_of(dir, mission);
+    if !path.exists() {
+        return Ok(None);
+    }
+    let (records, good_end) = read_records(&path)?;
+    let len = std::fs::metadata(&path)?.len();
+    Ok(Some(Replayed { records, dropped_bytes: len.saturating_sub(good_end) }))
+}
+
+/// The intact records of a journal file, and the length of the intact prefix.
+fn read_records(path: &Path) -> std::io::Result<(Vec<Record>, u64)> {
     let mut reader = BufReader::new(File::open(path)?);
     let mut records = Vec::new();
     let mut good_end = 0u64;
@@ -168,6 +203,11 @@ fn replay_file(path: &Path) -> std::io::Result<Replayed> {
             None => break,
         }
     }
+    Ok((records, good_end))
+}
+
+fn replay_file(path: &Path) -> std::io::Result<Replayed> {
+    let (records, good_end) = read_records(path)?;
     let len = std::fs::metadata(path)?.len();
     let dropped = len - good_end;
     if dropped > 0 {

@@ -33,7 +33,7 @@ use protocol::keys::{self, MissionName, Topic};
 use protocol::messages::{CommitRequest, CommittedPlan, ErrorMessage, PlanSource, UtteranceMessage};
 use validator::{ActionCall, StepPlan};
 use zenoh::bytes::Encoding;
-use zenoh::sample::Locality;
+use zenoh::sample::{Locality, SampleKind};
 
 use self::journal::{Journal, Record};
 use self::live::{Live, SamplingSettings};
@@ -116,6 +116,19 @@ fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
     m.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
 }
 
+/// Characters of a client's text (payload, attachment, key) an error or a record echoes.
+const ECHO_LIMIT: usize = 200;
+/// Characters of an error's detail (which may quote the client's text).
+const DETAIL_LIMIT: usize = 1_000;
+
+/// The first `limit` characters of `s`, with `…` when cut.
+fn excerpt(s: &str, limit: usize) -> String {
+    match s.char_indices().nth(limit) {
+        Some((at, _)) => format!("{}…", &s[..at]),
+        None => s.to_string(),
+    }
+}
+
 fn now_ms() -> u64 {
     SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_millis() as u64)
 }
@@ -155,13 +168,23 @@ struct Admission {
     utterances: usize,
     seen_ids: HashSet<String>,
     commits: u64,
+    /// What each commit id was answered with: a repeat gets the same answer, not a new commit.
+    commit_ids: HashMap<String, CommittedPlan>,
     /// When it last took an input: the mission idle longest is the one unloaded.
     last_input: Instant,
 }
 
 impl Admission {
     fn new(mission: Arc<Mission>) -> Admission {
-        Admission { mission, universe: HashSet::new(), utterances: 0, seen_ids: HashSet::new(), commits: 0, last_input: Instant::now() }
+        Admission {
+            mission,
+            universe: HashSet::new(),
+            utterances: 0,
+            seen_ids: HashSet::new(),
+            commits: 0,
+            commit_ids: HashMap::new(),
+            last_input: Instant::now(),
+        }
     }
 
     /// The new universe elements an utterance brings, or why it does not fit the mission.
@@ -309,12 +332,14 @@ impl Shared {
     }
 
     fn error(&self, key: &str, mission: Option<&MissionName>, reason: &str, detail: String, payload: &[u8], source: Option<String>) -> ErrorMessage {
+        // Everything a client sent that an error echoes is cut to an excerpt: an error must
+        // not cost more than the input that caused it.
         let e = ErrorMessage {
-            key: key.to_string(),
+            key: excerpt(key, ECHO_LIMIT),
             reason: reason.to_string(),
-            detail,
-            source,
-            payload: String::from_utf8_lossy(&payload[..payload.len().min(200)]).into_owned(),
+            detail: excerpt(&detail, DETAIL_LIMIT),
+            source: source.map(|s| excerpt(&s, ECHO_LIMIT)),
+            payload: excerpt(&String::from_utf8_lossy(&payload[..payload.len().min(4 * ECHO_LIMIT)]), ECHO_LIMIT),
             at_unix_ms: now_ms(),
         };
         let to = match mission {
@@ -392,7 +417,12 @@ fn resume(shared: &Shared, name: &MissionName, handle: &MissionHandle, adm: &mut
                 }
                 handle.inbox.lock_robust().push((utterance, id));
             }
-            Record::Commit { seq, .. } => adm.commits = adm.commits.max(seq),
+            Record::Commit { seq, id, committed, .. } => {
+                adm.commits = adm.commits.max(seq);
+                if let (Some(id), Some(c)) = (id, committed) {
+                    adm.commit_ids.insert(id, *c);
+                }
+            }
         }
     }
     // Idle since its last journalled input, not since it was read back: the idle-longest order
@@ -578,8 +608,8 @@ pub async fn run(config: Config, shutdown: impl Future<Output = ()>) -> Result<(
             Ok(sample) = subscriber.recv_async() => {
                 let key = sample.key_expr().as_str().to_string();
                 let payload = sample.payload().to_bytes().into_owned();
-                let source = sample.attachment().and_then(|a| a.try_to_string().ok().map(|s| s.into_owned()));
-                route(&shared, &in_tx, key, payload, source, None);
+                let source = sample.attachment().and_then(|a| a.try_to_string().ok().map(|s| excerpt(&s, ECHO_LIMIT)));
+                route(&shared, &in_tx, key, sample.kind(), payload, source, None);
             }
             Ok(query) = plan_queries.recv_async() => {
                 let key = query.key_expr().as_str().to_string();
@@ -627,22 +657,22 @@ pub async fn run(config: Config, shutdown: impl Future<Output = ()>) -> Result<(
                     eprintln!("inferd: cannot reply to {key}: {e}");
                 }
             }
-            Ok(query) = commit_queries.recv_async() => {
-                let key = query.key_expr().as_str().to_string();
-                let payload = query.payload().map(|p| p.to_bytes().into_owned()).unwrap_or_default();
-                let (tx, rx) = tokio::sync::oneshot::channel();
-                route(&shared, &in_tx, key.clone(), payload, None, Some(tx));
-                let answer = rx.await;
-                let sent = match answer {
-                    Ok(Ok(c)) => query.reply(query.key_expr().clone(), serde_json::to_vec(&c)?).encoding(Encoding::APPLICATION_JSON).await,
-                    Ok(Err(e)) => query.reply_err(serde_json::to_vec(&e)?).encoding(Encoding::APPLICATION_JSON).await,
-                    Err(_) => query.reply_err("the daemon is shutting down").await,
-                };
-                if let Err(e) = sent {
-                    eprintln!("inferd: cannot reply to {key}: {e}");
-                }
-            }
+            Ok(query) = commit_queries.recv_async() => answer_commit(&shared, &in_tx, query).await?,
         }
+    }
+
+    // Drain: what was received before the signal — waiting in the subscriber's and the commit
+    // queryable's queues — is handled as if no signal had come, so every commit a sender could
+    // think delivered is journalled and answered (or refused with a reason). What arrives after
+    // this finds the keys undeclared: the sender gets no reply, never a silent loss.
+    while let Ok(Some(sample)) = subscriber.try_recv() {
+        let key = sample.key_expr().as_str().to_string();
+        let payload = sample.payload().to_bytes().into_owned();
+        let source = sample.attachment().and_then(|a| a.try_to_string().ok().map(|s| excerpt(&s, ECHO_LIMIT)));
+        route(&shared, &in_tx, key, sample.kind(), payload, source, None);
+    }
+    while let Ok(Some(query)) = commit_queries.try_recv() {
+        answer_commit(&shared, &in_tx, query).await?;
     }
 
     // Shut down: no more input, stop sampling, let the ingest thread finish what it holds
@@ -670,6 +700,26 @@ pub async fn run(config: Config, shutdown: impl Future<Output = ()>) -> Result<(
     Ok(())
 }
 
+/// Hands a commit query to the ingest thread and replies with its answer.
+async fn answer_commit(shared: &Shared, in_tx: &std::sync::mpsc::Sender<Inbound>, query: zenoh::query::Query) -> Result<()> {
+    let key = query.key_expr().as_str().to_string();
+    let payload = query.payload().map(|p| p.to_bytes().into_owned()).unwrap_or_default();
+    let source = query.attachment().and_then(|a| a.try_to_string().ok().map(|s| excerpt(&s, ECHO_LIMIT)));
+    let (tx, rx) = tokio::sync::oneshot::channel();
+    route(shared, in_tx, key.clone(), SampleKind::Put, payload, source, Some(tx));
+    let sent = match rx.await {
+        Ok(Ok(c)) => query.reply(query.key_expr().clone(), serde_json::to_vec(&c)?).encoding(Encoding::APPLICATION_JSON).await,
+        Ok(Err(e)) => query.reply_err(serde_json::to_vec(&e)?).encoding(Encoding::APPLICATION_JSON).await,
+        // Routed with no answer: a key that names no commit (answered on `errors`), or an
+        // ingest thread that is gone.
+        Err(_) => query.reply_err("the daemon is shutting down: the commit was not taken").await,
+    };
+    if let Err(e) = sent {
+        eprintln!("inferd: cannot reply to {key}: {e}");
+    }
+    Ok(())
+}
+
 /// Why a plan query for a mission finds no summary in memory: its reason and detail.
 fn why_no_summary(shared: &Shared, m: &MissionName) -> (&'static str, String) {
     let unloaded = !shared.missions.lock_robust().contains_key(m) && journal::file_of(&shared.config.journal, m).exists();
@@ -682,23 +732,31 @@ fn why_no_summary(shared: &Shared, m: &MissionName) -> (&'static str, String) {
 
 /// Sorts an input by its key: utterances and commits go to the ingest thread; the daemon's
 /// own output topics (from other daemons) are not inputs; anything else is an error.
+#[allow(clippy::too_many_arguments)]
 fn route(
     shared: &Shared,
     in_tx: &std::sync::mpsc::Sender<Inbound>,
     key: String,
+    kind: SampleKind,
     payload: Vec<u8>,
     source: Option<String>,
     reply: Option<tokio::sync::oneshot::Sender<Result<CommittedPlan, ErrorMessage>>>,
 ) {
-    let bad = |detail: String, mission: Option<&MissionName>| {
-        
-        shared.error(&key, mission, "bad_key", detail, &payload, source.clone())
-    };
+    let bad = |detail: String, mission: Option<&MissionName>| shared.error(&key, mission, "bad_key", detail, &payload, source.clone());
     if zenoh::key_expr::nonwild_keyexpr::new(key.as_str()).is_err() {
         let e = bad(format!("`{key}` is a wildcard key expression; put on one mission's key"), None);
         if let Some(r) = reply {
             let _ = r.send(Err(e));
         }
+        return;
+    }
+    // Only a put is an input: a delete's empty payload must not read as "commit the best plan".
+    if kind != SampleKind::Put
+        && let Ok((mission, topic @ (Topic::Utterance | Topic::Commit))) = keys::parse(&key)
+    {
+        let what = if topic == Topic::Utterance { "an utterance" } else { "a commit request" };
+        let detail = format!("a delete on `{key}` is not an input: put {what} instead");
+        shared.error(&key, Some(&mission), "bad_kind", detail, &payload, source);
         return;
     }
     match keys::parse(&key) {
@@ -744,7 +802,6 @@ fn ingest_loop(
             }
         }
         let mut staged: Vec<Staged> = Vec::new();
-        let mut commits = Vec::new();
         for m in batch {
             match m {
                 Inbound::Utterance { key, mission, payload, source } => {
@@ -752,54 +809,63 @@ fn ingest_loop(
                         staged.push(s);
                     }
                 }
-                c @ Inbound::Commit { .. } => commits.push(c),
-            }
-        }
-        // Journal, mission by mission (records in arrival order within a mission).
-        let mut by_mission: Vec<(MissionName, Vec<Record>)> = Vec::new();
-        let mut next_seq: HashMap<MissionName, u64> = HashMap::new();
-        for s in &staged {
-            let seq = next_seq.entry(s.mission.clone()).or_insert_with(|| ingest.admissions[&s.mission].utterances as u64);
-            *seq += 1;
-            let rec = Record::Utterance {
-                seq: *seq,
-                id: s.msg.id.clone(),
-                label: s.msg.label.clone(),
-                speaker: s.msg.speaker.clone(),
-                utterance: s.msg.utterance.clone(),
-                at_unix_ms: now_ms(),
-            };
-            match by_mission.iter_mut().find(|(m, _)| *m == s.mission) {
-                Some((_, v)) => v.push(rec),
-                None => by_mission.push((s.mission.clone(), vec![rec])),
-            }
-        }
-        let mut failed: HashSet<MissionName> = HashSet::new();
-        for (m, records) in &by_mission {
-            if let Err(e) = ingest.journal.append(m, records) {
-                failed.insert(m.clone());
-                for s in staged.iter().filter(|s| s.mission == *m) {
-                    shared.error(&s.key, Some(m), "journal", format!("cannot journal the utterance, so it was not accepted: {e}"), &s.payload, s.source.clone());
+                Inbound::Commit { key, mission, payload, source, reply } => {
+                    // What arrived before the commit is journalled (and applied) before it: the
+                    // journal's order is the order of arrival, and a commit is made against
+                    // every utterance that came first.
+                    journal_utterances(shared, &mut ingest, std::mem::take(&mut staged));
+                    let result = commit(shared, &mut ingest, &key, &mission, &payload, source);
+                    if let Some(r) = reply {
+                        let _ = r.send(result);
+                    }
                 }
             }
         }
-        // What is on disk goes to its mission's inbox, in order.
-        for s in staged.into_iter().filter(|s| !failed.contains(&s.mission)) {
-            let adm = ingest.admissions.get_mut(&s.mission).expect("staged missions are admitted");
-            adm.admit(&s.msg.utterance, s.msg.id.as_deref());
-            let n = adm.utterances;
-            s.handle.inbox.lock_robust().push((s.msg.utterance.clone(), s.msg.id.clone()));
-            shared.enqueue(&s.mission, Need::Fresh);
-            shared.record(RecEvent::Utterance { mission: s.mission.to_string(), n, label: s.msg.label.clone(), text: s.msg.utterance.to_string() });
+        journal_utterances(shared, &mut ingest, staged);
+    }
+}
+
+/// Journals staged utterances, one fsync per mission, and hands what is on disk to the
+/// missions' inboxes in order; those that cannot be journalled are refused.
+fn journal_utterances(shared: &Shared, ingest: &mut Ingest, staged: Vec<Staged>) {
+    if staged.is_empty() {
+        return;
+    }
+    let mut by_mission: Vec<(MissionName, Vec<Record>)> = Vec::new();
+    let mut next_seq: HashMap<MissionName, u64> = HashMap::new();
+    for s in &staged {
+        let seq = next_seq.entry(s.mission.clone()).or_insert_with(|| ingest.admissions[&s.mission].utterances as u64);
+        *seq += 1;
+        let rec = Record::Utterance {
+            seq: *seq,
+            id: s.msg.id.clone(),
+            label: s.msg.label.clone(),
+            speaker: s.msg.speaker.clone(),
+            utterance: s.msg.utterance.clone(),
+            at_unix_ms: now_ms(),
+        };
+        match by_mission.iter_mut().find(|(m, _)| *m == s.mission) {
+            Some((_, v)) => v.push(rec),
+            None => by_mission.push((s.mission.clone(), vec![rec])),
         }
-        for c in commits {
-            if let Inbound::Commit { key, mission, payload, source, reply } = c {
-                let result = commit(shared, &mut ingest, &key, &mission, &payload, source);
-                if let Some(r) = reply {
-                    let _ = r.send(result);
-                }
+    }
+    let mut failed: HashSet<MissionName> = HashSet::new();
+    for (m, records) in &by_mission {
+        if let Err(e) = ingest.journal.append(m, records) {
+            failed.insert(m.clone());
+            for s in staged.iter().filter(|s| s.mission == *m) {
+                shared.error(&s.key, Some(m), "journal", format!("cannot journal the utterance, so it was not accepted: {e}"), &s.payload, s.source.clone());
             }
         }
+    }
+    // What is on disk goes to its mission's inbox, in order.
+    for s in staged.into_iter().filter(|s| !failed.contains(&s.mission)) {
+        let adm = ingest.admissions.get_mut(&s.mission).expect("staged missions are admitted");
+        adm.admit(&s.msg.utterance, s.msg.id.as_deref());
+        let n = adm.utterances;
+        s.handle.inbox.lock_robust().push((s.msg.utterance.clone(), s.msg.id.clone()));
+        shared.enqueue(&s.mission, Need::Fresh);
+        shared.record(RecEvent::Utterance { mission: s.mission.to_string(), n, label: s.msg.label.clone(), text: s.msg.utterance.to_string() });
     }
 }
 
@@ -892,6 +958,11 @@ fn commit(
         Err((reason, detail)) => return err(&reason, detail),
     };
     adm.last_input = Instant::now();
+    // A commit id already answered (a client retrying after a reconnect, or after this daemon
+    // restarted) gets the same answer: the robots are not sent the plan again.
+    if let Some(done) = req.id.as_ref().and_then(|id| adm.commit_ids.get(id)) {
+        return Ok(done.clone());
+    }
     let latest = handle.latest.lock_robust().as_ref().map(|s| (s.plan.clone(), s.utterances));
     let (plan, plan_source, utterances) = match (&req.plan, latest) {
         (Some(p), _) => (p.clone(), PlanSource::Operator, adm.utterances),
@@ -921,17 +992,11 @@ fn commit(
     }
     let seq = adm.commits + 1;
     let at = now_ms();
-    if let Err(e) = ingest.journal.append(mission, &[Record::Commit { seq, plan: plan.clone(), at_unix_ms: at }]) {
-        return err("journal", format!("cannot journal the commit, so it was not made: {e}"));
-    }
-    if let Some(adm) = ingest.admissions.get_mut(mission) {
-        adm.commits = seq;
-    }
     let committed = CommittedPlan {
         mission: mission.to_string(),
         seq,
         id: req.id.clone(),
-        by: req.by.clone(),
+        by: req.by.as_ref().map(|b| excerpt(b, ECHO_LIMIT)),
         source: plan_source,
         plan: plan.clone(),
         actions: steps.iter().map(|s| s.iter().map(ToString::to_string).collect()).collect(),
@@ -939,6 +1004,25 @@ fn commit(
         utterances,
         committed_at_unix_ms: at,
     };
+    let record = Record::Commit {
+        seq,
+        plan,
+        at_unix_ms: at,
+        id: req.id.clone(),
+        principal: committed.by.clone(),
+        attachment: source.clone(),
+        force: req.force,
+        committed: Some(Box::new(committed.clone())),
+    };
+    if let Err(e) = ingest.journal.append(mission, &[record]) {
+        return err("journal", format!("cannot journal the commit, so it was not made: {e}"));
+    }
+    if let Some(adm) = ingest.admissions.get_mut(mission) {
+        adm.commits = seq;
+        if let Some(id) = &req.id {
+            adm.commit_ids.insert(id.clone(), committed.clone());
+        }
+    }
     let gantt = Gantt::of(&committed.plan, &committed.actions, &lane_order(&handle.mission));
     shared.put(mission.key(Topic::Committed), &committed);
     shared.record(RecEvent::Committed { mission: mission.to_string(), committed: Box::new(committed.clone()), gantt });

@@ -121,7 +121,15 @@ impl Recorder {
     pub fn start(sinks: &RerunSinks, existing: Option<rerun::RecordingStream>) -> Result<Option<Recorder>> {
         let rec = match existing {
             Some(rec) => rec,
-            None if sinks.any() => recording::open(sinks)?,
+            None if sinks.any() => {
+                let opened = recording::open(sinks)?;
+                if let (Some(asked), Some(file)) = (&sinks.save, &opened.file)
+                    && asked != file
+                {
+                    eprintln!("inferd: {} exists; recording to {} instead", asked.display(), file.display());
+                }
+                opened.stream
+            }
             None => return Ok(None),
         };
         let (tx, rx) = mpsc::channel::<RecEvent>();
