@@ -11,7 +11,7 @@ use protocol::Dialogue;
 
 use inference::corpus;
 use inference::eval::{self, Condition};
-use inference::model::{Model, Params, Wildcard};
+use inference::model::{Model, ModelKind, Params, Wildcard};
 use inference::sampler::{self, SamplerKind, Schedule, Starts};
 use inference::summary::summarize;
 
@@ -30,6 +30,8 @@ pub enum Command {
     Corpus(CorpusArgs),
     /// Evaluate a sampler on a corpus under the paper's four conditions.
     Eval(EvalArgs),
+    /// Fit a model's constants on the training sessions of corpora (JSON lines).
+    Fit(FitArgs),
     /// Measure sampler speed (JSON lines).
     Bench(BenchArgs),
     /// Run the live daemon: utterances in over Zenoh, posteriors out over Zenoh and to Rerun.
@@ -183,15 +185,29 @@ pub struct SamplingArgs {
     /// Multiplies the number of MH steps (the paper's schedule is 1.2 M, `--budget 1`).
     #[arg(long, default_value_t = 1.0)]
     pub budget: f64,
+    /// The model of the conversation: `mixture` (an utterance may speak of an alternative the
+    /// team later drops, not of the final plan; the default) or `paper` (the seed paper's,
+    /// exactly; the default with `--sampler paper`). The constants below default to the model's
+    /// own, fitted on training sessions.
+    #[arg(long, value_parser = model_kind())]
+    pub model: Option<ModelKind>,
     /// w_p: probability that a mention comes from its own step.
-    #[arg(long, default_value_t = Params::default().w_p)]
-    pub w_p: f64,
+    #[arg(long)]
+    pub w_p: Option<f64>,
     /// α: log prior weight of a valid plan.
-    #[arg(long, default_value_t = Params::default().alpha)]
-    pub alpha: f64,
+    #[arg(long)]
+    pub alpha: Option<f64>,
     /// β: log weight of an utterance's order agreeing with the plan.
-    #[arg(long, default_value_t = Params::default().beta)]
-    pub beta: f64,
+    #[arg(long)]
+    pub beta: Option<f64>,
+    /// Mixture model: log-odds that the first and the last utterance speak of the final plan.
+    #[arg(long)]
+    pub relevance_first: Option<f64>,
+    #[arg(long)]
+    pub relevance_last: Option<f64>,
+    /// Mixture model: log prior weight of each step of a plan.
+    #[arg(long)]
+    pub step_weight: Option<f64>,
     /// How a wildcard mention counts a step holding several of its groundings: summed, as the
     /// paper (default), or once.
     #[arg(long, default_value = "sum", value_parser = wildcard())]
@@ -216,6 +232,11 @@ pub struct SamplingArgs {
     pub classic_moves: bool,
 }
 
+fn model_kind() -> impl clap::builder::TypedValueParser<Value = ModelKind> {
+    use clap::builder::TypedValueParser as _;
+    clap::builder::PossibleValuesParser::new(ModelKind::ALL.map(ModelKind::name)).map(|s| s.parse::<ModelKind>().expect("one of the listed names"))
+}
+
 fn wildcard() -> impl clap::builder::TypedValueParser<Value = Wildcard> {
     use clap::builder::TypedValueParser as _;
     clap::builder::PossibleValuesParser::new(["sum", "once"]).map(|s| if s == "once" { Wildcard::Once } else { Wildcard::Sum })
@@ -229,7 +250,36 @@ fn starts() -> impl clap::builder::TypedValueParser<Value = Starts> {
 
 impl SamplingArgs {
     pub fn params(&self) -> Params {
-        Params { w_p: self.w_p, alpha: self.alpha, beta: self.beta, wildcard: self.wildcard }
+        let model = self.model();
+        let d = Params::of(model);
+        Params {
+            w_p: self.w_p.unwrap_or(d.w_p),
+            alpha: self.alpha.unwrap_or(d.alpha),
+            beta: self.beta.unwrap_or(d.beta),
+            wildcard: self.wildcard,
+            model,
+            relevance_first: self.relevance_first.unwrap_or(d.relevance_first),
+            relevance_last: self.relevance_last.unwrap_or(d.relevance_last),
+            step_weight: self.step_weight.unwrap_or(d.step_weight),
+        }
+    }
+
+    /// The model asked for; without one, the default, or the paper's for the paper sampler.
+    pub fn model(&self) -> ModelKind {
+        match (self.model, self.sampler) {
+            (Some(m), _) => m,
+            (None, SamplerKind::Paper) => ModelKind::Paper,
+            (None, _) => ModelKind::default(),
+        }
+    }
+
+    /// The paper sampler samples the paper's model only (its latent steps have no place for the
+    /// mixture's alternatives).
+    pub fn check(&self) -> Result<()> {
+        if self.sampler == SamplerKind::Paper && self.model() != ModelKind::Paper {
+            bail!("--sampler paper samples the paper's model only, not --model {}", self.model());
+        }
+        Ok(())
     }
 
     pub fn schedule(&self) -> Schedule {
@@ -266,6 +316,10 @@ pub struct InferArgs {
 pub struct CorpusArgs {
     #[arg(long, default_value = "missions/rescue")]
     pub mission: PathBuf,
+    /// Which generator: `paper` (the rescue scenario, modelled on the seed paper's excerpts;
+    /// the default) or `teams` (any mission; revisions, rejections, summaries).
+    #[arg(long, default_value = "paper", value_parser = clap::builder::PossibleValuesParser::new(["paper", "teams"]))]
+    pub generator: String,
     /// How many sessions.
     #[arg(long, default_value_t = 23)]
     pub sessions: usize,
@@ -286,12 +340,40 @@ pub struct EvalArgs {
     /// Conditions to run (default: the paper's four).
     #[arg(long, value_delimiter = ',')]
     pub conditions: Vec<String>,
+    /// Only the sessions of this split (`train` or `test`; default: all).
+    #[arg(long)]
+    pub split: Option<corpus::Split>,
     /// One JSON line per session and condition instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// Only the model asked for, without the paper's beside it.
+    #[arg(long)]
+    pub alone: bool,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    #[command(flatten)]
+    pub sampling: SamplingArgs,
+}
+
+#[derive(Args, Debug)]
+pub struct FitArgs {
+    /// Corpus directories made by `inferd corpus`; each one's mission is looked up by name
+    /// under --missions-root. Only their training sessions are used.
+    #[arg(long, required = true)]
+    pub corpus: Vec<PathBuf>,
+    #[arg(long, default_value = "missions")]
+    pub missions_root: PathBuf,
+    /// Conditions scored (default: pddl and none).
+    #[arg(long, value_delimiter = ',', default_value = "pddl,none")]
+    pub conditions: Vec<String>,
+    /// Passes of coordinate ascent over the grid.
+    #[arg(long, default_value_t = 2)]
+    pub passes: usize,
+    /// Only these constants (default: every one of the grid: step_weight, relevance_last,
+    /// relevance_first, w_p, beta, alpha).
+    #[arg(long, value_delimiter = ',')]
+    pub axes: Vec<String>,
     #[command(flatten)]
     pub sampling: SamplingArgs,
 }
@@ -344,6 +426,7 @@ pub fn run(cli: Cli, out: &mut impl Write) -> Result<()> {
         Command::Infer(a) => infer(a, out),
         Command::Corpus(a) => corpus_cmd(a, out),
         Command::Eval(a) => eval_cmd(a, out),
+        Command::Fit(a) => fit_cmd(a, out),
         Command::Bench(a) => bench(a, out),
         Command::Run(a) => {
             let config = a.config()?;
@@ -399,6 +482,7 @@ pub fn build_model(mission: &Arc<Mission>, dialogue: &Dialogue, condition: &Cond
 }
 
 fn infer(a: InferArgs, out: &mut impl Write) -> Result<()> {
+    a.sampling.check()?;
     let mission = load_mission(&a.mission)?;
     let dialogue = load_dialogue(&a.dialogue)?;
     if dialogue.is_empty() {
@@ -418,13 +502,14 @@ fn infer(a: InferArgs, out: &mut impl Write) -> Result<()> {
 
 fn corpus_cmd(a: CorpusArgs, out: &mut impl Write) -> Result<()> {
     let mission = load_mission(&a.mission)?;
-    let sessions = corpus::generate(&mission, a.sessions, a.seed).map_err(anyhow::Error::msg)?;
+    let generator = if a.generator == "teams" { corpus::Generator::Teams } else { corpus::Generator::Paper };
+    let sessions = generator.generate(&mission, a.sessions, a.seed).map_err(anyhow::Error::msg)?;
     corpus::write(&a.out, &sessions, mission.name(), a.seed).with_context(|| format!("cannot write {}", a.out.display()))?;
     // Report the corpus's shape, for comparison with the paper's 19% of discussed
     // predicates absent from the final plan.
     let mut absent = Vec::new();
     for s in &sessions {
-        let model = build_model(&mission, &s.dialogue, &Condition::NoPddl, Params::default(), &a.out)?;
+        let model = build_model(&mission, &s.dialogue, &Condition::NoPddl, Params::paper(), &a.out)?;
         let truth: std::collections::BTreeSet<_> = s
             .truth
             .steps()
@@ -448,8 +533,12 @@ fn corpus_cmd(a: CorpusArgs, out: &mut impl Write) -> Result<()> {
 }
 
 fn eval_cmd(a: EvalArgs, out: &mut impl Write) -> Result<()> {
+    a.sampling.check()?;
     let mission = load_mission(&a.mission)?;
-    let (_, sessions) = corpus::read(&a.corpus).map_err(anyhow::Error::msg)?;
+    let (_, all) = corpus::read(&a.corpus).map_err(anyhow::Error::msg)?;
+    // Each session keeps its index in the whole corpus, which seeds its runs: a session gets
+    // the same result whichever split is asked for.
+    let sessions: Vec<(usize, corpus::Session)> = all.into_iter().enumerate().filter(|(_, s)| a.split.is_none_or(|x| s.split == x)).collect();
     let conditions: Vec<Condition> = if a.conditions.is_empty() {
         Condition::paper()
     } else {
@@ -465,26 +554,67 @@ fn eval_cmd(a: EvalArgs, out: &mut impl Write) -> Result<()> {
                 .progress_chars("=> "),
         )
     };
-    let mut rows = Vec::new();
-    for (ci, condition) in conditions.iter().enumerate() {
-        bar.set_message(condition.to_string());
-        let mut outcomes = Vec::new();
-        for (si, session) in sessions.iter().enumerate() {
-            let seed = a.sampling.seed.wrapping_mul(1_000_003).wrapping_add((ci * 10_000 + si) as u64);
-            let o = eval::evaluate(&mission, session, condition, a.sampling.sampler, &schedule, a.sampling.params(), seed)
-                .map_err(anyhow::Error::msg)?;
-            if a.json {
-                writeln!(out, "{}", serde_json::to_string(&o)?)?;
+    // The model asked for, and the paper's beside it on the same sessions and seeds.
+    let params = a.sampling.params();
+    let mut models = vec![params];
+    if !a.alone && params.model != ModelKind::Paper {
+        models.insert(0, Params::paper());
+    }
+    bar.set_length((models.len() * sessions.len() * conditions.len()) as u64);
+    let mut tables = Vec::new();
+    for params in models {
+        let mut rows = Vec::new();
+        for (ci, condition) in conditions.iter().enumerate() {
+            bar.set_message(format!("{} {condition}", params.model));
+            let mut outcomes = Vec::new();
+            for (si, session) in sessions.iter().map(|(i, s)| (*i, s)) {
+                let seed = a.sampling.seed.wrapping_mul(1_000_003).wrapping_add((ci * 10_000 + si) as u64);
+                let o = eval::evaluate(&mission, session, condition, a.sampling.sampler, &schedule, params, seed).map_err(anyhow::Error::msg)?;
+                if a.json {
+                    writeln!(out, "{}", serde_json::to_string(&o)?)?;
+                }
+                outcomes.push(o);
+                bar.inc(1);
             }
-            outcomes.push(o);
-            bar.inc(1);
+            rows.push((condition.clone(), outcomes));
         }
-        rows.push((condition.clone(), outcomes));
+        tables.push(rows);
     }
     bar.finish_and_clear();
     if !a.json {
-        write!(out, "{}", eval::table(a.sampling.sampler, sessions.len(), &rows))?;
+        let rows = tables.last().expect("one model at least");
+        write!(out, "model: {}, ", params.model)?;
+        write!(out, "{}", eval::table(a.sampling.sampler, sessions.len(), rows))?;
+        if let [before, after] = tables.as_slice() {
+            write!(out, "{}", eval::side_by_side(before, after))?;
+        }
     }
+    Ok(())
+}
+
+fn fit_cmd(a: FitArgs, out: &mut impl Write) -> Result<()> {
+    a.sampling.check()?;
+    let mut corpora = Vec::new();
+    for dir in &a.corpus {
+        let (name, sessions) = corpus::read(dir).map_err(anyhow::Error::msg)?;
+        corpora.push((load_mission(&a.missions_root.join(&name))?, sessions));
+    }
+    let conditions: Vec<Condition> = a.conditions.iter().map(|c| c.parse()).collect::<Result<_, _>>().map_err(anyhow::Error::msg)?;
+    let training = inference::fit::Training { corpora: &corpora, conditions: &conditions, schedule: a.sampling.schedule(), seed: a.sampling.seed };
+    let mut grid = inference::fit::mixture_grid();
+    if let Some(unknown) = a.axes.iter().find(|n| !grid.iter().any(|x| x.name == n.as_str())) {
+        bail!("--axes: no constant `{unknown}` in the grid ({})", grid.iter().map(|x| x.name).collect::<Vec<_>>().join(", "));
+    }
+    if !a.axes.is_empty() {
+        grid.retain(|x| a.axes.iter().any(|n| n == x.name));
+    }
+    let (best, score) = training
+        .fit(a.sampling.params(), &grid, a.passes, |p, score| {
+            let _ = writeln!(out, "{}", serde_json::json!({ "params": p, "train_score": score }));
+            let _ = out.flush();
+        })
+        .map_err(anyhow::Error::msg)?;
+    writeln!(out, "{}", serde_json::json!({ "best": best, "train_score": score }))?;
     Ok(())
 }
 
@@ -570,12 +700,18 @@ fn bench(a: BenchArgs, out: &mut impl Write) -> Result<()> {
     let mission = load_mission(&a.mission)?;
     let path = a.dialogue.unwrap_or_else(|| a.mission.join("dialogues/table1.dialogue"));
     let dialogue = load_dialogue(&path)?;
-    let model = build_model(&mission, &dialogue, &Condition::Pddl, Params::default(), &path)?;
-    let kinds = match a.sampler {
-        Some(k) => vec![k],
-        None => vec![SamplerKind::Paper, SamplerKind::Marginal],
-    };
-    for kind in kinds {
+    // The paper's sampler on the paper's model; the marginal sampler on both models, so that the
+    // default model's cost shows as a ratio within one run.
+    let runs: Vec<(SamplerKind, Params)> = [
+        (SamplerKind::Paper, Params::paper()),
+        (SamplerKind::Marginal, Params::paper()),
+        (SamplerKind::Marginal, Params::default()),
+    ]
+    .into_iter()
+    .filter(|(k, _)| a.sampler.is_none_or(|s| s == *k))
+    .collect();
+    for (kind, params) in runs {
+        let model = build_model(&mission, &dialogue, &Condition::Pddl, params, &path)?;
         // The paper's full schedule, on one core.
         let schedule = Schedule { threads: 1, ..Schedule::for_kind(kind) };
         let run = sampler::run(kind, &model, &schedule, a.seed);
@@ -586,6 +722,7 @@ fn bench(a: BenchArgs, out: &mut impl Write) -> Result<()> {
             serde_json::json!({
                 "bench": "sampler",
                 "sampler": kind.to_string(),
+                "model": params.model.to_string(),
                 "dialogue": path.display().to_string(),
                 "universe": model.universe_len(),
                 "utterances": model.observations().len(),

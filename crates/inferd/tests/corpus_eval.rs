@@ -57,9 +57,16 @@ fn eval_prints_the_four_conditions_with_the_papers_figures() {
             assert!(line.contains(paper), "{row} row without the paper's average: {line}");
         }
         assert!(table.contains("recall") && table.contains("exact"));
+        // The default model is compared with the paper's on the same sessions; the paper sampler
+        // samples the paper's model alone.
+        assert_eq!(table.contains("returned plan, paper → mixture"), sampler == "marginal", "{table}");
     }
     let json = cmd(&["inferd", "eval", "--mission", &m, "--corpus", d, "--budget", "0.01", "--json", "--conditions", "pddl"]);
     let lines: Vec<serde_json::Value> = json.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
-    assert_eq!(lines.len(), 2, "one line per session");
+    assert_eq!(lines.len(), 4, "one line per session and model");
+    let models: Vec<&str> = lines.iter().map(|l| l["model"].as_str().unwrap()).collect();
+    assert_eq!(models, ["paper", "paper", "mixture", "mixture"]);
     assert!(lines[0]["returned"]["recall"].as_f64().is_some());
+    let alone = cmd(&["inferd", "eval", "--mission", &m, "--corpus", d, "--budget", "0.01", "--json", "--conditions", "pddl", "--alone"]);
+    assert_eq!(alone.lines().count(), 2, "--alone: the default model only");
 }

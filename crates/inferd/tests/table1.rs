@@ -41,3 +41,24 @@ fn infer_json_carries_plan_marginals_and_diagnostics() {
     assert_eq!(s.diagnostics.chains, 4);
     assert!(s.diagnostics.rhat.is_some());
 }
+
+/// The model sampled is the default (the mixture), the paper's for the paper sampler unless
+/// told otherwise, and says so in the summary; the paper sampler refuses the mixture.
+#[test]
+fn the_summary_names_the_model_it_sampled() {
+    let model = |args: &[&str]| -> String {
+        let mut all = vec!["--json", "--seed", "3", "--budget", "0.02"];
+        all.extend_from_slice(args);
+        let s: protocol::messages::PosteriorSummary = serde_json::from_str(infer(&all).trim()).unwrap();
+        s.diagnostics.model
+    };
+    assert_eq!(model(&[]), "mixture");
+    assert_eq!(model(&["--model", "paper"]), "paper");
+    assert_eq!(model(&["--sampler", "paper"]), "paper");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let mission = root.join("missions/rescue");
+    let dialogue = mission.join("dialogues/table1.dialogue");
+    let argv = ["inferd", "infer", "--mission", mission.to_str().unwrap(), dialogue.to_str().unwrap(), "--sampler", "paper", "--model", "mixture"];
+    let err = run(Cli::parse_from(argv), &mut Vec::new()).unwrap_err();
+    assert_eq!(err.to_string(), "--sampler paper samples the paper's model only, not --model mixture");
+}

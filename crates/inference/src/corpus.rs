@@ -34,6 +34,47 @@ pub struct Session {
     pub truth: Plan,
     /// Whether the final plan is valid under the mission's full specification.
     pub truth_valid: bool,
+    /// Which split the session belongs to: constants are fitted on `Train`, figures reported
+    /// on `Test`.
+    pub split: Split,
+}
+
+/// The part of a corpus a session is in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Split {
+    Train,
+    Test,
+}
+
+impl std::str::FromStr for Split {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "train" => Ok(Split::Train),
+            "test" => Ok(Split::Test),
+            other => Err(format!("no split `{other}` (train or test)")),
+        }
+    }
+}
+
+/// Which generator writes a corpus.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Generator {
+    /// This module's: the rescue scenario, modelled on the seed paper's tagged excerpts.
+    Paper,
+    /// [`crate::teams`]: any mission, other team habits (revisions, rejections, summaries).
+    Teams,
+}
+
+impl Generator {
+    pub fn generate(self, mission: &Mission, n: usize, seed: u64) -> Result<Vec<Session>, String> {
+        match self {
+            Generator::Paper => generate(mission, n, seed),
+            Generator::Teams => crate::teams::generate(mission, n, seed),
+        }
+    }
 }
 
 /// What the generator needs to know about a rescue-like mission, in dialogue names.
@@ -99,7 +140,7 @@ pub fn generate(mission: &Mission, n: usize, seed: u64) -> Result<Vec<Session>, 
         return Err("the corpus generator needs robots and rooms".into());
     }
     let mut rng = Pcg64::seed_from_u64(seed);
-    Ok((0..n).map(|i| session(&sc, &format!("session-{:02}", i + 1), &mut rng)).collect())
+    Ok((0..n).map(|i| Session { split: crate::teams::split_of(i), ..session(&sc, &format!("session-{:02}", i + 1), &mut rng) }).collect())
 }
 
 fn session(sc: &Scenario, name: &str, rng: &mut Pcg64) -> Session {
@@ -321,8 +362,13 @@ fn session(sc: &Scenario, name: &str, rng: &mut Pcg64) -> Session {
     for a in missing {
         utts.push(vec![vec![p(&a)]]);
     }
-    // Duplicates within a set are not allowed; drop them.
-    let lines: Vec<DialogueLine> = utts
+    Session { name: name.to_string(), dialogue: dialogue_of(utts), truth, truth_valid, split: Split::Test }
+}
+
+/// A generated conversation as a dialogue, one line `U1`, `U2`, … per utterance: a predicate
+/// said twice in one set is kept once, and empty sets and utterances are dropped.
+pub(crate) fn dialogue_of(utterances: Vec<Vec<Vec<Predicate>>>) -> Dialogue {
+    let lines: Vec<DialogueLine> = utterances
         .into_iter()
         .filter_map(|tuple| {
             let tuple: Vec<Vec<Predicate>> = tuple
@@ -338,7 +384,7 @@ fn session(sc: &Scenario, name: &str, rng: &mut Pcg64) -> Session {
         .enumerate()
         .map(|(i, utterance)| DialogueLine { label: Some(format!("U{}", i + 1)), utterance, line: i as u32 + 1 })
         .collect();
-    Session { name: name.to_string(), dialogue: Dialogue::new(lines), truth, truth_valid }
+    Dialogue::new(lines)
 }
 
 /// Writes sessions as `NAME.dialogue` and `NAME.plan` files plus `corpus.json`.
@@ -355,6 +401,7 @@ pub fn write(dir: &Path, sessions: &[Session], mission: &str, seed: u64) -> std:
             "dialogue": format!("{}.dialogue", s.name),
             "truth": format!("{}.plan", s.name),
             "truth_valid": s.truth_valid,
+            "split": s.split,
             "utterances": s.dialogue.len(),
         }));
     }
@@ -380,7 +427,9 @@ pub fn read(dir: &Path) -> Result<(String, Vec<Session>), String> {
         })?;
         let ttext = std::fs::read_to_string(&tpath).map_err(|e| format!("{}: {e}", tpath.display()))?;
         let truth: Plan = ttext.trim().parse().map_err(|e| format!("{}: {e}", tpath.display()))?;
-        sessions.push(Session { name, dialogue, truth, truth_valid: s["truth_valid"].as_bool().unwrap_or(true) });
+        // Corpora written before splits existed are all test sessions.
+        let split = s["split"].as_str().map_or(Ok(Split::Test), str::parse).map_err(|e| format!("corpus.json: {name}: {e}"))?;
+        sessions.push(Session { name, dialogue, truth, truth_valid: s["truth_valid"].as_bool().unwrap_or(true), split });
     }
     Ok((mission, sessions))
 }

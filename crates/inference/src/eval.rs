@@ -73,8 +73,14 @@ impl Condition {
     pub fn prior(&self, mission: &Mission) -> Result<Prior, String> {
         Ok(match self {
             Condition::Pddl => Prior::Pddl(mission.task().clone()),
-            Condition::Degraded(name) => Prior::Pddl(
-                mission.condition(name).ok_or_else(|| format!("the mission has no condition `{name}`"))?.clone(),
+            // A degraded specification checks what it knows (see `Prior::Partial`); the objects
+            // it lacks are typed as the mission's vocabulary knows them.
+            Condition::Degraded(name) => Prior::Partial(
+                mission
+                    .condition(name)
+                    .ok_or_else(|| format!("the mission has no condition `{name}`"))?
+                    .with_objects_of(mission.task())
+                    .0,
             ),
             Condition::NoPddl => Prior::Uniform,
         })
@@ -249,6 +255,8 @@ pub struct Outcome {
     pub session: String,
     pub condition: String,
     pub sampler: String,
+    /// The model of the conversation (`paper`, `mixture`).
+    pub model: String,
     /// Mean over the kept samples (the paper's protocol).
     pub samples: Mean,
     /// The plan `infer` returns.
@@ -304,6 +312,7 @@ pub fn evaluate(
         session: session.name.clone(),
         condition: condition.to_string(),
         sampler: kind.to_string(),
+        model: params.model.to_string(),
         samples: Mean::of(&per_sample),
         returned,
         consensus: score(&summarized.consensus),
@@ -376,6 +385,42 @@ pub fn table(kind: SamplerKind, sessions: usize, rows: &[(Condition, Vec<Outcome
         if !search.is_empty() {
             s.push_str(&format!("{c} search losses (true plan's lead in nats): {}\n", search.join(", ")));
         }
+    }
+    s
+}
+
+/// Two models' returned plans side by side, condition by condition (the same sessions and
+/// seeds): `inferd eval`'s comparison of the default model with the paper's.
+pub fn side_by_side(before: &[(Condition, Vec<Outcome>)], after: &[(Condition, Vec<Outcome>)]) -> String {
+    let name = |rows: &[(Condition, Vec<Outcome>)]| rows.first().and_then(|(_, o)| o.first()).map_or_else(|| "-".to_string(), |o| o.model.clone());
+    let (a, b) = (name(before), name(after));
+    let mut s = format!("\nreturned plan, {a} → {b} (same sessions, same seeds)\n");
+    s.push_str("condition  | Avg           | % Seq         | recall        | exact       | model losses | steps (truth)\n");
+    s.push_str("-----------|---------------|---------------|---------------|-------------|--------------|------------------\n");
+    for ((c, x), (_, y)) in before.iter().zip(after) {
+        let (mx, my) = (Mean::of(&x.iter().map(|o| o.returned).collect::<Vec<_>>()), Mean::of(&y.iter().map(|o| o.returned).collect::<Vec<_>>()));
+        let exact = |o: &[Outcome]| o.iter().filter(|o| o.returned.exact).count();
+        let losses = |o: &[Outcome]| o.iter().filter(|o| o.loss == Loss::Model).count();
+        let steps = |o: &[Outcome], f: &dyn Fn(&Outcome) -> usize| o.iter().map(f).sum::<usize>() as f64 / o.len().max(1) as f64;
+        let returned_steps = |o: &Outcome| o.returned_plan.steps().len();
+        s.push_str(&format!(
+            "{:<10} | {:5.1} → {:5.1} | {:5.1} → {:5.1} | {:5.1} → {:5.1} | {:2} → {:2}/{:<2} | {:4} → {:<4} | {:4.1} → {:4.1} ({:.1})\n",
+            c.to_string(),
+            100.0 * mx.average,
+            100.0 * my.average,
+            100.0 * mx.sequence,
+            100.0 * my.sequence,
+            100.0 * mx.recall,
+            100.0 * my.recall,
+            exact(x),
+            exact(y),
+            y.len(),
+            losses(x),
+            losses(y),
+            steps(x, &returned_steps),
+            steps(y, &returned_steps),
+            steps(y, &|o| o.truth.steps().len()),
+        ));
     }
     s
 }

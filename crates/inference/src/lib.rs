@@ -16,11 +16,14 @@
 //! - [`search`]: climbing to the posterior's mode, and starting plans built from the dialogue.
 //! - [`diagnostics`]: split R-hat, effective sample size, the convergence rule.
 //! - [`summary`]: marginals, pairwise orders, the consensus plan, the `PosteriorSummary`.
-//! - [`corpus`], [`eval`]: the synthetic corpus and the paper's metrics and conditions.
+//! - [`fit`]: a model's constants fitted on training sessions.
+//! - [`corpus`], [`teams`], [`eval`]: the synthetic corpora (modelled on the paper's excerpts,
+//!   and a second generator for any mission) and the paper's metrics and conditions.
 
 pub mod corpus;
 pub mod diagnostics;
 pub mod eval;
+pub mod fit;
 pub mod kernel;
 pub mod latent;
 pub mod model;
@@ -29,3 +32,4 @@ pub mod plan_state;
 pub mod sampler;
 pub mod search;
 pub mod summary;
+pub mod teams;

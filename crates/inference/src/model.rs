@@ -57,12 +57,136 @@ pub struct Params {
     /// How a wildcard mention's groundings in one step count.
     #[serde(default)]
     pub wildcard: Wildcard,
+    /// Which model of the conversation; the constants below are the mixture model's.
+    /// (Constants written before there was a choice are the paper's model's.)
+    #[serde(default = "paper_kind")]
+    pub model: ModelKind,
+    /// Log-odds that an utterance speaks of the final plan rather than of an alternative later
+    /// dropped: at the conversation's first utterance and at its last (linear in between).
+    #[serde(default)]
+    pub relevance_first: f64,
+    #[serde(default)]
+    pub relevance_last: f64,
+    /// Log prior weight of each step of the plan (negative: plans as compact as the talk allows).
+    #[serde(default)]
+    pub step_weight: f64,
 }
 
 impl Default for Params {
+    /// The default model ([`ModelKind::default`], the best measured) with its constants.
     fn default() -> Self {
-        Params { w_p: 0.8, alpha: 10.0, beta: 5.0, wildcard: Wildcard::Sum }
+        Params::of(ModelKind::default())
     }
+}
+
+impl Params {
+    /// The paper's model with its constants, for reproduction.
+    pub fn paper() -> Params {
+        Params {
+            w_p: 0.8,
+            alpha: 10.0,
+            beta: 5.0,
+            wildcard: Wildcard::Sum,
+            model: ModelKind::Paper,
+            relevance_first: 0.0,
+            relevance_last: 0.0,
+            step_weight: 0.0,
+        }
+    }
+
+    /// The mixture model with the constants fitted on the training splits.
+    ///
+    /// Fitted by `inferd fit` (coordinate ascent, `fit::mixture_grid`) on the training sessions
+    /// of the three corpora (rescue by the paper's generator, rescue and flood by the teams
+    /// generator) under PDDL and No PDDL, scored by the returned plan's three paper metrics
+    /// and recall: 91.1 against the paper model's 86.7 there. Relevance rises from ½ at the
+    /// first utterance to 0.88 at the last; every negative step weight tried did worse, so the
+    /// step prior is off.
+    pub fn mixture() -> Params {
+        Params {
+            w_p: 0.7,
+            alpha: 15.0,
+            beta: 5.0,
+            wildcard: Wildcard::Sum,
+            model: ModelKind::Mixture,
+            relevance_first: 0.0,
+            relevance_last: 2.0,
+            step_weight: 0.0,
+        }
+    }
+
+    /// The model's default constants.
+    pub fn of(model: ModelKind) -> Params {
+        match model {
+            ModelKind::Paper => Params::paper(),
+            ModelKind::Mixture => Params::mixture(),
+        }
+    }
+}
+
+/// Which generative model of the conversation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ModelKind {
+    /// The seed paper's, exactly: every utterance speaks of the final plan.
+    Paper,
+    /// Some of what a team says is about alternatives it later drops. Each utterance speaks
+    /// of the final plan with probability `λ_t` — `relevance_first` → `relevance_last` as
+    /// log-odds, linear over the conversation, so that a prior which changes as teams converge
+    /// can be fitted — and otherwise of an alternative: its predicates and order drawn without
+    /// regard to the plan (each mention uniform over the universe, the order uniform over the
+    /// weak orderings of its mentions). Optionally a plan's prior weighs each of its steps by
+    /// `e^step_weight`. Fitted on the training splits, the relevance rises from ½ to 0.88 and
+    /// the step weight is 0; see [`Params::mixture`].
+    ///
+    /// The default: it beats the paper's model on the test splits of all three corpora under
+    /// PDDL, PDDL-1 and PDDL-2 (the README's accuracy tables say where it does not).
+    #[default]
+    Mixture,
+}
+
+fn paper_kind() -> ModelKind {
+    ModelKind::Paper
+}
+
+impl ModelKind {
+    pub const ALL: [ModelKind; 2] = [ModelKind::Paper, ModelKind::Mixture];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            ModelKind::Paper => "paper",
+            ModelKind::Mixture => "mixture",
+        }
+    }
+}
+
+impl std::str::FromStr for ModelKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        ModelKind::ALL.into_iter().find(|k| k.name() == s).ok_or_else(|| format!("no model `{s}` (paper or mixture)"))
+    }
+}
+
+impl std::fmt::Display for ModelKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The number of weak orderings of `n` things (ordered partitions into non-empty levels): the
+/// values an utterance's relative order can take (the Fubini numbers 1, 1, 3, 13, 75, …).
+pub fn weak_orderings(n: usize) -> f64 {
+    let mut a = vec![1.0f64; n + 1];
+    for m in 1..=n {
+        let mut total = 0.0;
+        let mut binom = 1.0; // C(m, k)
+        for k in 1..=m {
+            binom *= (m - k + 1) as f64 / k as f64;
+            total += binom * a[m - k];
+        }
+        a[m] = total;
+    }
+    a[n]
 }
 
 /// A wildcard mention (`ST(m,B)`: either medical crew) at step `j` of a plan.
@@ -93,6 +217,15 @@ impl Wildcard {
 pub enum Prior {
     /// `e^α` for plans the task accepts.
     Pddl(Task),
+    /// `e^α` for plans a *partial* specification accepts as far as it knows: a degraded problem
+    /// or domain (the paper's PDDL-1, PDDL-2), which may lack objects, facts and rules. Its
+    /// task is extended with the objects it lacks ([`Task::with_objects_of`]: typed as the
+    /// mission's vocabulary knows them, starting in the state the domain's actions ask of
+    /// their type), and an action it says can never run for want of a static fact (a patient
+    /// it does not know of) is left out of the check instead of failing the plan. What is
+    /// checked — every other precondition, agents doing one thing at a time, the goal of the
+    /// specification — is checked as with [`Prior::Pddl`].
+    Partial(Task),
     /// Every plan equally likely (the paper's "No PDDL").
     Uniform,
 }
@@ -154,6 +287,9 @@ struct Flat {
     elements: Vec<u32>,
     /// Distinct level sizes, for the power table.
     level_sizes: Vec<usize>,
+    /// Per utterance, `(c1, c0)`: its term of the likelihood is `c1·(paper's sum) + c0`
+    /// (`(1, 0)` in the paper's model; see [`Model::reweigh`]).
+    weights: Vec<(f64, f64)>,
 }
 
 impl Flat {
@@ -177,6 +313,7 @@ impl Flat {
             self.levels.push((first_mention, level.len() as u32, groundings, size_index as u32));
         }
         self.utterances.push((first_level, obs.levels.len() as u32));
+        self.weights.push((1.0, 0.0));
     }
 }
 
@@ -223,7 +360,37 @@ impl Model {
         let obs = Observation { levels };
         self.flat.push(&obs);
         self.observations.push(obs);
+        self.reweigh();
         Ok(())
+    }
+
+    /// The mixture model's per-utterance weights, which depend on the utterance's place in
+    /// the conversation and on the universe's size, so are recomputed as both grow. With
+    /// relevance `λ_t` and `Z_t = e^β + R_t − 1` the normaliser of `p(s'_t | s_t)` over the
+    /// `R_t` weak orderings of the utterance's mentions,
+    /// `p(utterance_t | plan) = λ_t·(Σ_s e^{β·[s' = f(s)]} Π_n q_n)/Z_t + (1 − λ_t)·Π_n(|G_n|/N)/R_t`.
+    fn reweigh(&mut self) {
+        if self.params.model == ModelKind::Paper {
+            return;
+        }
+        let u = self.observations.len();
+        let n = self.universe.len() as f64;
+        let e_beta = self.params.beta.exp();
+        for (t, obs) in self.observations.iter().enumerate() {
+            let at = if u > 1 { t as f64 / (u - 1) as f64 } else { 1.0 };
+            let logit = self.params.relevance_first + (self.params.relevance_last - self.params.relevance_first) * at;
+            let lambda = 1.0 / (1.0 + (-logit).exp());
+            let r = weak_orderings(obs.len());
+            let z = e_beta + r - 1.0;
+            let background: f64 = obs.mentions().map(|m| m.elements.len() as f64 / n).product::<f64>() / r;
+            self.flat.weights[t] = (lambda / z, (1.0 - lambda) * background);
+        }
+    }
+
+    /// `log p(plan)`'s part that depends on the plan's shape: `step_weight` per step.
+    #[inline]
+    pub fn log_shape_prior(&self, plan: &PlanState) -> f64 {
+        self.params.step_weight * plan.num_steps() as f64
     }
 
     /// What [`Model::add_utterance`] would do, without doing it: the number of new
@@ -317,8 +484,8 @@ impl Model {
     pub fn log_prior(&self, valid: bool) -> f64 {
         match (&self.prior, valid) {
             (Prior::Uniform, _) => 0.0,
-            (Prior::Pddl(_), true) => self.params.alpha,
-            (Prior::Pddl(_), false) => 0.0,
+            (Prior::Pddl(_) | Prior::Partial(_), true) => self.params.alpha,
+            (Prior::Pddl(_) | Prior::Partial(_), false) => 0.0,
         }
     }
 
@@ -329,7 +496,10 @@ impl Model {
     }
 
     /// `log Π_t Σ_{s_t} p(s_t, p_t, s'_t | plan)`, up to the constant normalisers of
-    /// `p(s'_t | s_t)`: the plan's marginal log likelihood. `-∞` for the empty plan.
+    /// `p(s'_t | s_t)` (in the paper's model; the mixture model keeps them, as its mixture
+    /// needs): the plan's marginal log likelihood — plus [`Model::log_shape_prior`], so that
+    /// every sampler and climb that scores plans by this sees the whole of the model's prior
+    /// but validity. `-∞` for the empty plan.
     pub fn log_marginal(&self, plan: &PlanState, buf: &mut LikelihoodBuf) -> f64 {
         if self.observations.is_empty() {
             return 0.0;
@@ -348,7 +518,7 @@ impl Model {
         let steps = plan.raw_steps();
         let mut total = 0.0;
         let mut product = 1.0;
-        for &(first_level, levels) in &f.utterances {
+        for (&(first_level, levels), &(c1, c0)) in f.utterances.iter().zip(&f.weights) {
             let (l0, l1) = (first_level as usize, (first_level + levels) as usize);
             // Π_n Σ_j q_n(j) = Π_n (κ_n T + (w_p/T)·#groundings in the plan): the mentions
             // sampled independently of the utterance's order.
@@ -382,14 +552,14 @@ impl Model {
                 }
                 buf.total()
             };
-            product *= independent + self.e_beta_1 * consistent;
+            product *= c1 * (independent + self.e_beta_1 * consistent) + c0;
             // Keep the running product inside f64's range without a log per utterance.
             if !(1e-250..=1e250).contains(&product) {
                 total += product.ln();
                 product = 1.0;
             }
         }
-        total + product.ln()
+        total + product.ln() + self.log_shape_prior(plan)
     }
 
     /// `Σ_{t,n} log q_n(s_t^n)`: the plan's log likelihood given the latent steps (the paper
@@ -567,6 +737,11 @@ pub struct PlanChecker {
     /// The ground action of each universe element; `None` if the task cannot apply it (an
     /// object the degraded problem lacks, say), which makes any plan holding it invalid.
     ids: Vec<Option<ActionId>>,
+    /// With a partial specification: the elements left out of the check (an action it says
+    /// can never run for want of a static fact), and how many there are.
+    skip: Vec<bool>,
+    skips: usize,
+    partial: bool,
     scratch: Scratch,
     flat: Vec<ActionId>,
     bounds: Vec<usize>,
@@ -597,12 +772,16 @@ const CACHE_LIMIT: usize = 1 << 20;
 impl PlanChecker {
     pub fn new(model: &Model) -> PlanChecker {
         let ground = match model.prior() {
-            Prior::Pddl(task) => Some(task.ground()),
+            Prior::Pddl(task) | Prior::Partial(task) => Some(task.ground()),
             Prior::Uniform => None,
         };
+        let partial = matches!(model.prior(), Prior::Partial(_));
         let mut c = PlanChecker {
             ground,
             ids: Vec::new(),
+            skip: Vec::new(),
+            skips: 0,
+            partial,
             scratch: Scratch::new(),
             flat: Vec::new(),
             bounds: Vec::new(),
@@ -625,7 +804,11 @@ impl PlanChecker {
             return;
         }
         for call in &model.universe()[self.ids.len()..] {
-            self.ids.push(ground.action(call).ok());
+            let id = ground.action(call).ok();
+            let skip = self.partial && id.is_some_and(|a| ground.statically_blocked(a));
+            self.ids.push(id);
+            self.skip.push(skip);
+            self.skips += usize::from(skip);
         }
         self.cache.clear();
         self.current.known = false;
@@ -717,20 +900,35 @@ impl PlanChecker {
     fn run(&mut self, plan: &PlanState, from: usize, base: Option<&Prefix>, out: &mut Prefix) -> bool {
         let ground = self.ground.as_ref().expect("checked with a PDDL prior");
         let k = plan.num_steps();
-        // Counting sort of the elements into their steps, in universe order.
+        // Counting sort of the elements into their steps, in universe order (without those a
+        // partial specification leaves out).
         self.bounds.clear();
         self.bounds.push(0);
-        for j in 0..k {
-            let last = self.bounds[j];
-            self.bounds.push(last + plan.size(j));
+        if self.skips == 0 {
+            for j in 0..k {
+                let last = self.bounds[j];
+                self.bounds.push(last + plan.size(j));
+            }
+        } else {
+            self.fill.clear();
+            self.fill.resize(k, 0);
+            for (x, &s) in plan.raw_steps().iter().enumerate() {
+                if s >= 0 && !self.skip[x] {
+                    self.fill[s as usize] += 1;
+                }
+            }
+            for j in 0..k {
+                let last = self.bounds[j];
+                self.bounds.push(last + self.fill[j]);
+            }
         }
         self.flat.clear();
-        self.flat.resize(plan.len(), ActionId::default());
+        self.flat.resize(self.bounds[k], ActionId::default());
         self.fill.clear();
         self.fill.extend_from_slice(&self.bounds[..k]);
         let mut applicable = true;
         for (x, &s) in plan.raw_steps().iter().enumerate() {
-            if s >= 0 {
+            if s >= 0 && !(self.skips > 0 && self.skip[x]) {
                 match self.ids[x] {
                     Some(id) => {
                         self.flat[self.fill[s as usize]] = id;
@@ -846,8 +1044,12 @@ impl PlanChecker {
 
     /// The validator's report on a plan, for people.
     pub fn report(&self, model: &Model, plan: &PlanState) -> Option<protocol::ValidationReport> {
-        let ground = self.ground.clone()?;
-        let mut ground = ground;
-        Some(ground.validate_steps(&validator::StepPlan { steps: model.to_actions(plan) }))
+        let mut ground = self.ground.clone()?;
+        // What the verdict was made on: without the actions a partial specification leaves out.
+        let steps: Vec<Vec<ActionCall>> = plan
+            .steps()
+            .map(|s| s.into_iter().filter(|&x| !self.skip.get(x).copied().unwrap_or(false)).map(|x| model.universe()[x].clone()).collect())
+            .collect();
+        Some(ground.validate_steps(&validator::StepPlan { steps }))
     }
 }

@@ -181,6 +181,7 @@ pub fn summarize_input(model: &Model, input: &SummaryInput<'_>, kind: SamplerKin
     let name = |x: usize| model.notation(x).to_string();
     let diagnostics = Diagnostics {
         sampler: kind.to_string(),
+        model: model.params().model.to_string(),
         chains: input.chains,
         samples: plans.len(),
         mh_steps: input.stats.mh_steps,

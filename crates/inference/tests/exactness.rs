@@ -16,7 +16,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use inference::diagnostics::ess;
-use inference::model::{LikelihoodBuf, Model, Params, PlanChecker, Prior, Wildcard};
+use inference::model::{LikelihoodBuf, Model, ModelKind, Params, PlanChecker, Prior, Wildcard};
 use inference::plan_state::PlanState;
 use inference::moves::{Exchange, MergeSplit, Move, MoveMix, PaperPredicate, PaperSwap, Ratio, Relocate, Substitute};
 use inference::sampler::{self, Run, SamplerKind, Schedule};
@@ -97,13 +97,13 @@ fn paper_schedule() -> Schedule {
 
 #[test]
 fn marginal_sampler_matches_the_exact_posterior() {
-    check(SamplerKind::Marginal, &tiny(true, Params::default()), marginal_schedule(), 11);
+    check(SamplerKind::Marginal, &tiny(true, Params::paper()), marginal_schedule(), 11);
 }
 
 #[test]
 fn marginal_sampler_matches_without_the_pddl_prior_and_with_other_constants() {
     // A flatter posterior over the 1082 plans: more samples for the same bound.
-    let params = Params { w_p: 0.6, alpha: 3.0, beta: 2.0, ..Params::default() };
+    let params = Params { w_p: 0.6, alpha: 3.0, beta: 2.0, ..Params::paper() };
     let longer = Schedule { mh_steps: 3 * marginal_schedule().mh_steps, ..marginal_schedule() };
     check(SamplerKind::Marginal, &tiny(false, params), longer, 12);
     check(SamplerKind::Marginal, &tiny(true, params), longer, 13);
@@ -111,12 +111,23 @@ fn marginal_sampler_matches_without_the_pddl_prior_and_with_other_constants() {
 
 #[test]
 fn marginal_sampler_matches_with_wildcards_counted_once() {
-    check(SamplerKind::Marginal, &tiny(true, Params { wildcard: Wildcard::Once, ..Params::default() }), marginal_schedule(), 15);
+    check(SamplerKind::Marginal, &tiny(true, Params { wildcard: Wildcard::Once, ..Params::paper() }), marginal_schedule(), 15);
+}
+
+#[test]
+fn marginal_sampler_matches_the_mixture_models_exact_posterior() {
+    check(SamplerKind::Marginal, &tiny(true, Params::mixture()), marginal_schedule(), 16);
+}
+
+#[test]
+fn marginal_sampler_matches_the_mixture_model_without_the_pddl_prior_and_with_other_constants() {
+    let params = Params { w_p: 0.6, beta: 2.0, relevance_first: -1.5, relevance_last: 2.0, step_weight: -0.7, ..Params::mixture() };
+    check(SamplerKind::Marginal, &tiny(false, params), marginal_schedule(), 17);
 }
 
 #[test]
 fn paper_sampler_matches_the_exact_posterior() {
-    let params = Params { w_p: 0.8, alpha: 3.0, beta: 2.0, ..Params::default() };
+    let params = Params { w_p: 0.8, alpha: 3.0, beta: 2.0, ..Params::paper() };
     check(SamplerKind::Paper, &tiny(true, params), paper_schedule(), 21);
 }
 
@@ -139,7 +150,7 @@ impl<M: Move> Move for AssumedSymmetric<M> {
 /// paper assumed the proposal symmetric) they do not — and this test can tell.
 #[test]
 fn the_paper_moves_need_their_hastings_correction() {
-    let model = tiny(true, Params { w_p: 0.8, alpha: 3.0, beta: 2.0, ..Params::default() });
+    let model = tiny(true, Params { w_p: 0.8, alpha: 3.0, beta: 2.0, ..Params::paper() });
     let exact = exact(&model);
     let corrected = MoveMix::new(vec![(Box::new(PaperPredicate), 0.8), (Box::new(PaperSwap), 0.2)]);
     let run = sampler::run_marginal_with(&model, &marginal_schedule(), 31, corrected);
@@ -155,64 +166,155 @@ fn the_paper_moves_need_their_hastings_correction() {
     assert!(tv > bound, "without the correction the chain should miss the posterior: TV {tv:.4} ≤ {bound:.4}");
 }
 
+/// The paper's term for one utterance, by brute force over every latent assignment of its
+/// mentions to steps: `Σ_s e^{β·[s' = f(s)]} Π_n p(s_n) p(p_n | s_n)`, the normaliser `Z` of
+/// `p(s' | s)` left out (it is the same for every plan).
+fn paper_term(plan: &PlanState, mentions: &[&[u32]], relative: &[usize], params: &Params, n: f64) -> f64 {
+    let k = plan.num_steps();
+    let t = plan.len() as f64;
+    let mut sum = 0.0;
+    let mut s = vec![0usize; mentions.len()];
+    loop {
+        // p(s'|s) ∝ e^β when the dense ranking of s is the utterance's order.
+        let mut sorted: Vec<usize> = s.clone();
+        sorted.sort();
+        sorted.dedup();
+        let ranks: Vec<usize> = s.iter().map(|x| sorted.iter().position(|y| y == x).unwrap()).collect();
+        let mut term = if ranks == relative { params.beta.exp() } else { 1.0 };
+        for (m, &j) in mentions.iter().zip(&s) {
+            let size = plan.size(j) as f64;
+            let mut here = m.iter().filter(|&&x| plan.step_of(x as usize) == Some(j)).count() as f64;
+            if params.wildcard == Wildcard::Once {
+                here = here.min(1.0);
+            }
+            let p_s = size / t;
+            let p_p = params.w_p * here / size + (1.0 - params.w_p) * m.len() as f64 / n;
+            term *= p_s * p_p;
+        }
+        sum += term;
+        // next assignment
+        let mut i = 0;
+        while i < s.len() {
+            s[i] += 1;
+            if s[i] < k {
+                break;
+            }
+            s[i] = 0;
+            i += 1;
+        }
+        if i == s.len() {
+            break;
+        }
+    }
+    sum
+}
+
+/// The number of weak orderings of `n` things, by brute force: the relative orders (dense
+/// rankings) an utterance of `n` mentions can have.
+fn brute_weak_orderings(n: usize) -> Vec<Vec<usize>> {
+    let mut all = Vec::new();
+    let mut r = vec![0usize; n];
+    loop {
+        let mut sorted = r.clone();
+        sorted.sort();
+        sorted.dedup();
+        if sorted.iter().enumerate().all(|(i, &x)| i == x) {
+            all.push(r.clone());
+        }
+        let mut i = 0;
+        while i < n {
+            r[i] += 1;
+            if r[i] < n {
+                break;
+            }
+            r[i] = 0;
+            i += 1;
+        }
+        if i == n {
+            break;
+        }
+    }
+    all
+}
+
+/// One utterance's probability given the plan, by brute force: the paper's term over its
+/// normaliser, or with the mixture model the mixture with an alternative's background
+/// (every mention uniform over the universe, the order uniform over the weak orderings), with
+/// the relevance of the utterance at `at` (0 the first of the conversation, 1 the last).
+fn utterance_probability(plan: &PlanState, mentions: &[&[u32]], relative: &[usize], params: &Params, n: f64, at: f64) -> f64 {
+    let r = brute_weak_orderings(mentions.len()).len() as f64;
+    let z = params.beta.exp() + r - 1.0;
+    let paper = paper_term(plan, mentions, relative, params, n) / z;
+    match params.model {
+        ModelKind::Paper => paper,
+        ModelKind::Mixture => {
+            let logit = params.relevance_first + (params.relevance_last - params.relevance_first) * at;
+            let lambda = 1.0 / (1.0 + (-logit).exp());
+            let background: f64 = mentions.iter().map(|m| m.len() as f64 / n).product::<f64>() / r;
+            lambda * paper + (1.0 - lambda) * background
+        }
+    }
+}
+
 /// `log_marginal` (the dynamic programme) and `log_conditional` against the paper's formulas
-/// summed by brute force over every latent assignment, for every plan of the tiny mission.
+/// summed by brute force over every latent assignment, for every plan of the tiny mission:
+/// equal up to a constant that does not depend on the plan (the paper's model leaves out the
+/// normalisers; the mixture model keeps them, and adds its prior on the number of steps).
 #[test]
 fn the_marginal_likelihood_is_the_brute_force_sum_over_latent_steps() {
-    let once = Params { wildcard: Wildcard::Once, ..Params::default() };
-    for params in [Params::default(), Params { w_p: 0.6, alpha: 3.0, beta: 2.0, ..Params::default() }, once] {
+    let once = Params { wildcard: Wildcard::Once, ..Params::paper() };
+    let mixture = Params::mixture();
+    let mixture_other = Params { w_p: 0.6, beta: 2.0, relevance_first: -1.5, relevance_last: 2.0, step_weight: -0.7, ..Params::mixture() };
+    for params in [Params::paper(), Params { w_p: 0.6, alpha: 3.0, beta: 2.0, ..Params::paper() }, once, mixture, mixture_other] {
         let model = tiny(true, params);
         let n = model.universe_len() as f64;
+        let u = model.observations().len();
         let mut buf = LikelihoodBuf::default();
+        let mut offset: Option<f64> = None;
         for plan in PlanState::enumerate(model.universe_len()) {
             let fast = model.log_marginal(&plan, &mut buf);
             if plan.is_empty() {
                 assert_eq!(fast, f64::NEG_INFINITY);
                 continue;
             }
-            let k = plan.num_steps();
-            let t = plan.len() as f64;
-            let mut brute = 0.0;
-            for obs in model.observations() {
-                let mentions: Vec<&inference::model::Mention> = obs.mentions().collect();
+            let mut brute = params.step_weight * plan.num_steps() as f64;
+            for (t, obs) in model.observations().iter().enumerate() {
+                let mentions: Vec<&[u32]> = obs.mentions().map(|m| m.elements.as_slice()).collect();
                 let relative: Vec<usize> = obs.levels.iter().enumerate().flat_map(|(r, l)| std::iter::repeat_n(r, l.len())).collect();
-                let mut sum = 0.0;
-                let mut s = vec![0usize; mentions.len()];
-                loop {
-                    // p(s'|s) ∝ e^β when the dense ranking of s is the utterance's order.
-                    let mut sorted: Vec<usize> = s.clone();
-                    sorted.sort();
-                    sorted.dedup();
-                    let ranks: Vec<usize> = s.iter().map(|x| sorted.iter().position(|y| y == x).unwrap()).collect();
-                    let mut term = if ranks == relative { params.beta.exp() } else { 1.0 };
-                    for (m, &j) in mentions.iter().zip(&s) {
-                        let size = plan.size(j) as f64;
-                        let mut here = m.elements.iter().filter(|&&x| plan.step_of(x as usize) == Some(j)).count() as f64;
-                        if params.wildcard == Wildcard::Once {
-                            here = here.min(1.0);
+                let at = t as f64 / (u - 1) as f64;
+                brute += utterance_probability(&plan, &mentions, &relative, &params, n, at).ln();
+            }
+            let gap = fast - brute;
+            let offset = *offset.get_or_insert(gap);
+            assert!((gap - offset).abs() < 1e-9 * brute.abs().max(1.0), "{} {plan:?}: dp {fast} vs brute force {brute} (+{offset})", params.model);
+        }
+    }
+}
+
+/// Each model is a distribution over utterances: for every plan of the tiny mission, an
+/// utterance of two mentions, summed over every pair of predicates of the universe and every
+/// relative order of the two, has probability one — so the mixture model's mixture weighs
+/// the final plan's term against the alternative's on one scale.
+#[test]
+fn every_models_utterance_probabilities_sum_to_one() {
+    for k in 0..6 {
+        assert_eq!(inference::model::weak_orderings(k), brute_weak_orderings(k).len() as f64, "weak orderings of {k}");
+    }
+    let model = tiny(true, Params::paper());
+    let n = model.universe_len();
+    for params in [Params::paper(), Params { w_p: 0.6, beta: 2.0, ..Params::paper() }, Params::mixture()] {
+        for plan in PlanState::enumerate(n).into_iter().filter(|p| !p.is_empty()) {
+            for at in [0.0, 0.5, 1.0] {
+                let mut total = 0.0;
+                for a in 0..n as u32 {
+                    for b in 0..n as u32 {
+                        for relative in brute_weak_orderings(2) {
+                            total += utterance_probability(&plan, &[&[a], &[b]], &relative, &params, n as f64, at);
                         }
-                        let p_s = size / t;
-                        let p_p = params.w_p * here / size + (1.0 - params.w_p) * m.elements.len() as f64 / n;
-                        term *= p_s * p_p;
-                    }
-                    sum += term;
-                    // next assignment
-                    let mut i = 0;
-                    while i < s.len() {
-                        s[i] += 1;
-                        if s[i] < k {
-                            break;
-                        }
-                        s[i] = 0;
-                        i += 1;
-                    }
-                    if i == s.len() {
-                        break;
                     }
                 }
-                brute += sum.ln();
+                assert!((total - 1.0).abs() < 1e-12, "{} {plan:?} at {at}: the utterances' probabilities sum to {total}", params.model);
             }
-            assert!((fast - brute).abs() < 1e-9 * brute.abs().max(1.0), "{plan:?}: dp {fast} vs brute force {brute}");
         }
     }
 }
@@ -225,7 +327,7 @@ fn incremental_validity_agrees_with_checking_from_scratch() {
     use rand::SeedableRng;
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let mission = Arc::new(Mission::load(root.join("missions/rescue")).unwrap());
-    let mut model = Model::new(mission.clone(), Prior::Pddl(mission.task().clone()), Params::default());
+    let mut model = Model::new(mission.clone(), Prior::Pddl(mission.task().clone()), Params::paper());
     let d: Dialogue = std::fs::read_to_string(root.join("missions/rescue/dialogues/table1.dialogue")).unwrap().parse().unwrap();
     for u in d.utterances() {
         model.add_utterance(u).unwrap();
@@ -276,9 +378,14 @@ fn incremental_validity_agrees_with_checking_from_scratch() {
 /// coarse to see it.)
 #[test]
 fn every_moves_kernel_leaves_the_exact_posterior_stationary() {
+    for params in [Params { w_p: 0.8, alpha: 3.0, beta: 2.0, ..Params::paper() }, Params { alpha: 3.0, ..Params::mixture() }] {
+        kernels_leave_the_posterior_stationary(&tiny(true, params));
+    }
+}
+
+fn kernels_leave_the_posterior_stationary(model: &Model) {
     use rand::SeedableRng;
-    let model = tiny(true, Params { w_p: 0.8, alpha: 3.0, beta: 2.0, ..Params::default() });
-    let exact = exact(&model);
+    let exact = exact(model);
     let index: HashMap<&PlanState, usize> = exact.iter().enumerate().map(|(i, (p, _))| (p, i)).collect();
     let log_pi: Vec<f64> = exact.iter().map(|(_, p)| p.ln()).collect();
     let moves: Vec<Box<dyn Move>> =
@@ -333,7 +440,7 @@ fn every_moves_kernel_leaves_the_exact_posterior_stationary() {
 #[test]
 fn tempering_swaps_leave_the_tempered_product_stationary() {
     use inference::kernel::swap_log_acceptance;
-    let model = tiny(true, Params { w_p: 0.8, alpha: 3.0, beta: 2.0, ..Params::default() });
+    let model = tiny(true, Params { w_p: 0.8, alpha: 3.0, beta: 2.0, ..Params::paper() });
     let exact = exact(&model);
     let ld: Vec<f64> = exact.iter().map(|(_, p)| p.ln()).collect();
     for beta in [0.5, 0.1] {
@@ -356,5 +463,5 @@ fn tempering_swaps_leave_the_tempered_product_stationary() {
 #[test]
 fn the_tempered_sampler_matches_the_exact_posterior_on_its_cold_chain() {
     let schedule = Schedule { rungs: 3, hottest: 0.2, ..marginal_schedule() };
-    check(SamplerKind::Marginal, &tiny(true, Params::default()), Schedule { mh_steps: 3 * schedule.mh_steps, ..schedule }, 14);
+    check(SamplerKind::Marginal, &tiny(true, Params::paper()), Schedule { mh_steps: 3 * schedule.mh_steps, ..schedule }, 14);
 }

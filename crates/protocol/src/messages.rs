@@ -55,6 +55,10 @@ pub struct PairOrder {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Diagnostics {
     pub sampler: String,
+    /// The model of the conversation sampled: `mixture` (the default) or `paper`. Absent
+    /// from summaries written before there was a choice, which were the paper's.
+    #[serde(default = "paper_model")]
+    pub model: String,
     pub chains: usize,
     pub samples: usize,
     pub mh_steps: u64,
@@ -91,6 +95,10 @@ pub struct Diagnostics {
     #[serde(default)]
     pub stopped: bool,
     pub seconds: f64,
+}
+
+fn paper_model() -> String {
+    "paper".to_string()
 }
 
 impl Diagnostics {
@@ -154,6 +162,7 @@ mod tests {
             pairs: vec![],
             diagnostics: Diagnostics {
                 sampler: "marginal".into(),
+                model: "mixture".into(),
                 chains: 4,
                 samples: 100,
                 mh_steps: 1000,

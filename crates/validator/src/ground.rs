@@ -42,6 +42,12 @@ impl Facts {
         self.index.get(&(pred, args.into())).copied()
     }
 
+    /// The predicate and objects of a fact.
+    pub fn key(&self, f: FactId) -> (PredId, &[ObjectId]) {
+        let (p, args) = &self.keys[f.index()];
+        (*p, args)
+    }
+
     pub fn len(&self) -> usize {
         self.keys.len()
     }

@@ -88,6 +88,15 @@ pub struct Objects {
 }
 
 impl Objects {
+    /// Adds an object (its name must be new).
+    pub(crate) fn push(&mut self, name: &str, t: TypeId) -> ObjectId {
+        let id = ObjectId(self.names.len() as u32);
+        self.names.push(name.to_string());
+        self.types.push(t);
+        self.by_name.insert(name.to_string(), id);
+        id
+    }
+
     pub fn name(&self, o: ObjectId) -> &str {
         &self.names[o.index()]
     }
@@ -251,6 +260,32 @@ pub struct Model {
 }
 
 impl Model {
+    /// The predicates some action's effect adds or deletes (the rest are static).
+    pub fn changing_predicates(&self) -> Vec<PredId> {
+        let mut out = Vec::new();
+        fn walk(e: &Eff, out: &mut Vec<PredId>) {
+            match e {
+                Eff::Add(a) | Eff::Del(a) => {
+                    if !out.contains(&a.pred) {
+                        out.push(a.pred)
+                    }
+                }
+                Eff::And(es) => es.iter().for_each(|e| walk(e, out)),
+                Eff::Forall(_, e) | Eff::When(_, e) => walk(e, out),
+            }
+        }
+        for s in &self.schemas {
+            match &s.body {
+                Body::Instant { eff, .. } => walk(eff, &mut out),
+                Body::Durative(d) => {
+                    walk(&d.start_eff, &mut out);
+                    walk(&d.end_eff, &mut out);
+                }
+            }
+        }
+        out
+    }
+
     pub fn schema(&self, id: SchemaId) -> &Schema {
         &self.schemas[id.index()]
     }

@@ -73,6 +73,68 @@ impl Task {
     pub fn ground(&self) -> GroundTask {
         GroundTask::new(self.model.clone())
     }
+
+    /// This task extended with the objects of `fuller` (the same domain's fuller problem, or
+    /// what a mission's vocabulary knows) that it lacks, each with its type and an optimistic
+    /// initial state: every one-argument fact that some action asks, positively, of an argument
+    /// of that type (`(free ?a)` for an agent). A degraded problem that lacks an agent can then
+    /// still check everything else about a plan that uses it: its actions run, their effects on
+    /// known objects count (a room it inspects is inspected), and what the problem does not
+    /// say about it is assumed to allow it. The objects and facts added are listed.
+    pub fn with_objects_of(&self, fuller: &Task) -> (Task, Vec<String>) {
+        let mut m = (*self.model).clone();
+        let full = fuller.model();
+        let mut added = Vec::new();
+        for o in full.objects.ids() {
+            let name = full.objects.name(o);
+            if m.objects.get(name).is_some() {
+                continue;
+            }
+            let Some(t) = m.types.get(full.types.name(full.objects.type_of(o))) else { continue };
+            let id = m.objects.push(name, t);
+            added.push((id, t));
+        }
+        let mut notes: Vec<String> = added.iter().map(|(o, t)| format!("{} - {}", m.objects.name(*o), m.types.name(*t))).collect();
+        // One-argument facts the schemas' conditions ask positively of a parameter.
+        let mut asked: Vec<(crate::model::PredId, Vec<crate::model::TypeId>)> = Vec::new();
+        for schema in &m.schemas {
+            let mut atoms = Vec::new();
+            match &schema.body {
+                Body::Instant { pre, .. } => positive_atoms(pre, &mut atoms),
+                Body::Durative(d) => {
+                    positive_atoms(&d.at_start, &mut atoms);
+                    positive_atoms(&d.at_end, &mut atoms);
+                    positive_atoms(&d.over_all, &mut atoms);
+                }
+            }
+            for a in atoms {
+                if let [crate::model::Term::Var(v)] = a.args.as_slice()
+                    && let Some(p) = schema.params.get(v.index())
+                {
+                    asked.push((a.pred, p.types.clone()));
+                }
+            }
+        }
+        for &(o, t) in &added {
+            for (pred, types) in &asked {
+                let fact = (*pred, vec![o]);
+                if m.types.fits(t, types) && !m.init.contains(&fact) {
+                    notes.push(format!("({} {})", m.predicates[pred.index()].name, m.objects.name(o)));
+                    m.init.push(fact);
+                }
+            }
+        }
+        (Task { model: Arc::new(m) }, notes)
+    }
+}
+
+fn positive_atoms<'a>(c: &'a crate::model::Cond, out: &mut Vec<&'a crate::model::Atom>) {
+    use crate::model::Cond;
+    match c {
+        Cond::Atom(a) => out.push(a),
+        Cond::And(cs) => cs.iter().for_each(|c| positive_atoms(c, out)),
+        _ => {}
+    }
 }
 
 /// A task with its facts numbered and the actions of interest grounded: the form that
@@ -199,6 +261,27 @@ impl GroundTask {
             return Err(FailureKind::WrongArity { expected: schema.params.len(), given: call.args().len() });
         }
         Ok((schema_id, args))
+    }
+
+    /// Whether the action's condition asks something of a *static* fact — one no action of the
+    /// domain adds or deletes (`(has-patient h)`) — that the initial state denies: then it can
+    /// never run in this problem, whatever the plan. A problem that lacks facts may deny wrongly,
+    /// which is why a partial specification leaves such actions out of its check.
+    pub fn statically_blocked(&self, a: ActionId) -> bool {
+        let changing = self.model.changing_predicates();
+        let act = &self.actions[a.index()];
+        let conds: Vec<&GCond> = match &act.parts {
+            Parts::Instant(p) => vec![&p.pre],
+            Parts::Durative { start, end, over_all, .. } => vec![&start.pre, &end.pre, over_all],
+        };
+        let mut lits = Vec::new();
+        for c in conds {
+            literals(c, &mut lits);
+        }
+        lits.iter().any(|&(f, positive)| {
+            let (pred, _) = self.facts.key(f);
+            !changing.contains(&pred) && Scratch::test(&self.init, f) != positive
+        })
     }
 
     /// `(sendto-robot red_robot a)`
@@ -756,5 +839,14 @@ fn suggest(intro: &str, wrong: &str, names: &[&str]) -> String {
     match best {
         Some((_, n)) => format!("did you mean {n}? ({intro} {})", names.join(", ")),
         None => format!("{intro} {}", names.join(", ")),
+    }
+}
+
+/// The literals of a conjunction (and of a lone literal); nothing of a disjunction.
+fn literals(c: &GCond, out: &mut Vec<(FactId, bool)>) {
+    match c {
+        GCond::Lit { fact, positive } => out.push((*fact, *positive)),
+        GCond::And(cs) => cs.iter().for_each(|c| literals(c, out)),
+        _ => {}
     }
 }

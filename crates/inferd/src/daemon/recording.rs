@@ -323,8 +323,9 @@ fn log(rec: &rerun::RecordingStream, ev: RecEvent) -> Result<()> {
             // Why not, in words: what an operator needs before trusting the plan.
             let why: String = if d.converged { String::new() } else { d.not_converged.iter().map(|r| format!("- {r}\n")).collect() };
             let text = format!(
-                "### Best plan ({})\n\n`{}`\n\nprobability ≈ {:.0}% · {} utterances · {conv} (R-hat {}, ESS {})\n\n{why}",
+                "### Best plan ({}, {} model)\n\n`{}`\n\nprobability ≈ {:.0}% · {} utterances · {conv} (R-hat {}, ESS {})\n\n{why}",
                 s.plan_kind,
+                d.model,
                 s.plan,
                 100.0 * s.map_probability,
                 s.utterances,

@@ -1,0 +1,124 @@
+//! Fitting a model's constants on training sessions: coordinate ascent over a grid, scored by
+//! the returned plan's accuracy over every training session of every corpus and every condition
+//! asked for — the paper's three metrics (% Inferred, % Noise Rej, % Seq) and, as a fourth of
+//! equal weight, the recall of the true plan's predicates. Recall, because the paper's three
+//! do not count a true predicate left out (% Inferred is a precision, % Seq is measured on the
+//! correct predicates only): fitted on them alone, the mixture model learnt to explain
+//! mentions away and returned plans missing 45% of the true plan under No PDDL.
+//!
+//! Accuracy rather than marginal likelihood, because the likelihood of the true plans cannot be
+//! compared across constants without the normaliser over all plans, and what a user is given is
+//! the returned plan. Each configuration runs the same sessions with the same seeds, so two
+//! configurations differ by their constants and by the sampler's randomness only as far as the
+//! constants change the chains' paths.
+
+use std::sync::Arc;
+
+use mission::Mission;
+
+use crate::corpus::{Session, Split};
+use crate::eval::{Condition, Mean, evaluate};
+use crate::model::Params;
+use crate::sampler::{SamplerKind, Schedule};
+
+/// One constant and the values to try.
+#[derive(Debug, Clone)]
+pub struct Axis {
+    pub name: &'static str,
+    pub values: Vec<f64>,
+}
+
+/// The mixture model's grid.
+pub fn mixture_grid() -> Vec<Axis> {
+    vec![
+        Axis { name: "step_weight", values: vec![0.0, -0.25, -0.5, -1.0, -1.5, -2.5] },
+        Axis { name: "relevance_last", values: vec![-1.0, 0.0, 1.0, 2.0, 3.0, 5.0] },
+        Axis { name: "relevance_first", values: vec![-4.0, -3.0, -2.0, -1.0, 0.0, 1.0, 2.0] },
+        Axis { name: "w_p", values: vec![0.6, 0.7, 0.8, 0.9] },
+        Axis { name: "beta", values: vec![3.0, 5.0, 7.0] },
+        Axis { name: "alpha", values: vec![5.0, 10.0, 15.0] },
+    ]
+}
+
+/// `params` with the constant named `name` set to `v`.
+pub fn with(params: Params, name: &str, v: f64) -> Params {
+    let mut p = params;
+    match name {
+        "w_p" => p.w_p = v,
+        "alpha" => p.alpha = v,
+        "beta" => p.beta = v,
+        "relevance_first" => p.relevance_first = v,
+        "relevance_last" => p.relevance_last = v,
+        "step_weight" => p.step_weight = v,
+        other => panic!("no constant {other}"),
+    }
+    p
+}
+
+pub fn get(params: &Params, name: &str) -> f64 {
+    match name {
+        "w_p" => params.w_p,
+        "alpha" => params.alpha,
+        "beta" => params.beta,
+        "relevance_first" => params.relevance_first,
+        "relevance_last" => params.relevance_last,
+        "step_weight" => params.step_weight,
+        other => panic!("no constant {other}"),
+    }
+}
+
+/// What a fit is run on.
+pub struct Training<'a> {
+    /// Each corpus's mission and sessions (only the training split is used).
+    pub corpora: &'a [(Arc<Mission>, Vec<Session>)],
+    pub conditions: &'a [Condition],
+    pub schedule: Schedule,
+    pub seed: u64,
+}
+
+impl Training<'_> {
+    /// The fit's score (see the module's comment) over every training session and condition.
+    pub fn score(&self, params: Params) -> Result<f64, String> {
+        let mut means = Vec::new();
+        for (c, (mission, sessions)) in self.corpora.iter().enumerate() {
+            for (ci, condition) in self.conditions.iter().enumerate() {
+                for (si, s) in sessions.iter().enumerate().filter(|(_, s)| s.split == Split::Train) {
+                    let seed = self.seed.wrapping_mul(1_000_003).wrapping_add((c * 1_000_000 + ci * 10_000 + si) as u64);
+                    let o = evaluate(mission, s, condition, SamplerKind::Marginal, &self.schedule, params, seed)?;
+                    means.push(Mean::of(&[o.returned]));
+                }
+            }
+        }
+        let m = Mean::of_means(&means);
+        Ok((3.0 * m.average + m.recall) / 4.0)
+    }
+
+    /// Coordinate ascent from `start` over `grid`, `passes` times; `progress` hears each score.
+    pub fn fit(&self, start: Params, grid: &[Axis], passes: usize, mut progress: impl FnMut(&Params, f64)) -> Result<(Params, f64), String> {
+        let mut best = start;
+        let mut best_score = self.score(best)?;
+        progress(&best, best_score);
+        for _ in 0..passes {
+            let mut moved = false;
+            for axis in grid {
+                for &v in &axis.values {
+                    if get(&best, axis.name) == v {
+                        continue;
+                    }
+                    let p = with(best, axis.name, v);
+                    let score = self.score(p)?;
+                    progress(&p, score);
+                    if score > best_score + 1e-9 {
+                        best = p;
+                        best_score = score;
+                        moved = true;
+                    }
+                }
+            }
+            if !moved {
+                break;
+            }
+        }
+        Ok((best, best_score))
+    }
+}
