@@ -40,31 +40,27 @@ pub fn mixture_grid() -> Vec<Axis> {
     ]
 }
 
-/// `params` with the constant named `name` set to `v`.
-pub fn with(params: Params, name: &str, v: f64) -> Params {
-    let mut p = params;
+/// The constant of `params` named `name` (one of the grid's axes).
+fn constant<'a>(params: &'a mut Params, name: &str) -> &'a mut f64 {
     match name {
-        "w_p" => p.w_p = v,
-        "alpha" => p.alpha = v,
-        "beta" => p.beta = v,
-        "relevance_first" => p.relevance_first = v,
-        "relevance_last" => p.relevance_last = v,
-        "step_weight" => p.step_weight = v,
+        "w_p" => &mut params.w_p,
+        "alpha" => &mut params.alpha,
+        "beta" => &mut params.beta,
+        "relevance_first" => &mut params.relevance_first,
+        "relevance_last" => &mut params.relevance_last,
+        "step_weight" => &mut params.step_weight,
         other => panic!("no constant {other}"),
     }
-    p
 }
 
-pub fn get(params: &Params, name: &str) -> f64 {
-    match name {
-        "w_p" => params.w_p,
-        "alpha" => params.alpha,
-        "beta" => params.beta,
-        "relevance_first" => params.relevance_first,
-        "relevance_last" => params.relevance_last,
-        "step_weight" => params.step_weight,
-        other => panic!("no constant {other}"),
-    }
+/// `params` with the constant named `name` set to `v`.
+fn with(mut params: Params, name: &str, v: f64) -> Params {
+    *constant(&mut params, name) = v;
+    params
+}
+
+fn get(mut params: Params, name: &str) -> f64 {
+    *constant(&mut params, name)
 }
 
 /// What a fit is run on.
@@ -102,7 +98,7 @@ impl Training<'_> {
             let mut moved = false;
             for axis in grid {
                 for &v in &axis.values {
-                    if get(&best, axis.name) == v {
+                    if get(best, axis.name) == v {
                         continue;
                     }
                     let p = with(best, axis.name, v);

@@ -226,11 +226,7 @@ impl Move for PaperSwap {
         if k < 2 {
             return None;
         }
-        let i = rng.random_range(0..k);
-        let mut j = rng.random_range(0..k - 1);
-        if j >= i {
-            j += 1;
-        }
+        let (i, j) = distinct_pair(k, rng);
         out.clone_from(plan);
         out.swap(i, j);
         Some(Ratio::SYMMETRIC)
@@ -424,11 +420,7 @@ impl Move for Exchange {
         if t < 2 {
             return None;
         }
-        let a = rng.random_range(0..t);
-        let mut b = rng.random_range(0..t - 1);
-        if b >= a {
-            b += 1;
-        }
+        let (a, b) = distinct_pair(t, rng);
         let (x, y) = (nth_inside(plan, a), nth_inside(plan, b));
         let (sx, sy) = (plan.step_of(x)?, plan.step_of(y)?);
         if sx == sy {
@@ -502,6 +494,13 @@ impl Move for Substitute {
 }
 
 /// The `i`-th element (in universe order) of the plan.
+/// Two distinct indices below `n` (at least 2), the ordered pair uniform.
+fn distinct_pair(n: usize, rng: &mut dyn rand::RngCore) -> (usize, usize) {
+    let a = rng.random_range(0..n);
+    let b = rng.random_range(0..n - 1);
+    (a, if b >= a { b + 1 } else { b })
+}
+
 fn nth_inside(plan: &PlanState, i: usize) -> usize {
     (0..plan.universe_len()).filter(|&x| plan.step_of(x).is_some()).nth(i).expect("i < the plan's size")
 }

@@ -206,7 +206,7 @@ pub struct Stats {
     pub accepted: u64,
     pub validations: u64,
     pub cache_hits: u64,
-    /// Likelihoods computed by climbs ([`crate::search::polish`]), outside any chain.
+    /// Likelihoods computed by climbs ([`crate::search::climb`]), outside any chain.
     pub climb_evaluations: u64,
 }
 

@@ -3,7 +3,7 @@
 //! The plan a user is given is the MAP plan, so a search failure — the true plan scoring higher
 //! under the model than what is returned — is a plan the user never sees. Chains find the
 //! region of the mode but not always its top: a plan one exchange away can be better and
-//! never proposed in the chain's last few thousand steps. [`polish`] takes a plan and climbs:
+//! never proposed in the chain's last few thousand steps. [`climb`] takes a plan and climbs:
 //! it scores every plan one move away — each element moved to every placement (the
 //! [`Relocate`](crate::moves::Relocate) neighbourhood), two steps swapped, two adjacent steps
 //! merged, a step moved elsewhere, two elements' steps exchanged, an element replaced by one
@@ -18,25 +18,12 @@
 use crate::model::{LikelihoodBuf, Model, PlanChecker};
 use crate::plan_state::PlanState;
 
-/// Climbs from `start` to a plan no single move improves; returns it and its log posterior.
-/// Stops after `max_rounds` improvements (each round scores the whole neighbourhood). Adds the
-/// likelihoods it computed to `work` (the unit of a sampler's budget: one per MH step).
-pub fn polish(
-    model: &Model,
-    checker: &mut PlanChecker,
-    buf: &mut LikelihoodBuf,
-    start: &PlanState,
-    max_rounds: usize,
-    work: &mut u64,
-) -> (PlanState, f64) {
-    let (plan, lp, _) = climb(model, checker, buf, start, max_rounds, work);
-    (plan, lp)
-}
-
-/// [`polish`], saying whether the climb reached the top (no neighbour better) within
-/// `max_rounds`, or stopped at the cap. A capped climb continues by climbing from where it
-/// stopped: the climb is a function of the plan alone, so in pieces it ends where it would
-/// have in one.
+/// Climbs from `start` to a plan no single move improves; returns it, its log posterior, and
+/// whether the climb reached the top (no neighbour better) within `max_rounds` improvements
+/// (each round scores the whole neighbourhood), or stopped at the cap. Adds the likelihoods it
+/// computed to `work` (the unit of a sampler's budget: one per MH step). A capped climb
+/// continues by climbing from where it stopped: the climb is a function of the plan alone, so
+/// in pieces it ends where it would have in one.
 pub fn climb(
     model: &Model,
     checker: &mut PlanChecker,
@@ -108,9 +95,9 @@ pub fn kick_and_climb(
                 std::mem::swap(&mut shaken, &mut next);
             }
         }
-        let climbed = polish(model, checker, buf, &shaken, MAX_ROUNDS, work);
-        if climbed.1 > best.1 + IMPROVEMENT {
-            best = climbed;
+        let (plan, lp, _) = climb(model, checker, buf, &shaken, MAX_ROUNDS, work);
+        if lp > best.1 + IMPROVEMENT {
+            best = (plan, lp);
         }
     }
     best

@@ -87,8 +87,7 @@ impl World {
                 acts.push(Act { id, agent, kind: schema.name.clone(), pred, adds });
             }
         }
-        let mut goal = Vec::new();
-        collect_positive(ground.goal_condition(), &mut goal);
+        let goal: Vec<FactId> = ground.goal_condition().literals().into_iter().filter(|&(_, positive)| positive).map(|(f, _)| f).collect();
         if acts.is_empty() || goal.is_empty() {
             return Err("the teams generator needs actions with agents and a goal of facts".into());
         }
@@ -131,15 +130,6 @@ impl World {
         }
         self.ground.resume(&state, &mut scratch);
         self.ground.goal_holds(&scratch).then_some(steps)
-    }
-}
-
-fn collect_positive(c: &validator::ground::GCond, out: &mut Vec<FactId>) {
-    use validator::ground::GCond;
-    match c {
-        GCond::Lit { fact, positive: true } => out.push(*fact),
-        GCond::And(cs) => cs.iter().for_each(|c| collect_positive(c, out)),
-        _ => {}
     }
 }
 

@@ -79,6 +79,21 @@ pub enum GCond {
 }
 
 impl GCond {
+    /// The literals of the condition's conjunction (a lone literal is one); nothing of a
+    /// disjunction, which no one literal of it is required by.
+    pub fn literals(&self) -> Vec<(FactId, bool)> {
+        fn walk(c: &GCond, out: &mut Vec<(FactId, bool)>) {
+            match c {
+                GCond::Lit { fact, positive } => out.push((*fact, *positive)),
+                GCond::And(cs) => cs.iter().for_each(|c| walk(c, out)),
+                _ => {}
+            }
+        }
+        let mut out = Vec::new();
+        walk(self, &mut out);
+        out
+    }
+
     /// Evaluates against a state given as a bit test.
     #[inline]
     pub fn holds(&self, state: &impl Fn(FactId) -> bool) -> bool {

@@ -274,11 +274,7 @@ impl GroundTask {
             Parts::Instant(p) => vec![&p.pre],
             Parts::Durative { start, end, over_all, .. } => vec![&start.pre, &end.pre, over_all],
         };
-        let mut lits = Vec::new();
-        for c in conds {
-            literals(c, &mut lits);
-        }
-        lits.iter().any(|&(f, positive)| {
+        conds.into_iter().flat_map(GCond::literals).any(|(f, positive)| {
             let (pred, _) = self.facts.key(f);
             !changing.contains(&pred) && Scratch::test(&self.init, f) != positive
         })
@@ -839,14 +835,5 @@ fn suggest(intro: &str, wrong: &str, names: &[&str]) -> String {
     match best {
         Some((_, n)) => format!("did you mean {n}? ({intro} {})", names.join(", ")),
         None => format!("{intro} {}", names.join(", ")),
-    }
-}
-
-/// The literals of a conjunction (and of a lone literal); nothing of a disjunction.
-fn literals(c: &GCond, out: &mut Vec<(FactId, bool)>) {
-    match c {
-        GCond::Lit { fact, positive } => out.push((*fact, *positive)),
-        GCond::And(cs) => cs.iter().for_each(|c| literals(c, out)),
-        _ => {}
     }
 }
