@@ -73,13 +73,17 @@ fn each_crate_depends_on_nothing_its_layer_forbids() {
     broken.extend(check(&all, "mission", &[&stacks[..], &services[..]].concat()));
     // inference computes: no bus, no recording, no async runtime, no physics.
     broken.extend(check(&all, "inference", &[&stacks[..], &["bus", "recording", "inferd", "robot-sim", "huddle"]].concat()));
+    // The tagger reads a mission's words: nothing of the model, the bus or the recording,
+    // and nothing that runs.
+    broken.extend(check(&all, "tagger", &[&stacks[..], &services[..], &["rand"]].concat()));
+    broken.extend(check(&direct, "tagger", &["validator"]));
     // Neither service depends on the other; only `huddle` (the demo) holds both.
     broken.extend(check(&all, "inferd", &["robot-sim", "rapier2d", "huddle"]));
     broken.extend(check(&all, "robot-sim", &["inference", "inferd", "huddle"]));
     broken.extend(check(&all, "bus", &["rerun", "rapier2d", "recording", "inference", "inferd", "robot-sim"]));
     broken.extend(check(&all, "recording", &["zenoh", "rapier2d", "bus", "inference", "inferd", "robot-sim"]));
     // The Rerun SDK directly from `recording` only; every other crate logs through it.
-    for krate in ["protocol", "validator", "mission", "inference", "inferd", "robot-sim", "huddle", "bus"] {
+    for krate in ["protocol", "validator", "mission", "inference", "tagger", "inferd", "robot-sim", "huddle", "bus"] {
         broken.extend(check(&direct, krate, &["re_sdk", "re_sdk_types", "rerun"]));
     }
     assert!(broken.is_empty(), "layering broken (see ARCHITECTURE.md):\n{}", broken.join("\n"));

@@ -54,6 +54,10 @@ pub struct DemoArgs {
     /// Replay this dialogue file instead.
     #[arg(long, conflicts_with = "session")]
     pub dialogue: Option<PathBuf>,
+    /// Replay this chat transcript instead (one message per line, an optional `speaker:`
+    /// prefix, `#` comments): each line goes on `huddle/<mission>/chat`, the daemon tags it.
+    #[arg(long, conflicts_with_all = ["session", "dialogue"])]
+    pub chat: Option<PathBuf>,
     /// With --session corpus: the corpus seed and which of its sessions (1-based).
     #[arg(long, default_value_t = 1)]
     pub corpus_seed: u64,
@@ -88,11 +92,17 @@ pub struct DemoArgs {
     pub converge_timeout_s: f64,
 }
 
-/// One utterance to replay, with the English it was tagged from when the file gives it.
+/// One utterance to replay, with the English it was tagged from when the file gives it — or
+/// a chat line for the daemon to tag.
 struct Line {
     label: String,
     gloss: Option<String>,
-    message: UtteranceMessage,
+    input: Input,
+}
+
+enum Input {
+    Utterance(UtteranceMessage),
+    Chat(protocol::ChatMessage),
 }
 
 /// What the demo ended with, for callers that check it (the tests).
@@ -105,6 +115,20 @@ pub struct Outcome {
 }
 
 fn load_lines(a: &DemoArgs, mission: &Mission) -> Result<(String, Vec<Line>)> {
+    if let Some(path) = &a.chat {
+        let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+        let lines = protocol::chat::transcript(&text)
+            .into_iter()
+            .flatten()
+            .enumerate()
+            .map(|(i, l)| Line {
+                label: format!("L{}", l.line),
+                gloss: None,
+                input: Input::Chat(protocol::ChatMessage { id: Some(format!("demo-chat-{}", i + 1)), speaker: l.speaker, text: l.text }),
+            })
+            .collect();
+        return Ok((format!("chat transcript {}", path.display()), lines));
+    }
     let (title, text, dialogue) = match (&a.dialogue, a.session) {
         (Some(path), _) => {
             let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
@@ -143,8 +167,8 @@ fn lines_of(text: &str, dialogue: &Dialogue) -> Vec<Line> {
                 .map(str::trim)
                 .filter(|s| s.starts_with('"'))
                 .map(str::to_string);
-            let message = UtteranceMessage { id: Some(format!("demo-{}", i + 1)), label: Some(label.clone()), speaker: None, utterance: l.utterance.clone() };
-            Line { label, gloss, message }
+            let message = UtteranceMessage { id: Some(format!("demo-{}", i + 1)), label: Some(label.clone()), speaker: None, act: l.act, utterance: l.utterance.clone() };
+            Line { label, gloss, input: Input::Utterance(message) }
         })
         .collect()
 }
@@ -298,6 +322,26 @@ async fn operate(
         })
         .await
         .map_err(zerr)?;
+    let (tagged_tx, mut tagged) = tokio::sync::mpsc::unbounded_channel::<protocol::TaggedLine>();
+    let _tagged = session
+        .declare_subscriber(name.key(Topic::Tagged))
+        .callback(move |s| {
+            if let Ok(t) = serde_json::from_slice::<protocol::TaggedLine>(&s.payload().to_bytes()) {
+                let _ = tagged_tx.send(t);
+            }
+        })
+        .await
+        .map_err(zerr)?;
+    let (questions_tx, questions) = tokio::sync::watch::channel::<Option<protocol::Questions>>(None);
+    let _questions = session
+        .declare_subscriber(name.key(Topic::Questions))
+        .callback(move |s| {
+            if let Ok(q) = serde_json::from_slice::<protocol::Questions>(&s.payload().to_bytes()) {
+                questions_tx.send_replace(Some(q));
+            }
+        })
+        .await
+        .map_err(zerr)?;
     let (sim_tx, mut sim_events) = tokio::sync::mpsc::unbounded_channel::<(String, Vec<u8>)>();
     let _sim = session
         .declare_subscriber(name.sim_key("**"))
@@ -313,19 +357,49 @@ async fn operate(
 
     // The talk.
     let utterance_key = name.key(Topic::Utterance);
+    let chat_key = name.key(Topic::Chat);
     let talk_started = Instant::now();
-    for (i, line) in lines.iter().enumerate() {
-        let n = i + 1;
+    // Utterances the daemon holds: a chat line it cannot tag adds none.
+    let mut n = 0;
+    for line in lines {
         let put_at = Instant::now();
-        session
-            .put(&utterance_key, serde_json::to_vec(&line.message)?)
-            .encoding(Encoding::APPLICATION_JSON)
+        if let Input::Chat(chat) = &line.input {
+            session.put(&chat_key, serde_json::to_vec(chat)?).encoding(Encoding::APPLICATION_JSON).await.map_err(zerr)?;
+            let who = chat.speaker.as_ref().map(|s| format!("{s}: ")).unwrap_or_default();
+            writeln!(out, "{:<4}{who}{}", line.label, chat.text)?;
+            let id = chat.id.clone();
+            let t = tokio::time::timeout(Duration::from_secs(10), async {
+                loop {
+                    match tagged.recv().await {
+                        Some(t) if Some(&t.id) == id.as_ref() => return Some(t),
+                        Some(_) => continue,
+                        None => return None,
+                    }
+                }
+            })
             .await
-            .map_err(zerr)?;
-        match &line.gloss {
-            Some(g) => writeln!(out, "{:<4}{g}\n    {}", line.label, line.message.utterance)?,
-            None => writeln!(out, "{:<4}{}", line.label, line.message.utterance)?,
+            .ok()
+            .flatten()
+            .ok_or_else(|| anyhow!("the daemon did not tag {} within 10 s", line.label))?;
+            match (&t.utterance, &t.untagged) {
+                (Some(u), _) => writeln!(out, "    tagged [{}] {u} (confidence {:.2})", t.act.map_or("?".into(), |a| a.to_string()), t.confidence)?,
+                (None, why) => {
+                    writeln!(out, "    untagged: {}", why.as_deref().unwrap_or("no reason given"))?;
+                    continue;
+                }
+            }
+        } else if let Input::Utterance(message) = &line.input {
+            session
+                .put(&utterance_key, serde_json::to_vec(message)?)
+                .encoding(Encoding::APPLICATION_JSON)
+                .await
+                .map_err(zerr)?;
+            match &line.gloss {
+                Some(g) => writeln!(out, "{:<4}{g}\n    {}", line.label, message.utterance)?,
+                None => writeln!(out, "{:<4}{}", line.label, message.utterance)?,
+            }
         }
+        n += 1;
         let reflected = tokio::time::timeout(Duration::from_secs(10), latest.wait_for(|s| s.as_ref().is_some_and(|s| s.utterances >= n))).await;
         match reflected {
             Ok(Ok(s)) => {
@@ -348,7 +422,6 @@ async fn operate(
     }
 
     // Convergence.
-    let n = lines.len();
     let last_put = Instant::now();
     let settled = tokio::time::timeout(
         Duration::from_secs_f64(a.converge_timeout_s.max(0.0)),
@@ -374,6 +447,11 @@ async fn operate(
         }
     }
     writeln!(out, "    best plan: {}", plan_line(&summary))?;
+    if let Some(q) = questions.borrow().as_ref()
+        && let Some(best) = q.questions.first()
+    {
+        writeln!(out, "    ask the team: {} ({:.2} bits; the posterior says yes with {:.0}%)", best.text, best.gain_bits, 100.0 * best.yes)?;
+    }
 
     // The commit: the best plan, as the operator's one action. If the validator rejects it
     // the operator may still send it (`force`): the simulator runs it as far as it can and

@@ -38,6 +38,50 @@ pub enum Command {
     Run(RunArgs),
     /// Read a daemon's journal: what a mission accepted and what was sent to its robots.
     Journal(JournalArgs),
+    /// Tag a chat transcript: for each line, the structured utterance in the paper's notation
+    /// with its act (`[propose]: ({ST(rr,B)})`), or `untagged: <reason>` — one output line per
+    /// input line (blank for blank lines, comments echoed), so a script can score the tagger.
+    Tag(TagArgs),
+    /// Score the tagger on a corpus written as chat: tag-level precision and recall, order
+    /// within an utterance, act accuracy, and the final plan from tagged against gold input.
+    TagEval(TagEvalArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct TagArgs {
+    #[arg(long, default_value = "missions/rescue")]
+    pub mission: PathBuf,
+    /// The transcript: one message per line, an optional `speaker:` prefix, `#` comments.
+    pub transcript: PathBuf,
+    /// One JSON object per line instead (what `huddle/<mission>/tagged` carries).
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct TagEvalArgs {
+    /// A corpus directory made by `inferd corpus`.
+    #[arg(long)]
+    pub corpus: PathBuf,
+    #[arg(long, default_value = "missions/rescue")]
+    pub mission: PathBuf,
+    /// Which phrasings the chat is written with: `fresh` (constructions no line of the tagger
+    /// was written against; the default), `heldout` (held out at first, then the tagger was
+    /// corrected on its failures) or `dev` (what the tagger was written against).
+    #[arg(long, default_value = "fresh", value_parser = clap::builder::PossibleValuesParser::new(["fresh", "heldout", "dev"]))]
+    pub phrasings: String,
+    /// Only the sessions of this split (default: test).
+    #[arg(long, default_value = "test")]
+    pub split: corpus::Split,
+    /// Conditions the final plan is compared under (default: pddl).
+    #[arg(long, value_delimiter = ',', default_value = "pddl")]
+    pub conditions: Vec<String>,
+    /// Write each session's chat transcript and its gold tags here (`<session>.chat`,
+    /// `<session>.gold.dialogue`).
+    #[arg(long)]
+    pub write: Option<PathBuf>,
+    #[command(flatten)]
+    pub sampling: SamplingArgs,
 }
 
 #[derive(Args, Debug)]
@@ -208,6 +252,10 @@ pub struct SamplingArgs {
     /// Mixture model: log prior weight of each step of a plan.
     #[arg(long)]
     pub step_weight: Option<f64>,
+    /// Log prior weight of each action that starts later than its preconditions allow (the
+    /// schedule prior; needs a specification).
+    #[arg(long)]
+    pub late_weight: Option<f64>,
     /// How a wildcard mention counts a step holding several of its groundings: summed, as the
     /// paper (default), or once.
     #[arg(long, default_value = "sum", value_parser = wildcard())]
@@ -261,6 +309,7 @@ impl SamplingArgs {
             relevance_first: self.relevance_first.unwrap_or(d.relevance_first),
             relevance_last: self.relevance_last.unwrap_or(d.relevance_last),
             step_weight: self.step_weight.unwrap_or(d.step_weight),
+            late_weight: self.late_weight.unwrap_or(d.late_weight),
         }
     }
 
@@ -301,7 +350,12 @@ pub struct InferArgs {
     #[arg(long, default_value = "missions/rescue")]
     pub mission: PathBuf,
     /// The dialogue file: one utterance per line in the paper's notation.
-    pub dialogue: PathBuf,
+    #[arg(required_unless_present = "chat", conflicts_with = "chat")]
+    pub dialogue: Option<PathBuf>,
+    /// A chat transcript instead, tagged with the mission's vocabulary (one message per line,
+    /// an optional `speaker:` prefix, `#` comments); untagged lines are listed on stderr.
+    #[arg(long)]
+    pub chat: Option<PathBuf>,
     /// The prior: pddl, a condition named in the mission (pddl-1, pddl-2), or none.
     #[arg(long, default_value = "pddl")]
     pub condition: String,
@@ -403,6 +457,10 @@ pub struct BenchArgs {
     /// Drive many missions at once instead: one JSON line per mission count.
     #[arg(long)]
     pub load: bool,
+    /// Time the chat tagger instead: every line of `--sessions` corpus sessions written as
+    /// chat (the fresh phrasings), tagged `--rounds` times; one JSON line.
+    #[arg(long)]
+    pub tagger: bool,
     /// Load: how many concurrent missions, one run each.
     #[arg(long, value_delimiter = ',', default_value = "10,100,1000")]
     pub missions: Vec<usize>,
@@ -434,6 +492,8 @@ pub fn run(cli: Cli, out: &mut impl Write) -> Result<()> {
             rt.block_on(crate::daemon::run(config, shutdown_signal()))
         }
         Command::Journal(JournalArgs { command: JournalCommand::Show { mission, journal, json } }) => journal_show(&mission, journal, json, out),
+        Command::Tag(a) => tag_cmd(a, out),
+        Command::TagEval(a) => tag_eval(a, out),
     }
 }
 
@@ -481,15 +541,34 @@ pub fn build_model(mission: &Arc<Mission>, dialogue: &Dialogue, condition: &Cond
     Ok(model)
 }
 
+/// A chat transcript tagged with the mission's vocabulary, as a dialogue; each untagged line
+/// is reported on stderr with its reason.
+pub fn load_chat(mission: &Mission, path: &Path) -> Result<Dialogue> {
+    let tagger = tagger::Tagger::new(mission)?;
+    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let lines = protocol::chat::transcript(&text);
+    let tagged = tagger::tag_transcript(&tagger, &lines);
+    for (l, t) in tagged.iter().flatten() {
+        if let Err(e) = t {
+            eprintln!("{}:{}: untagged: {e}", path.display(), l.line);
+        }
+    }
+    Ok(tagger::dialogue_of(&tagged))
+}
+
 fn infer(a: InferArgs, out: &mut impl Write) -> Result<()> {
     a.sampling.check()?;
     let mission = load_mission(&a.mission)?;
-    let dialogue = load_dialogue(&a.dialogue)?;
+    let (dialogue, source) = match (&a.chat, &a.dialogue) {
+        (Some(chat), _) => (load_chat(&mission, chat)?, chat.clone()),
+        (None, Some(d)) => (load_dialogue(d)?, d.clone()),
+        (None, None) => bail!("give a dialogue file or --chat FILE"),
+    };
     if dialogue.is_empty() {
-        bail!("{}: the dialogue has no utterances", a.dialogue.display());
+        bail!("{}: the dialogue has no utterances", source.display());
     }
     let condition: Condition = a.condition.parse().map_err(anyhow::Error::msg)?;
-    let model = build_model(&mission, &dialogue, &condition, a.sampling.params(), &a.dialogue)?;
+    let model = build_model(&mission, &dialogue, &condition, a.sampling.params(), &source)?;
     let run = sampler::run(a.sampling.sampler, &model, &a.sampling.schedule(), a.sampling.seed);
     let s = summarize(&model, &run, a.sampling.sampler, mission.name(), 1);
     if a.json {
@@ -632,14 +711,23 @@ fn journal_show(mission: &str, journal: Option<PathBuf>, json: bool, out: &mut i
             continue;
         }
         match r {
-            Record::Utterance { seq, id, label, speaker, utterance, at_unix_ms } => {
+            Record::Utterance { seq, id, label, speaker, utterance, at_unix_ms, act, chat, correction } => {
                 let mut who = String::new();
                 for (k, v) in [("id", id), ("label", label), ("speaker", speaker)] {
                     if let Some(v) = v {
                         who.push_str(&format!(" {k}={v}"));
                     }
                 }
-                writeln!(out, "{}  utterance {seq}{who}  {utterance}", at(*at_unix_ms))?;
+                let act = act.map(|a| format!(" [{a}]")).unwrap_or_default();
+                let what = if *correction { "CORRECTION of" } else { "utterance" };
+                writeln!(out, "{}  {what} {seq}{who}{act}  {utterance}", at(*at_unix_ms))?;
+                if let Some(line) = chat {
+                    writeln!(out, "    chat: {line}")?;
+                }
+            }
+            Record::Untagged { id, speaker, chat, reason, at_unix_ms } => {
+                let who = speaker.as_ref().map(|s| format!(" speaker={s}")).unwrap_or_default();
+                writeln!(out, "{}  untagged id={id}{who}  {reason}\n    chat: {chat}", at(*at_unix_ms))?;
             }
             Record::Commit { seq, plan, at_unix_ms, id, principal, attachment, force, committed } => {
                 let mut who = String::new();
@@ -673,6 +761,43 @@ fn journal_show(mission: &str, journal: Option<PathBuf>, json: bool, out: &mut i
 }
 
 fn bench(a: BenchArgs, out: &mut impl Write) -> Result<()> {
+    if a.tagger {
+        let mission = load_mission(&a.mission)?;
+        let tagger = tagger::Tagger::new(&mission)?;
+        let sessions = corpus::Generator::Teams.generate(&mission, a.sessions, a.seed).map_err(anyhow::Error::msg)?;
+        let lines: Vec<String> = sessions
+            .iter()
+            .enumerate()
+            .flat_map(|(i, s)| inference::chat::render(&mission, s, inference::chat::Phrasings::Fresh, a.seed + i as u64))
+            .map(|l| l.text)
+            .collect();
+        let mut times = Vec::with_capacity(lines.len() * a.rounds.max(1));
+        let mut tagged = 0usize;
+        for _ in 0..a.rounds.max(1) {
+            for l in &lines {
+                let started = std::time::Instant::now();
+                let t = std::hint::black_box(tagger.tag(std::hint::black_box(l)));
+                times.push(started.elapsed().as_secs_f64() * 1e6);
+                tagged += usize::from(t.is_ok());
+            }
+        }
+        times.sort_by(f64::total_cmp);
+        let bytes: usize = lines.iter().map(String::len).sum();
+        let line = serde_json::json!({
+            "bench": "tagger",
+            "mission": mission.name(),
+            "lines": lines.len(),
+            "rounds": a.rounds.max(1),
+            "mean_line_bytes": bytes as f64 / lines.len().max(1) as f64,
+            "tagged_share": tagged as f64 / times.len().max(1) as f64,
+            "us_per_line_p50": crate::benchdaemon::percentile(&times, 0.5),
+            "us_per_line_p99": crate::benchdaemon::percentile(&times, 0.99),
+            "us_per_line_max": times.last().copied().unwrap_or(f64::NAN),
+            "target_us": 50.0,
+        });
+        writeln!(out, "{line}")?;
+        return Ok(());
+    }
     if a.load {
         let rt = runtime()?;
         for &m in &a.missions {
@@ -805,4 +930,109 @@ mod tests {
         let err = Cli::try_parse_from(["inferd", "run", "--user", "inferd"]).expect_err("no password");
         assert!(err.to_string().contains("expected USER:PASSWORD"), "{err}");
     }
+}
+
+fn tag_cmd(a: TagArgs, out: &mut impl Write) -> Result<()> {
+    let mission = load_mission(&a.mission)?;
+    let tagger = tagger::Tagger::new(&mission)?;
+    let text = std::fs::read_to_string(&a.transcript).with_context(|| format!("cannot read {}", a.transcript.display()))?;
+    let lines = protocol::chat::transcript(&text);
+    for (raw, entry) in text.lines().zip(tagger::tag_transcript(&tagger, &lines)) {
+        match entry {
+            None if raw.trim_start().starts_with('#') => writeln!(out, "{}", raw.trim())?,
+            None => writeln!(out)?,
+            Some((l, t)) if a.json => writeln!(out, "{}", serde_json::to_string(&crate::daemon::tagged_line(mission.name(), &format!("L{}", l.line), l, &t))?)?,
+            Some((_, Ok(t))) => writeln!(out, "{}", t.notation())?,
+            Some((_, Err(e))) => writeln!(out, "untagged: {e}")?,
+        }
+    }
+    Ok(())
+}
+
+fn tag_eval(a: TagEvalArgs, out: &mut impl Write) -> Result<()> {
+    use inference::chat::{self, Phrasings};
+    a.sampling.check()?;
+    let mission = load_mission(&a.mission)?;
+    let tagger = tagger::Tagger::new(&mission)?;
+    let phrasings = match a.phrasings.as_str() {
+        "dev" => Phrasings::Dev,
+        "heldout" => Phrasings::Heldout,
+        _ => Phrasings::Fresh,
+    };
+    let (_, all) = corpus::read(&a.corpus).map_err(anyhow::Error::msg)?;
+    let conditions: Vec<Condition> = a.conditions.iter().map(|c| c.parse()).collect::<Result<_, _>>().map_err(anyhow::Error::msg)?;
+    let schedule = a.sampling.schedule();
+    let params = a.sampling.params();
+    let (mut tp, mut tagged_n, mut gold_n, mut agree, mut compared) = (0, 0, 0, 0, 0);
+    let (mut acts_right, mut lines_n, mut untagged) = (0, 0, 0);
+    let mut plans: Vec<(Condition, Vec<eval::Outcome>, Vec<eval::Outcome>)> = conditions.iter().map(|c| (c.clone(), Vec::new(), Vec::new())).collect();
+    let mut timing = Vec::new();
+    if let Some(dir) = &a.write {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    }
+    for (si, session) in all.iter().enumerate().filter(|(_, s)| s.split == a.split) {
+        let lines = chat::render(&mission, session, phrasings, a.sampling.seed.wrapping_add(si as u64));
+        let mut utterances = Vec::new();
+        for l in &lines {
+            let started = std::time::Instant::now();
+            let t = tagger.tag(&l.text);
+            timing.push(started.elapsed().as_secs_f64());
+            lines_n += 1;
+            let ((a1, b1, c1), (d1, e1)) = chat::score(&l.utterance, t.as_ref().ok().map(|t| &t.utterance));
+            tp += a1;
+            tagged_n += b1;
+            gold_n += c1;
+            agree += d1;
+            compared += e1;
+            let act = match &t {
+                Ok(t) => Some(t.act),
+                Err(tagger::Untagged::NoPredicate { act, .. }) => *act,
+                Err(_) => None,
+            };
+            acts_right += usize::from(act == Some(l.act));
+            match t {
+                Ok(t) => utterances.push(t.utterance),
+                Err(_) => untagged += 1,
+            }
+        }
+        if let Some(dir) = &a.write {
+            let chat_text: String = lines.iter().map(|l| format!("{}: {}\n", l.speaker, l.text)).collect();
+            std::fs::write(dir.join(format!("{}.chat", session.name)), chat_text)?;
+            let gold: String = lines.iter().enumerate().map(|(i, l)| format!("U{} [{}]: {}\n", i + 1, l.act, l.utterance)).collect();
+            std::fs::write(dir.join(format!("{}.gold.dialogue", session.name)), gold)?;
+        }
+        let fed = chat::with_dialogue(session, utterances);
+        for (ci, (condition, gold, tagged)) in plans.iter_mut().enumerate() {
+            let seed = a.sampling.seed.wrapping_mul(1_000_003).wrapping_add((ci * 10_000 + si) as u64);
+            gold.push(eval::evaluate(&mission, session, condition, a.sampling.sampler, &schedule, params, seed).map_err(anyhow::Error::msg)?);
+            if fed.dialogue.is_empty() {
+                continue;
+            }
+            tagged.push(eval::evaluate(&mission, &fed, condition, a.sampling.sampler, &schedule, params, seed).map_err(anyhow::Error::msg)?);
+        }
+    }
+    let pct = |a: usize, b: usize| if b == 0 { f64::NAN } else { 100.0 * a as f64 / b as f64 };
+    timing.sort_by(f64::total_cmp);
+    let median_us = timing.get(timing.len() / 2).copied().unwrap_or(0.0) * 1e6;
+    writeln!(out, "tagger on {} chat lines ({} phrasings, {:?} split of {})", lines_n, a.phrasings, a.split, a.corpus.display())?;
+    writeln!(out, "predicate precision {:.1}%  recall {:.1}%  order within an utterance {:.1}% ({} pairs)  act {:.1}%  untagged lines {}  median tag time {:.1} µs", pct(tp, tagged_n), pct(tp, gold_n), pct(agree, compared), compared, pct(acts_right, lines_n), untagged, median_us)?;
+    writeln!(out, "final plan (returned), gold tags → tagger's tags")?;
+    writeln!(out, "condition  | Avg           | % Inferred    | % Noise Rej   | % Seq         | exact")?;
+    writeln!(out, "-----------|---------------|---------------|---------------|---------------|----------")?;
+    for (condition, gold, tagged) in &plans {
+        let g = eval::Mean::of(&gold.iter().map(|o| o.returned).collect::<Vec<_>>());
+        let t = eval::Mean::of(&tagged.iter().map(|o| o.returned).collect::<Vec<_>>());
+        writeln!(
+            out,
+            "{:<10} | {:5.1} → {:5.1} | {:5.1} → {:5.1} | {:5.1} → {:5.1} | {:5.1} → {:5.1} | {:>2} → {:>2}",
+            condition.to_string(),
+            100.0 * g.average, 100.0 * t.average,
+            100.0 * g.inferred, 100.0 * t.inferred,
+            100.0 * g.noise_rejection, 100.0 * t.noise_rejection,
+            100.0 * g.sequence, 100.0 * t.sequence,
+            gold.iter().filter(|o| o.returned.exact).count(),
+            tagged.iter().filter(|o| o.returned.exact).count(),
+        )?;
+    }
+    Ok(())
 }

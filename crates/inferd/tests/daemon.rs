@@ -729,6 +729,7 @@ async fn the_journal_keeps_inputs_in_the_order_they_arrived() {
         .iter()
         .map(|r| match r {
             inferd::daemon::journal::Record::Utterance { id, .. } | inferd::daemon::journal::Record::Commit { id, .. } => id.clone().unwrap(),
+            inferd::daemon::journal::Record::Untagged { id, .. } => id.clone(),
         })
         .collect();
     assert_eq!(order, sent, "journal order = arrival order");
@@ -774,4 +775,98 @@ async fn a_recording_saved_where_one_exists_goes_beside_it() {
     assert_eq!(std::fs::read(&path).unwrap(), b"the recording of the run before the crash", "the old recording is intact");
     let (_, has_footer) = read_rrd(&dir.path().join("ops-1.rrd"));
     assert!(has_footer, "the new recording went to ops-1.rrd");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn chat_lines_are_tagged_and_fed_and_a_correction_replaces_the_tags_also_after_a_restart() {
+    let d = Daemon::start(|_| {}).await;
+    let s = d.client().await;
+    let tagged: Inbox<protocol::TaggedLine> = inbox(&s, "huddle/alpha/tagged").await;
+    let summaries: Inbox<PosteriorSummary> = inbox(&s, "huddle/alpha/posterior").await;
+    let questions: Inbox<protocol::Questions> = inbox(&s, "huddle/alpha/questions").await;
+    let errors: Inbox<ErrorMessage> = inbox(&s, "huddle/**/errors").await;
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    put(&s, "huddle/alpha/chat", "alice: first send the red robot to B, then the red medic to B").await;
+    put(&s, "huddle/alpha/chat", r#"{"id":"c2","speaker":"bob","text":"the blue one checks G"}"#).await;
+    let first = tagged.wait_for("the first line's tags", Duration::from_secs(10), |t| t.line.starts_with("first send")).await;
+    assert_eq!(first.speaker.as_deref(), Some("alice"));
+    assert_eq!(first.utterance.as_ref().map(ToString::to_string).as_deref(), Some("({ST(rr,B)}, {ST(rm,B)})"));
+    assert_eq!(first.act, Some(protocol::Act::Propose));
+    let second = tagged.wait_for("the second line's tags", Duration::from_secs(10), |t| t.id == "c2").await;
+    assert_eq!(second.utterance.as_ref().map(ToString::to_string).as_deref(), Some("({ST(br,G)})"));
+    let (a, b) = second.spans[0][0];
+    assert_eq!(&second.line[a..b], "the blue one checks G");
+    let fed = summaries.wait_for("both lines fed", Duration::from_secs(30), |x| x.utterances == 2).await;
+    assert!(fed.marginals.iter().any(|m| m.predicate.to_string() == "ST(br,G)"));
+    questions.wait_for("questions for the dialogue", Duration::from_secs(60), |q| q.mission == "alpha").await;
+
+    // A person corrects the second line: the blue robot was to go to E. Same id: it replaces.
+    put(&s, "huddle/alpha/utterance", r#"{"id":"c2","utterance":[["ST(br,E)"]]}"#).await;
+    let corrected = summaries
+        .wait_for("the corrected dialogue", Duration::from_secs(30), |x| x.marginals.iter().any(|m| m.predicate.to_string() == "ST(br,E)"))
+        .await;
+    assert_eq!(corrected.utterances, 2, "a correction replaces, it does not add");
+    assert!(!corrected.marginals.iter().any(|m| m.predicate.to_string() == "ST(br,G)"), "the wrong tag is gone: {:?}", corrected.marginals);
+    summaries.wait_for("at rest", Duration::from_secs(60), |x| x.diagnostics.stopped && x.marginals.iter().any(|m| m.predicate.to_string() == "ST(br,E)")).await;
+    assert!(errors.drain().is_empty());
+    s.close().await.unwrap();
+
+    // The journal keeps the lines, their tags and the correction; a restart honours it.
+    let journal = d.stop_keeping_journal().await;
+    let d = Daemon::start_on(journal, |_| {}).await;
+    let s = d.client().await;
+    let x = query_until(&s, "alpha", 60, |x| x.diagnostics.stopped).await;
+    assert_eq!(x.utterances, 2);
+    let universe: Vec<String> = x.marginals.iter().map(|m| m.predicate.to_string()).collect();
+    assert!(universe.contains(&"ST(br,E)".to_string()) && !universe.contains(&"ST(br,G)".to_string()), "{universe:?}");
+    let records = inferd::daemon::journal::read(d.0.journal(), &protocol::keys::MissionName::new("alpha").unwrap()).unwrap().unwrap().records;
+    let chats: Vec<Option<&str>> = records
+        .iter()
+        .map(|r| match r {
+            inferd::daemon::journal::Record::Utterance { chat, .. } => chat.as_deref(),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(chats, [Some("first send the red robot to B, then the red medic to B"), Some("the blue one checks G"), None]);
+    s.close().await.unwrap();
+    d.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn bad_chat_lines_get_an_error_naming_what_was_wrong_and_lose_nothing() {
+    let d = Daemon::start(|_| {}).await;
+    let s = d.client().await;
+    let errors: Inbox<ErrorMessage> = inbox(&s, "huddle/**/errors").await;
+    let tagged: Inbox<protocol::TaggedLine> = inbox(&s, "huddle/alpha/tagged").await;
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    put(&s, "huddle/alpha/chat", "send the red robot to B").await;
+    query_until(&s, "alpha", 30, |x| x.utterances == 1).await;
+    s.put("huddle/alpha/chat", vec![0x73, 0x65, 0xff, 0xfe]).await.unwrap();
+    put(&s, "huddle/alpha/chat", &"red robot to B ".repeat(64 * 1024 / 15 + 1)).await;
+    put(&s, "huddle/alpha/chat", "envoyez le robot rouge dans la salle C").await;
+    s.delete("huddle/alpha/chat").await.unwrap();
+    // The delete is refused on arrival; the lines after the ingest thread has read them.
+    let mut seen = std::collections::BTreeMap::new();
+    errors.wait_for("four errors", Duration::from_secs(10), |e| {
+        seen.insert(e.reason.clone(), (e.key.clone(), e.detail.clone()));
+        seen.len() == 4
+    }).await;
+    for (reason, detail) in [
+        ("not_text", "not UTF-8"),
+        ("too_large", "at most 4096"),
+        ("untagged", "did not understand most of the line"),
+        ("bad_kind", "put a chat line instead"),
+    ] {
+        let (key, got) = &seen[reason];
+        assert!(got.contains(detail), "{reason}: {got}");
+        assert_eq!(key, "huddle/alpha/chat");
+    }
+    let french = tagged.wait_for("the untagged line", Duration::from_secs(10), |t| t.line.starts_with("envoyez")).await;
+    assert!(french.utterance.is_none() && french.untagged.is_some() && french.unknown.contains(&"envoyez".to_string()), "{french:?}");
+    // Still one utterance, and the daemon still takes chat.
+    put(&s, "huddle/alpha/chat", "then the red medic to B").await;
+    let x = query_until(&s, "alpha", 30, |x| x.utterances == 2).await;
+    assert!(x.marginals.iter().any(|m| m.predicate.to_string() == "ST(rr,B)"));
+    s.close().await.unwrap();
+    d.stop().await;
 }

@@ -160,6 +160,7 @@ fn journalled_ids(journal: &Path, mission: &str) -> Vec<String> {
         .into_iter()
         .filter_map(|r| match r {
             Record::Utterance { id, .. } | Record::Commit { id, .. } => id,
+            Record::Untagged { id, .. } => Some(id),
         })
         .collect()
 }

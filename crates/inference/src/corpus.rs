@@ -382,7 +382,7 @@ pub(crate) fn dialogue_of(utterances: Vec<Vec<Vec<Predicate>>>) -> Dialogue {
             Utterance::new(tuple).ok()
         })
         .enumerate()
-        .map(|(i, utterance)| DialogueLine { label: Some(format!("U{}", i + 1)), utterance, line: i as u32 + 1 })
+        .map(|(i, utterance)| DialogueLine { label: Some(format!("U{}", i + 1)), act: None, utterance, line: i as u32 + 1 })
         .collect();
     Dialogue::new(lines)
 }

@@ -19,7 +19,11 @@
 //! - [`fit`]: a model's constants fitted on training sessions.
 //! - [`corpus`], [`teams`], [`eval`]: the synthetic corpora (modelled on the paper's excerpts,
 //!   and a second generator for any mission) and the paper's metrics and conditions.
+//! - [`chat`]: corpus sessions written as chat lines in the mission's words, with gold tags,
+//!   for scoring a tagger.
+//! - [`questions`]: the question whose answer would most reduce the posterior's uncertainty.
 
+pub mod chat;
 pub mod corpus;
 pub mod diagnostics;
 pub mod eval;
@@ -29,6 +33,7 @@ pub mod latent;
 pub mod model;
 pub mod moves;
 pub mod plan_state;
+pub mod questions;
 pub mod sampler;
 pub mod search;
 pub mod summary;

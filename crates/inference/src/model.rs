@@ -70,6 +70,13 @@ pub struct Params {
     /// Log prior weight of each step of the plan (negative: plans as compact as the talk allows).
     #[serde(default)]
     pub step_weight: f64,
+    /// Log prior weight of each action that starts later than its preconditions allow: none
+    /// of its enablers (see [`Schedule`]) is in the step just before its own. Negative: plans
+    /// whose agents work in parallel and start each task as soon as they can. Only a
+    /// specification knows what enables what, so under a uniform prior this does nothing; nor
+    /// under a partial one, which may lack the rules that order a plan.
+    #[serde(default)]
+    pub late_weight: f64,
 }
 
 impl Default for Params {
@@ -91,6 +98,7 @@ impl Params {
             relevance_first: 0.0,
             relevance_last: 0.0,
             step_weight: 0.0,
+            late_weight: 0.0,
         }
     }
 
@@ -101,7 +109,9 @@ impl Params {
     /// generator) under PDDL and No PDDL, scored by the returned plan's three paper metrics
     /// and recall: 91.1 against the paper model's 86.7 there. Relevance rises from ½ at the
     /// first utterance to 0.88 at the last; every negative step weight tried did worse, so the
-    /// step prior is off.
+    /// step prior is off. The schedule prior (`late_weight`, fitted afterwards under PDDL, the
+    /// only condition it acts in) took the training score from 94.4 to 97.1 at −2, on a plateau
+    /// from −1 to −5.
     pub fn mixture() -> Params {
         Params {
             w_p: 0.7,
@@ -112,6 +122,7 @@ impl Params {
             relevance_first: 0.0,
             relevance_last: 2.0,
             step_weight: 0.0,
+            late_weight: -2.0,
         }
     }
 
@@ -135,9 +146,12 @@ pub enum ModelKind {
     /// log-odds, linear over the conversation, so that a prior which changes as teams converge
     /// can be fitted — and otherwise of an alternative: its predicates and order drawn without
     /// regard to the plan (each mention uniform over the universe, the order uniform over the
-    /// weak orderings of its mentions). Optionally a plan's prior weighs each of its steps by
-    /// `e^step_weight`. Fitted on the training splits, the relevance rises from ½ to 0.88 and
-    /// the step weight is 0; see [`Params::mixture`].
+    /// weak orderings of its mentions). Its plan prior also weighs each action that starts
+    /// later than its preconditions allow by `e^late_weight` (the schedule prior: teams run
+    /// their agents in parallel, each task as soon as it can start — see [`Schedule`]), and
+    /// optionally each step by `e^step_weight`. Fitted on the training splits, the relevance
+    /// rises from ½ to 0.88, the late weight is −2 and the step weight 0; see
+    /// [`Params::mixture`].
     ///
     /// The default: it beats the paper's model on the test splits of all three corpora under
     /// PDDL, PDDL-1 and PDDL-2 (the README's accuracy tables say where it does not).
@@ -273,6 +287,66 @@ pub struct Model {
     e_beta_1: f64,
     /// The observations flattened for [`Model::log_marginal`]'s inner loops.
     flat: Flat,
+    /// What enables what, for the schedule prior; `None` without a specification.
+    schedule: Option<Schedule>,
+}
+
+/// The enablers of each universe element under the specification ([`GroundTask::enables`]):
+/// element `y` enables `x` when `y`'s action adds a fact that `x`'s action requires. The
+/// schedule prior calls `x` *late* in a plan when it is not in the first step and none of its
+/// enablers is in the step just before it — it could have started a step earlier, as far as
+/// its preconditions go. (An element the specification cannot ground has no enablers.)
+#[derive(Debug, Clone)]
+pub struct Schedule {
+    ground: GroundTask,
+    ids: Vec<Option<ActionId>>,
+    enablers: Vec<Vec<u32>>,
+}
+
+impl Schedule {
+    fn new(task: &Task) -> Schedule {
+        Schedule { ground: task.ground(), ids: Vec::new(), enablers: Vec::new() }
+    }
+
+    /// Takes in the universe elements added since the last call.
+    fn grow(&mut self, universe: &[ActionCall]) {
+        let old = self.ids.len();
+        for call in &universe[old..] {
+            let id = self.ground.action(call).ok();
+            self.ids.push(id);
+            self.enablers.push(Vec::new());
+        }
+        for x in 0..universe.len() {
+            let Some(ax) = self.ids[x] else { continue };
+            // New elements may enable old ones and be enabled by any.
+            let from = if x >= old { 0 } else { old };
+            for y in from..universe.len() {
+                if y == x {
+                    continue;
+                }
+                if let Some(ay) = self.ids[y]
+                    && self.ground.enables(ay, ax)
+                {
+                    self.enablers[x].push(y as u32);
+                }
+            }
+        }
+    }
+
+    /// The elements of `plan` that start later than their preconditions allow.
+    pub fn late(&self, plan: &PlanState) -> usize {
+        let steps = plan.raw_steps();
+        steps
+            .iter()
+            .enumerate()
+            .filter(|&(x, &s)| s > 0 && !self.enablers[x].iter().any(|&y| steps[y as usize] == s - 1))
+            .count()
+    }
+
+    /// The enablers of element `x`.
+    pub fn enablers(&self, x: usize) -> &[u32] {
+        &self.enablers[x]
+    }
 }
 
 /// Observations as flat arrays: utterances → levels → mentions → elements, each a range
@@ -322,7 +396,6 @@ impl Model {
         Model {
             params,
             mission,
-            prior,
             universe: Vec::new(),
             index: HashMap::new(),
             observations: Vec::new(),
@@ -330,6 +403,14 @@ impl Model {
             max_level: 0,
             e_beta_1: params.beta.exp() - 1.0,
             flat: Flat::default(),
+            // A degraded specification may lack the very rules that order a plan (PDDL-2 has
+            // no inspect-before-enter): scheduled against it, crews were pulled ahead of their
+            // inspections, so the schedule prior needs the whole specification.
+            schedule: match &prior {
+                Prior::Pddl(task) => Some(Schedule::new(task)),
+                Prior::Partial(_) | Prior::Uniform => None,
+            },
+            prior,
         }
     }
 
@@ -356,6 +437,9 @@ impl Model {
         }
         for p in u.steps().iter().flatten() {
             self.mission.note_aliases(p, &mut self.aliases);
+        }
+        if let Some(schedule) = &mut self.schedule {
+            schedule.grow(&self.universe);
         }
         let obs = Observation { levels };
         self.flat.push(&obs);
@@ -387,10 +471,22 @@ impl Model {
         }
     }
 
-    /// `log p(plan)`'s part that depends on the plan's shape: `step_weight` per step.
+    /// `log p(plan)`'s part that depends on the plan's shape: `step_weight` per step and
+    /// `late_weight` per action that starts later than its preconditions allow.
     #[inline]
     pub fn log_shape_prior(&self, plan: &PlanState) -> f64 {
-        self.params.step_weight * plan.num_steps() as f64
+        let mut shape = self.params.step_weight * plan.num_steps() as f64;
+        if self.params.late_weight != 0.0
+            && let Some(schedule) = &self.schedule
+        {
+            shape += self.params.late_weight * schedule.late(plan) as f64;
+        }
+        shape
+    }
+
+    /// What enables what under the specification (`None` under a uniform prior).
+    pub fn schedule(&self) -> Option<&Schedule> {
+        self.schedule.as_ref()
     }
 
     /// What [`Model::add_utterance`] would do, without doing it: the number of new

@@ -33,6 +33,9 @@ pub fn climb(
     work: &mut u64,
 ) -> (PlanState, f64, bool) {
     let groups = agent_groups(model);
+    // With a schedule prior, one move that reorders an agent's route leaves the tasks that
+    // hung on it late or invalid; the route's reorderings are tried rescheduled as a whole.
+    let rescheduling = model.params().late_weight != 0.0 && model.schedule().is_some();
     let mut current = start.clone();
     current.grow(model.universe_len());
     let mut current_lp = score(model, checker, buf, &current);
@@ -41,6 +44,9 @@ pub fn climb(
     for _ in 0..max_rounds {
         candidates.clear();
         neighbours(&current, &groups, &mut candidates);
+        if rescheduling {
+            route_neighbours(&current, &groups, checker, &mut candidates);
+        }
         checker.set_current(&current);
         let mut best: Option<(usize, f64)> = None;
         for (i, n) in candidates.iter().enumerate() {
@@ -192,6 +198,55 @@ pub fn neighbours(plan: &PlanState, groups: &[Vec<usize>], out: &mut Vec<PlanSta
         for later in [true, false] {
             if let Some(p) = shift_group(plan, g, later) {
                 push_new(out, plan, p);
+            }
+        }
+    }
+}
+
+/// Plans with one agent's route reordered — two of its tasks exchanged, or one moved to
+/// another place in the route — and then every task rescheduled as early as the validator
+/// allows ([`PlanChecker::repair`]: list scheduling in the new order), so that the crews that
+/// waited on a robot's inspection follow it to its new place; and the plan itself so
+/// rescheduled. The schedule prior's neighbourhood: under it a plan whose tasks all start as
+/// early as they can is a local top that no single element's move leaves.
+pub fn route_neighbours(plan: &PlanState, groups: &[Vec<usize>], checker: &mut PlanChecker, out: &mut Vec<PlanState>) {
+    if let Some(p) = checker.repair(plan, &[]) {
+        push_new(out, plan, p);
+    }
+    let steps = plan.to_steps();
+    for g in groups {
+        let mut route: Vec<(usize, usize)> = g.iter().filter_map(|&x| plan.step_of(x).map(|s| (s, x))).collect();
+        route.sort_unstable();
+        let tasks: Vec<usize> = route.iter().map(|&(_, x)| x).collect();
+        let m = tasks.len();
+        let mut orders = Vec::new();
+        for i in 0..m {
+            for j in i + 1..m {
+                let mut order = tasks.clone();
+                order.swap(i, j);
+                orders.push(order);
+            }
+            for j in 0..m {
+                if j + 1 < i || j > i + 1 {
+                    let mut order = tasks.clone();
+                    let x = order.remove(i);
+                    order.insert(j, x);
+                    orders.push(order);
+                }
+            }
+        }
+        for order in orders {
+            // The route's k-th step now holds the new order's k-th task.
+            let mut moved = steps.clone();
+            for step in &mut moved {
+                step.retain(|y| !tasks.contains(y));
+            }
+            for (&(s, _), &x) in route.iter().zip(&order) {
+                moved[s].push(x);
+            }
+            let p = PlanState::from_steps(plan.universe_len(), &moved);
+            if let Some(r) = checker.repair(&p, &[]) {
+                push_new(out, plan, r);
             }
         }
     }

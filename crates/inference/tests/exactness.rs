@@ -126,6 +126,12 @@ fn marginal_sampler_matches_the_mixture_model_without_the_pddl_prior_and_with_ot
 }
 
 #[test]
+fn marginal_sampler_matches_the_mixture_model_with_the_schedule_prior() {
+    let params = Params { late_weight: -1.5, ..Params::mixture() };
+    check(SamplerKind::Marginal, &tiny(true, params), marginal_schedule(), 18);
+}
+
+#[test]
 fn paper_sampler_matches_the_exact_posterior() {
     let params = Params { w_p: 0.8, alpha: 3.0, beta: 2.0, ..Params::paper() };
     check(SamplerKind::Paper, &tiny(true, params), paper_schedule(), 21);
@@ -265,10 +271,14 @@ fn the_marginal_likelihood_is_the_brute_force_sum_over_latent_steps() {
     let once = Params { wildcard: Wildcard::Once, ..Params::paper() };
     let mixture = Params::mixture();
     let mixture_other = Params { w_p: 0.6, beta: 2.0, relevance_first: -1.5, relevance_last: 2.0, step_weight: -0.7, ..Params::mixture() };
-    for params in [Params::paper(), Params { w_p: 0.6, alpha: 3.0, beta: 2.0, ..Params::paper() }, once, mixture, mixture_other] {
+    let scheduled = Params { late_weight: -1.3, step_weight: 0.4, ..mixture_other };
+    let mission = Arc::new(Mission::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/tiny")).unwrap());
+    let mut ground = mission.task().ground();
+    for params in [Params::paper(), Params { w_p: 0.6, alpha: 3.0, beta: 2.0, ..Params::paper() }, once, mixture, mixture_other, scheduled] {
         let model = tiny(true, params);
         let n = model.universe_len() as f64;
         let u = model.observations().len();
+        let ids: Vec<_> = model.universe().iter().map(|c| ground.action(c).unwrap()).collect();
         let mut buf = LikelihoodBuf::default();
         let mut offset: Option<f64> = None;
         for plan in PlanState::enumerate(model.universe_len()) {
@@ -277,7 +287,13 @@ fn the_marginal_likelihood_is_the_brute_force_sum_over_latent_steps() {
                 assert_eq!(fast, f64::NEG_INFINITY);
                 continue;
             }
-            let mut brute = params.step_weight * plan.num_steps() as f64;
+            // Late: past the first step, and nothing in the step before enables it.
+            let steps = plan.to_steps();
+            let late = (1..steps.len())
+                .flat_map(|j| steps[j].iter().map(move |&x| (j, x)))
+                .filter(|&(j, x)| !steps[j - 1].iter().any(|&y| ground.enables(ids[y], ids[x])))
+                .count();
+            let mut brute = params.step_weight * plan.num_steps() as f64 + params.late_weight * late as f64;
             for (t, obs) in model.observations().iter().enumerate() {
                 let mentions: Vec<&[u32]> = obs.mentions().map(|m| m.elements.as_slice()).collect();
                 let relative: Vec<usize> = obs.levels.iter().enumerate().flat_map(|(r, l)| std::iter::repeat_n(r, l.len())).collect();

@@ -39,9 +39,41 @@ struct MissionFile {
     objects: IndexMap<String, Spanned<String>>,
     #[serde(default)]
     wildcards: IndexMap<String, Spanned<String>>,
+    #[serde(default)]
+    vocabulary: VocabularyFile,
     /// Sections other crates read (the simulator's world, say) are kept as raw TOML.
     #[serde(default)]
     world: Option<toml::Value>,
+}
+
+/// `[vocabulary]`: the team's words for each object alias, wildcard and predicate.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct VocabularyFile {
+    #[serde(default)]
+    objects: IndexMap<String, Spanned<Vec<Spanned<String>>>>,
+    #[serde(default)]
+    wildcards: IndexMap<String, Spanned<Vec<Spanned<String>>>>,
+    #[serde(default)]
+    predicates: IndexMap<String, Spanned<Vec<Spanned<String>>>>,
+}
+
+/// The words a team uses for the mission's vocabulary, from `mission.toml`'s `[vocabulary]`:
+/// for each object alias (`rr`: "red robot", "the red one"), wildcard (`m`: "medics", "a
+/// medical crew") and predicate abbreviation (`ST`: "inspect", "send", "fix"), its phrases in
+/// file order. The alias itself is always one of its words. What a chat tagger matches a
+/// line's words against; no English beyond it is the mission's.
+#[derive(Debug, Clone, Default)]
+pub struct Vocabulary {
+    pub objects: Vec<(String, Vec<String>)>,
+    pub wildcards: Vec<(String, Vec<String>)>,
+    pub predicates: Vec<(String, Vec<String>)>,
+}
+
+impl Vocabulary {
+    pub fn is_empty(&self) -> bool {
+        self.objects.is_empty() && self.wildcards.is_empty() && self.predicates.is_empty()
+    }
 }
 
 #[derive(Debug, Deserialize)]
@@ -126,6 +158,7 @@ pub struct Mission {
     preferred: HashMap<String, String>,
     /// Lowercased wildcard → PDDL type.
     wildcards: HashMap<String, String>,
+    vocabulary: Vocabulary,
     world: Option<toml::Value>,
 }
 
@@ -232,6 +265,48 @@ impl Mission {
             }
             wildcards.insert(w.to_ascii_lowercase(), lower_ty);
         }
+        let vocabulary = {
+            // One phrase, one meaning: "the red one" cannot be both robots, nor a verb.
+            let mut claimed: HashMap<String, String> = HashMap::new();
+            let mut section = |kind: &str, entries: &IndexMap<String, Spanned<Vec<Spanned<String>>>>, known: &dyn Fn(&str) -> Option<String>| {
+                let mut out = Vec::new();
+                for (key, phrases) in entries {
+                    let Some(canonical) = known(key) else {
+                        diags.push(Diagnostic::new(at(&phrases.span()), format!("vocabulary.{kind}.{key}: not one of the mission's {kind}")));
+                        continue;
+                    };
+                    let mut words = Vec::new();
+                    for phrase in phrases.get_ref() {
+                        let text = phrase.get_ref().split_whitespace().collect::<Vec<_>>().join(" ");
+                        if text.is_empty() {
+                            diags.push(Diagnostic::new(at(&phrase.span()), format!("vocabulary.{kind}.{key}: an empty phrase")));
+                            continue;
+                        }
+                        let owner = format!("{kind}.{canonical}");
+                        match claimed.get(&text.to_lowercase()) {
+                            Some(other) if *other != owner => diags.push(Diagnostic::new(
+                                at(&phrase.span()),
+                                format!("vocabulary.{kind}.{key}: \"{text}\" already means vocabulary.{other}"),
+                            )),
+                            _ => {
+                                claimed.insert(text.to_lowercase(), owner);
+                                words.push(text);
+                            }
+                        }
+                    }
+                    out.push((canonical, words));
+                }
+                out
+            };
+            let object_keys: HashMap<String, String> = file.objects.keys().map(|k| (k.to_ascii_lowercase(), k.clone())).collect();
+            let wildcard_keys: HashMap<String, String> = file.wildcards.keys().map(|k| (k.to_ascii_lowercase(), k.clone())).collect();
+            let predicate_keys: HashMap<String, String> = file.predicates.keys().map(|k| (k.to_ascii_lowercase(), k.clone())).collect();
+            Vocabulary {
+                objects: section("objects", &file.vocabulary.objects, &|k| object_keys.get(&k.to_ascii_lowercase()).cloned()),
+                wildcards: section("wildcards", &file.vocabulary.wildcards, &|k| wildcard_keys.get(&k.to_ascii_lowercase()).cloned()),
+                predicates: section("predicates", &file.vocabulary.predicates, &|k| predicate_keys.get(&k.to_ascii_lowercase()).cloned()),
+            }
+        };
         if !diags.is_empty() {
             return Err(MissionError::Invalid { path: shown, diagnostics: diags });
         }
@@ -245,6 +320,7 @@ impl Mission {
             aliases,
             preferred,
             wildcards,
+            vocabulary,
             world: file.world,
         })
     }
@@ -280,6 +356,11 @@ impl Mission {
 
     pub fn abbreviations(&self) -> &[Abbreviation] {
         &self.abbreviations
+    }
+
+    /// The team's words for the vocabulary (`[vocabulary]`; empty if the mission has none).
+    pub fn vocabulary(&self) -> &Vocabulary {
+        &self.vocabulary
     }
 
     /// The raw `[world]` section, for the simulator.
@@ -534,7 +615,22 @@ mod tests {
         );
         assert_eq!(
             load_with(&format!("{base}colour = \"red\"\n")).unwrap_err(),
-            "DIR/mission.toml:4:1: unknown field `colour`, expected one of `name`, `description`, `domain`, `problem`, `conditions`, `predicates`, `objects`, `wildcards`, `world`"
+            "DIR/mission.toml:4:1: unknown field `colour`, expected one of `name`, `description`, `domain`, `problem`, `conditions`, `predicates`, `objects`, `wildcards`, `vocabulary`, `world`"
+        );
+        // The vocabulary: keys must be the mission's, and a phrase means one thing.
+        let vocab = format!("{base}[objects]\nrr = \"red_robot\"\nbr = \"blue_robot\"\n[vocabulary.objects]\n");
+        assert!(load_with(&format!("{vocab}rr = [\"red robot\"]\nbr = [\"blue robot\"]\n")).is_ok());
+        assert_eq!(
+            load_with(&format!("{vocab}rx = [\"red robot\"]\n")).unwrap_err(),
+            "DIR/mission.toml:8:6: vocabulary.objects.rx: not one of the mission's objects"
+        );
+        assert_eq!(
+            load_with(&format!("{vocab}rr = [\"the robot\"]\nbr = [\"The  robot\"]\n")).unwrap_err(),
+            "DIR/mission.toml:9:7: vocabulary.objects.br: \"The robot\" already means vocabulary.objects.rr"
+        );
+        assert_eq!(
+            load_with(&format!("{vocab}rr = [\"  \"]\n")).unwrap_err(),
+            "DIR/mission.toml:8:7: vocabulary.objects.rr: an empty phrase"
         );
         // Found by the long property run: an empty name loaded, and robot-sim used it as a key.
         assert_eq!(

@@ -1,5 +1,7 @@
 //! Dialogue files: one utterance per line in the paper's notation, optionally labelled
-//! (`U4: ({ST(rr,B)}, {ST(rr,D)})`), with `#` comments and blank lines ignored.
+//! (`U4: ({ST(rr,B)}, {ST(rr,D)})`) and optionally tagged with its dialogue act
+//! (`U4 [reject]: ({ST(rr,B)})`, or `[summary]: (…)` without a label), with `#` comments and
+//! blank lines ignored.
 
 use std::fmt;
 use std::str::FromStr;
@@ -7,10 +9,53 @@ use std::str::FromStr;
 use crate::diagnostic::{Diagnostic, Position};
 use crate::notation::{NotationError, Utterance, is_name};
 
+/// What an utterance does in the conversation, when it says: puts a plan or part of one
+/// forward, agrees to what was put forward, turns it down (a rejection is tagged as what it
+/// mentions: "not the red robot to B" is `[reject]: ({ST(rr,B)})`), or sums the plan up.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Act {
+    Propose,
+    Accept,
+    Reject,
+    Summary,
+}
+
+impl Act {
+    pub const ALL: [Act; 4] = [Act::Propose, Act::Accept, Act::Reject, Act::Summary];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Act::Propose => "propose",
+            Act::Accept => "accept",
+            Act::Reject => "reject",
+            Act::Summary => "summary",
+        }
+    }
+}
+
+impl fmt::Display for Act {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Act {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Act::ALL
+            .into_iter()
+            .find(|a| a.name().eq_ignore_ascii_case(s.trim()))
+            .ok_or_else(|| format!("no dialogue act `{}` (propose, accept, reject or summary)", s.trim()))
+    }
+}
+
 /// One accepted utterance and where it came from.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct DialogueLine {
     pub label: Option<String>,
+    /// The dialogue act, when the line is tagged with one.
+    pub act: Option<Act>,
     pub utterance: Utterance,
     /// 1-based line in the file.
     pub line: u32,
@@ -64,10 +109,16 @@ impl Dialogue {
             if content.trim().is_empty() {
                 continue;
             }
-            let (label, body, body_column) = split_label(content);
+            let (label, act, body, body_column) = match split_label(content) {
+                Ok(split) => split,
+                Err((column, message)) => {
+                    diagnostics.push(Diagnostic::new(Position { line: line_no, column }, message));
+                    continue;
+                }
+            };
             match Utterance::parse_located(body) {
                 Ok((utterance, at)) => {
-                    lines.push(DialogueLine { label, utterance, line: line_no });
+                    lines.push(DialogueLine { label, act, utterance, line: line_no });
                     // The body was parsed alone: its first line sits `body_column` in.
                     positions.push(
                         at.into_iter()
@@ -91,18 +142,29 @@ impl Dialogue {
     }
 }
 
-/// Splits `U4: (...)` into the label and the utterance text, with the character column at
-/// which the utterance text starts (0-based).
-fn split_label(content: &str) -> (Option<String>, &str, u32) {
+/// Splits `U4 [reject]: (...)` into the label, the act and the utterance text, with the
+/// character column at which the utterance text starts (0-based); an unknown act is an error
+/// at its 1-based column.
+fn split_label(content: &str) -> Result<(Option<String>, Option<Act>, &str, u32), (u32, String)> {
     if let Some(colon) = content.find(':') {
-        let candidate = content[..colon].trim();
-        if is_name(candidate) {
+        let head = &content[..colon];
+        let (name, act) = match (head.find('['), head.trim_end().strip_suffix(']')) {
+            (Some(open), Some(_)) => {
+                let close = head.rfind(']').expect("ends with ]");
+                let tag = &head[open + 1..close];
+                let act = tag.parse::<Act>().map_err(|e| (head[..open + 1].chars().count() as u32 + 1, e))?;
+                (head[..open].trim(), Some(act))
+            }
+            _ => (head.trim(), None),
+        };
+        if is_name(name) || (name.is_empty() && act.is_some()) {
             let body = &content[colon + 1..];
             let column = content[..colon + 1].chars().count() as u32;
-            return (Some(candidate.to_string()), body, column);
+            let label = (!name.is_empty()).then(|| name.to_string());
+            return Ok((label, act, body, column));
         }
     }
-    (None, content, 0)
+    Ok((None, None, content, 0))
 }
 
 /// Two dialogues are equal when they say the same; where their text put it does not count.
@@ -127,9 +189,11 @@ impl FromStr for Dialogue {
 impl fmt::Display for Dialogue {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         for l in &self.lines {
-            match &l.label {
-                Some(label) => writeln!(f, "{label}: {}", l.utterance)?,
-                None => writeln!(f, "{}", l.utterance)?,
+            match (&l.label, l.act) {
+                (Some(label), Some(act)) => writeln!(f, "{label} [{act}]: {}", l.utterance)?,
+                (Some(label), None) => writeln!(f, "{label}: {}", l.utterance)?,
+                (None, Some(act)) => writeln!(f, "[{act}]: {}", l.utterance)?,
+                (None, None) => writeln!(f, "{}", l.utterance)?,
             }
         }
         Ok(())
@@ -192,6 +256,22 @@ U4: ({ST(rr,B)}, {ST(rr,D)}, {ST(rr,C)}, {ST(rr,A)})   # a revision, out of cont
         assert_eq!(d.position(3, 0, 0), Some(Position { line: 6, column: 3 }));
         assert_eq!(d.position(9, 0, 0), None);
         assert_eq!(Dialogue::new(d.lines().to_vec()).position(0, 0, 0), None);
+    }
+
+    #[test]
+    fn acts_are_read_after_the_label_or_alone_and_printed_back() {
+        let d: Dialogue = "U1 [propose]: ({ST(rr,B)})\nU2 [Reject] : ({ST(rr,C)})\n[summary]: ({ST(rr,B)})\nU4: ({ST(rr,D)})\n"
+            .parse()
+            .unwrap();
+        let got: Vec<(Option<&str>, Option<Act>)> = d.lines().iter().map(|l| (l.label.as_deref(), l.act)).collect();
+        assert_eq!(got, [(Some("U1"), Some(Act::Propose)), (Some("U2"), Some(Act::Reject)), (None, Some(Act::Summary)), (Some("U4"), None)]);
+        let again: Dialogue = d.to_string().parse().unwrap();
+        assert_eq!(again, d);
+    }
+
+    #[test]
+    fn an_unknown_act_is_reported_where_it_is() {
+        check("U1 [maybe]: ({ST(rr,B)})\nU2: ({ST(rr,C)})", 1, &["1:5: no dialogue act `maybe` (propose, accept, reject or summary)"]);
     }
 
     #[test]

@@ -3,6 +3,9 @@
 //! | key | direction (from inferd's side) | payload |
 //! |---|---|---|
 //! | `huddle/<mission>/utterance` | in | [`crate::messages::UtteranceMessage`] JSON, or the paper's notation as text (`U4: ({ST(rr,B)}, …)`) |
+//! | `huddle/<mission>/chat` | in | [`crate::chat::ChatMessage`] JSON, or one plain text line (`alice: send the red robot to B`) |
+//! | `huddle/<mission>/tagged` | out | [`crate::chat::TaggedLine`]: what the tagger made of each chat line |
+//! | `huddle/<mission>/questions` | out | [`crate::chat::Questions`]: what to ask the team next, with each summary that changes it |
 //! | `huddle/<mission>/posterior` | out | [`crate::messages::PosteriorSummary`] |
 //! | `huddle/<mission>/samples` | out | [`crate::messages::PlanSample`], thinned |
 //! | `huddle/<mission>/plan` | queryable | replies with the latest [`crate::messages::PosteriorSummary`] |
@@ -46,6 +49,9 @@ pub fn simulator_token(mission: &MissionName, zid: &str) -> String {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Topic {
     Utterance,
+    Chat,
+    Tagged,
+    Questions,
     Posterior,
     Samples,
     Plan,
@@ -57,8 +63,11 @@ pub enum Topic {
 }
 
 impl Topic {
-    pub const ALL: [Topic; 8] = [
+    pub const ALL: [Topic; 11] = [
         Topic::Utterance,
+        Topic::Chat,
+        Topic::Tagged,
+        Topic::Questions,
         Topic::Posterior,
         Topic::Samples,
         Topic::Plan,
@@ -71,6 +80,9 @@ impl Topic {
     pub fn as_str(self) -> &'static str {
         match self {
             Topic::Utterance => "utterance",
+            Topic::Chat => "chat",
+            Topic::Tagged => "tagged",
+            Topic::Questions => "questions",
             Topic::Posterior => "posterior",
             Topic::Samples => "samples",
             Topic::Plan => "plan",
@@ -132,7 +144,7 @@ pub enum KeyError {
     OutsideKeySpace(String),
     #[error("`{0}` is not a mission name (letters, digits, `_`, `-`, `.`; at most 64)")]
     BadMission(String),
-    #[error("key `{key}`: no topic `{topic}` (topics: utterance, posterior, samples, plan, commit, committed, errors, sim/…)")]
+    #[error("key `{key}`: no topic `{topic}` (topics: utterance, chat, tagged, questions, posterior, samples, plan, commit, committed, errors, sim/…)")]
     UnknownTopic { key: String, topic: String },
 }
 
@@ -145,6 +157,9 @@ pub fn parse(key: &str) -> Result<(MissionName, Topic), KeyError> {
     let mission = MissionName::new(mission)?;
     let topic = match rest {
         "utterance" => Topic::Utterance,
+        "chat" => Topic::Chat,
+        "tagged" => Topic::Tagged,
+        "questions" => Topic::Questions,
         "posterior" => Topic::Posterior,
         "samples" => Topic::Samples,
         "plan" => Topic::Plan,
@@ -171,7 +186,7 @@ mod tests {
         check("huddle/rescue/utterance", Ok(("rescue", Topic::Utterance)));
         check("huddle/alpha-2.b/commit", Ok(("alpha-2.b", Topic::Commit)));
         check("huddle/rescue/sim/done", Ok(("rescue", Topic::Sim)));
-        check("huddle/rescue/bogus", Err("key `huddle/rescue/bogus`: no topic `bogus` (topics: utterance, posterior, samples, plan, commit, committed, errors, sim/…)"));
+        check("huddle/rescue/bogus", Err("key `huddle/rescue/bogus`: no topic `bogus` (topics: utterance, chat, tagged, questions, posterior, samples, plan, commit, committed, errors, sim/…)"));
         check("huddle/rescue", Err("key `huddle/rescue` is not under `huddle/<mission>/`"));
         check("other/rescue/utterance", Err("key `other/rescue/utterance` is not under `huddle/<mission>/`"));
         check("huddle/@daemons/inferd", Err("`@daemons` is not a mission name (letters, digits, `_`, `-`, `.`; at most 64)"));

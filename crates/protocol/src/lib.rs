@@ -5,6 +5,7 @@
 //! space those messages travel on. Other crates construct and consume these types; they never
 //! invent their own wire formats.
 
+pub mod chat;
 pub mod diagnostic;
 pub mod keys;
 pub mod messages;
@@ -12,7 +13,8 @@ pub mod dialogue;
 pub mod notation;
 pub mod report;
 
+pub use chat::{ChatLine, ChatMessage, Question, QuestionAbout, Questions, TaggedLine};
 pub use diagnostic::{Diagnostic, Position};
-pub use dialogue::{Dialogue, DialogueLine};
+pub use dialogue::{Act, Dialogue, DialogueLine};
 pub use notation::{NotationError, Plan, Predicate, Step, Utterance};
 pub use report::{Failure, FailureKind, ValidationReport, Verdict};

@@ -203,6 +203,9 @@ pub struct UtteranceMessage {
     pub label: Option<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub speaker: Option<String>,
+    /// The dialogue act, when the sender knows it (`propose`, `accept`, `reject`, `summary`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub act: Option<crate::dialogue::Act>,
     pub utterance: crate::notation::Utterance,
 }
 
@@ -215,6 +218,10 @@ pub enum DecodeError {
     Json { line: usize, column: usize, message: String },
     #[error("bad notation at {0}")]
     Notation(crate::diagnostic::Diagnostic),
+    #[error("the payload is {bytes} bytes; at most {limit} are read")]
+    TooLarge { bytes: usize, limit: usize },
+    #[error("bad chat message: {0}")]
+    Chat(String),
 }
 
 impl DecodeError {
@@ -224,6 +231,8 @@ impl DecodeError {
             DecodeError::NotText(_) => "not_text",
             DecodeError::Json { .. } => "malformed_json",
             DecodeError::Notation(_) => "bad_notation",
+            DecodeError::TooLarge { .. } => "too_large",
+            DecodeError::Chat(_) => "bad_chat",
         }
     }
 }
@@ -232,7 +241,7 @@ fn text(payload: &[u8]) -> Result<&str, DecodeError> {
     std::str::from_utf8(payload).map_err(|e| DecodeError::NotText(e.valid_up_to()))
 }
 
-fn json_error(e: serde_json::Error) -> DecodeError {
+pub(crate) fn json_error(e: serde_json::Error) -> DecodeError {
     // serde_json's message ends with " at line L column C"; the position is given apart.
     let full = e.to_string();
     let message = match full.rfind(" at line ") {
@@ -254,7 +263,7 @@ impl UtteranceMessage {
             return Err(DecodeError::Notation(d));
         }
         match dialogue.lines() {
-            [line] => Ok(UtteranceMessage { id: None, label: line.label.clone(), speaker: None, utterance: line.utterance.clone() }),
+            [line] => Ok(UtteranceMessage { id: None, label: line.label.clone(), speaker: None, act: line.act, utterance: line.utterance.clone() }),
             [] => Err(DecodeError::Notation(crate::diagnostic::Diagnostic::new(
                 crate::diagnostic::Position::START,
                 "expected an utterance, found nothing".into(),
@@ -384,11 +393,16 @@ mod decode_tests {
         check("U4: ({ST(rr,B)}, {ST(rr,D)})", Ok("Some(\"U4\") ({ST(rr,B)}, {ST(rr,D)})"));
         check("  ({ST(rr,B)})\n", Ok("None ({ST(rr,B)})"));
         check(r#"{"utterance":[["ST(rr,B"]]}"#, Err("malformed JSON at line 1, column 25: bad predicate \"ST(rr,B\": 1:8: expected ',' or ')' after a predicate argument, found end of input"));
-        check(r#"{"utterance": [["ST(rr,B)"]], "colour": 1}"#, Err("malformed JSON at line 1, column 38: unknown field `colour`, expected one of `id`, `label`, `speaker`, `utterance`"));
+        check(r#"{"utterance": [["ST(rr,B)"]], "colour": 1}"#, Err("malformed JSON at line 1, column 38: unknown field `colour`, expected one of `id`, `label`, `speaker`, `act`, `utterance`"));
         check("({ST(rr,B)}", Err("bad notation at 1:12: expected ',' or ')' after a set, found end of input"));
         check("({ST(rr,B)})\n({ST(rm,B)})", Err("bad notation at 2:1: one utterance per message: found another on this line"));
         check("", Err("bad notation at 1:1: expected an utterance, found nothing"));
         assert_eq!(UtteranceMessage::decode(&[0x28, 0xff]).unwrap_err(), DecodeError::NotText(1));
+        // The act, in JSON or as the notation's tag; an unknown act names the four.
+        assert_eq!(UtteranceMessage::decode(br#"{"act":"reject","utterance":[["ST(rr,B)"]]}"#).unwrap().act, Some(crate::Act::Reject));
+        assert_eq!(UtteranceMessage::decode(b"U9 [summary]: ({ST(rr,B)})").unwrap().act, Some(crate::Act::Summary));
+        assert_eq!(UtteranceMessage::decode(b"({ST(rr,B)})").unwrap().act, None);
+        check(r#"{"act":"maybe","utterance":[["ST(rr,B)"]]}"#, Err("malformed JSON at line 1, column 14: unknown variant `maybe`, expected one of `propose`, `accept`, `reject`, `summary`"));
     }
 
     #[test]

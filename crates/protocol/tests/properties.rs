@@ -69,7 +69,7 @@ proptest! {
 
     #[test]
     fn the_json_form_of_an_utterance_message_round_trips(u in utterance(), id in proptest::option::of(name())) {
-        let m = UtteranceMessage { id, label: None, speaker: None, utterance: u };
+        let m = UtteranceMessage { id, label: None, speaker: None, act: None, utterance: u };
         let back = UtteranceMessage::decode(&serde_json::to_vec(&m).unwrap()).unwrap();
         prop_assert_eq!(back, m);
     }

@@ -11,7 +11,7 @@ use protocol::{Failure, FailureKind, ValidationReport, Verdict};
 
 use crate::engine::{self, ActionId, Event, EventKind, Scratch, Stop};
 use crate::error::LoadError;
-use crate::ground::{FactId, Facts, GCond, GroundAction, Grounder, Parts, ground_action};
+use crate::ground::{FactId, Facts, GCond, GroundAction, Grounder, Part, Parts, ground_action};
 use crate::model::{Body, DurationOp, Eff, Model, ObjectId, SchemaId};
 use crate::plan::{ActionCall, StepPlan, TimedPlan};
 use crate::syntax::{self, FileKind, Parsed};
@@ -278,6 +278,33 @@ impl GroundTask {
             let (pred, _) = self.facts.key(f);
             !changing.contains(&pred) && Scratch::test(&self.init, f) != positive
         })
+    }
+
+    /// Whether `earlier` enables `later`: one of its effects adds a fact that a condition of
+    /// `later` requires (its conjunctions, at any instant). With agents that hold `(free ?a)`
+    /// false while busy, an agent's every action enables its next one; with inspect-before-enter,
+    /// the inspection enables the entry. The schedule prior of the inference model reads a plan
+    /// against this relation: an action none of whose enablers is in the step just before it
+    /// could have started earlier.
+    pub fn enables(&self, earlier: ActionId, later: ActionId) -> bool {
+        let later = &self.actions[later.index()];
+        let required: Vec<FactId> = match &later.parts {
+            Parts::Instant(p) => p.pre.literals(),
+            Parts::Durative { start, end, over_all, .. } => {
+                [&start.pre, &end.pre, over_all].into_iter().flat_map(GCond::literals).collect()
+            }
+        }
+        .into_iter()
+        .filter_map(|(f, positive)| positive.then_some(f))
+        .collect();
+        let effects: Vec<&Part> = match &self.actions[earlier.index()].parts {
+            Parts::Instant(p) => vec![p],
+            Parts::Durative { start, end, .. } => vec![start, end],
+        };
+        effects
+            .into_iter()
+            .flat_map(|p| p.eff.adds.iter().chain(p.eff.whens.iter().flat_map(|w| &w.adds)))
+            .any(|f| required.contains(f))
     }
 
     /// `(sendto-robot red_robot a)`

@@ -31,6 +31,26 @@ pub enum Record {
         speaker: Option<String>,
         utterance: Utterance,
         at_unix_ms: u64,
+        /// The dialogue act, when the sender or the tagger gave one.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        act: Option<protocol::Act>,
+        /// The chat line it was tagged from, when it came in on `chat`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        chat: Option<String>,
+        /// It replaces the utterance with the same id (a person corrected a chat line's tags):
+        /// replay honours it as the daemon did.
+        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+        correction: bool,
+    },
+    /// A chat line that gave no utterance, and why: kept so the audit trail holds every line
+    /// the team wrote, and so a later correction with its id is known to be one.
+    Untagged {
+        id: String,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        speaker: Option<String>,
+        chat: String,
+        reason: String,
+        at_unix_ms: u64,
     },
     /// A plan committed to the robots: the audit trail of what was sent to them, by whom, and
     /// what the validator said. `committed` is the answer the sender got, kept so that a repeat
@@ -166,7 +186,7 @@ pub fn file_of(dir: &Path, mission: &MissionName) -> PathBuf {
 impl Record {
     pub fn at_unix_ms(&self) -> u64 {
         match self {
-            Record::Utterance { at_unix_ms, .. } | Record::Commit { at_unix_ms, .. } => *at_unix_ms,
+            Record::Utterance { at_unix_ms, .. } | Record::Commit { at_unix_ms, .. } | Record::Untagged { at_unix_ms, .. } => *at_unix_ms,
         }
     }
 }
@@ -239,7 +259,7 @@ mod tests {
     use super::*;
 
     fn utt(seq: u64, text: &str) -> Record {
-        Record::Utterance { seq, id: Some(format!("u{seq}")), label: None, speaker: None, utterance: text.parse().unwrap(), at_unix_ms: 1 }
+        Record::Utterance { seq, id: Some(format!("u{seq}")), label: None, speaker: None, utterance: text.parse().unwrap(), at_unix_ms: 1, act: None, chat: None, correction: false }
     }
 
     #[test]

@@ -20,6 +20,12 @@ use inference::summary::{SummaryInput, evidence, summarize, summarize_input};
 const DIAGNOSTIC_WINDOW: usize = 400;
 /// Samples a summary's marginals are computed from.
 const MARGINAL_SAMPLES: usize = 1_200;
+/// Samples the questions are computed from (their cost grows with samples × features).
+const QUESTION_SAMPLES: usize = 400;
+/// Questions published per update.
+const QUESTIONS: usize = 3;
+/// While sampling, questions are recomputed at most this often (and with the last summary).
+const QUESTIONS_EVERY: Duration = Duration::from_secs(1);
 
 /// How the daemon samples.
 #[derive(Debug, Clone)]
@@ -75,6 +81,8 @@ impl Default for SamplingSettings {
 #[derive(Debug, Default)]
 pub struct SliceOutput {
     pub summary: Option<PosteriorSummary>,
+    /// What to ask the team, when it changed with this summary.
+    pub questions: Option<protocol::Questions>,
     pub samples: Vec<PlanSample>,
     /// The slice ended sampling: converged, or the step cap was reached.
     pub idle: bool,
@@ -84,6 +92,8 @@ pub struct Live {
     pub name: MissionName,
     pub mission: Arc<Mission>,
     pub model: Model,
+    /// The utterances the model holds, in order, with their ids (a correction replaces one).
+    dialogue: Vec<(Option<String>, protocol::Utterance)>,
     chains: Vec<MarginalChain>,
     /// The model changed since the chains last looked at it.
     changed: bool,
@@ -102,6 +112,8 @@ pub struct Live {
     pub latest: Option<PosteriorSummary>,
     /// Total samples kept since the mission started (Rerun's `sample` timeline).
     pub sample_count: u64,
+    /// The questions last published, and when they were computed.
+    questions: Option<(protocol::Questions, Instant)>,
     pub settings: SamplingSettings,
 }
 
@@ -113,6 +125,7 @@ impl Live {
             name,
             mission,
             model,
+            dialogue: Vec::new(),
             chains: Vec::new(),
             changed: true,
             final_run: None,
@@ -126,13 +139,37 @@ impl Live {
             seq: 0,
             latest: None,
             sample_count: 0,
+            questions: None,
             settings,
         }
     }
 
     /// Adds an utterance (already journalled); sampling restarts its window.
-    pub fn apply(&mut self, u: &protocol::Utterance, _id: Option<&str>) -> Result<(), mission::ResolveError> {
+    pub fn apply(&mut self, u: &protocol::Utterance, id: Option<&str>) -> Result<(), mission::ResolveError> {
         self.model.add_utterance(u)?;
+        self.dialogue.push((id.map(str::to_string), u.clone()));
+        self.changed = true;
+        Ok(())
+    }
+
+    /// Replaces the utterance with id `id` (a chat line's tags, corrected by a person): the
+    /// model is rebuilt on the corrected dialogue and the chains start again, since the
+    /// universe may have lost elements. An id it does not hold is added as a new utterance.
+    pub fn correct(&mut self, u: &protocol::Utterance, id: Option<&str>) -> Result<(), mission::ResolveError> {
+        let Some(at) = self.dialogue.iter().position(|(i, _)| i.is_some() && i.as_deref() == id) else {
+            return self.apply(u, id);
+        };
+        let mut dialogue = self.dialogue.clone();
+        dialogue[at].1 = u.clone();
+        let mut model = Model::new(self.mission.clone(), self.model.prior().clone(), self.model.params());
+        for (_, u) in &dialogue {
+            model.add_utterance(u)?;
+        }
+        self.model = model;
+        self.dialogue = dialogue;
+        self.chains.clear();
+        self.checker = None;
+        self.final_run = None;
         self.changed = true;
         Ok(())
     }
@@ -254,6 +291,11 @@ impl Live {
         if fresh || due || done {
             out.summary = Some(self.summary(&assessment, out.idle));
             self.last_publish = Some(Instant::now());
+            let stale = self.questions.as_ref().is_none_or(|(_, at)| at.elapsed() >= QUESTIONS_EVERY);
+            if stale || out.idle {
+                let plans: Vec<&PlanState> = self.window.iter().flatten().map(|s| &s.plan).collect();
+                out.questions = next_questions(&self.model, &self.name, self.seq, &plans, &mut self.questions);
+            }
         }
         if out.idle {
             self.rest();
@@ -280,6 +322,8 @@ impl Live {
         let s = summarize(&self.model, &run, SamplerKind::Marginal, self.name.as_str(), self.seq).summary;
         self.latest = Some(s.clone());
         out.summary = Some(s);
+        let plans: Vec<&PlanState> = run.samples.iter().map(|s| &s.plan).collect();
+        out.questions = next_questions(&self.model, &self.name, self.seq, &plans, &mut self.questions);
         self.last_publish = Some(Instant::now());
         out.idle = true;
         self.rest();
@@ -291,6 +335,11 @@ impl Live {
     fn rest(&mut self) {
         self.window = Vec::new();
         self.resting = true;
+    }
+
+    /// The questions last published.
+    pub fn questions(&self) -> Option<&protocol::Questions> {
+        self.questions.as_ref().map(|(q, _)| q)
     }
 
     /// The best plan any chain visited.
@@ -328,6 +377,28 @@ impl Live {
         self.latest = Some(s.clone());
         s
     }
+}
+
+/// The questions the samples ask, if they differ from the `last` published (other questions,
+/// or a gain that moved by a tenth of a bit); `last` is updated.
+fn next_questions(model: &Model, name: &MissionName, seq: u64, plans: &[&PlanState], last: &mut Option<(protocol::Questions, Instant)>) -> Option<protocol::Questions> {
+    let stride = plans.len().div_ceil(QUESTION_SAMPLES).max(1);
+    let thinned: Vec<&PlanState> = plans.iter().copied().step_by(stride).collect();
+    let asked = inference::questions::ask(model, &thinned, QUESTIONS);
+    let q = protocol::Questions { mission: name.to_string(), seq, questions: asked };
+    let same = last.as_ref().is_some_and(|(old, _)| {
+        old.questions.len() == q.questions.len()
+            && old.questions.iter().zip(&q.questions).all(|(a, b)| a.about == b.about && (a.gain_bits - b.gain_bits).abs() < 0.1)
+    });
+    let at = Instant::now();
+    if same {
+        if let Some((_, t)) = last {
+            *t = at;
+        }
+        return None;
+    }
+    *last = Some((q.clone(), at));
+    Some(q)
 }
 
 #[cfg(test)]
@@ -422,5 +493,29 @@ mod tests {
         assert_eq!(summary.seq, first.seq + 1);
         assert!(!summary.diagnostics.stopped);
         assert!(!live.window.is_empty());
+    }
+
+    #[test]
+    fn an_answer_put_back_as_an_utterance_settles_the_question() {
+        let settings = SamplingSettings { final_run: Some(Schedule { mh_steps: 60_000, ..Schedule::marginal() }), max_steps: 20_000, ..SamplingSettings::default() };
+        let mut live = Live::new(MissionName::new("ask").unwrap(), rescue(), settings);
+        let mix = MoveMix::marginal();
+        // The team said the red robot's route both ways.
+        live.apply(&utterance("({ST(rr,B)}, {ST(rr,C)})"), None).unwrap();
+        live.apply(&utterance("({ST(rr,C)}, {ST(rr,B)})"), None).unwrap();
+        run_until_idle(&mut live, &mix);
+        let asked = live.questions().expect("questions with the last summary").questions[0].clone();
+        let protocol::QuestionAbout::Order { first, then } = &asked.about else { panic!("an order question first: {asked:?}") };
+        assert!(asked.gain_bits > 0.2, "{asked:?}");
+        // The answer: yes, `first` before `then` — said as the team would, twice.
+        let answer: protocol::Utterance = format!("({{{first}}}, {{{then}}})").parse().unwrap();
+        live.apply(&answer, None).unwrap();
+        live.apply(&answer, None).unwrap();
+        let summary = run_until_idle(&mut live, &mix);
+        let step = |p: &protocol::Predicate| summary.plan.steps().iter().position(|s| s.contains(p));
+        assert!(step(first) < step(then), "the plan follows the answer: {}", summary.plan);
+        let after = live.questions().expect("questions again");
+        let same = after.questions.iter().find(|q| q.about == asked.about);
+        assert!(same.is_none_or(|q| q.gain_bits < asked.gain_bits / 2.0), "settled: {asked:?} then {after:?}");
     }
 }

@@ -142,6 +142,7 @@ struct Out {
 /// What the async side hands the ingest thread.
 enum Inbound {
     Utterance { key: String, mission: MissionName, payload: Vec<u8>, source: Option<String> },
+    Chat { key: String, mission: MissionName, payload: Vec<u8>, source: Option<String> },
     Commit {
         key: String,
         mission: MissionName,
@@ -157,8 +158,16 @@ enum Inbound {
 struct MissionHandle {
     mission: Arc<Mission>,
     live: Mutex<Live>,
-    inbox: Mutex<Vec<(protocol::Utterance, Option<String>)>>,
+    inbox: Mutex<Vec<Inboxed>>,
     latest: Mutex<Option<protocol::messages::PosteriorSummary>>,
+}
+
+/// An utterance on disk, for the sampler to apply.
+struct Inboxed {
+    utterance: protocol::Utterance,
+    id: Option<String>,
+    /// It replaces the utterance with the same id.
+    correction: bool,
 }
 
 /// What the ingest thread knows of a mission to admit inputs without touching its sampler.
@@ -172,6 +181,10 @@ struct Admission {
     commit_ids: HashMap<String, CommittedPlan>,
     /// When it last took an input: the mission idle longest is the one unloaded.
     last_input: Instant,
+    /// Ids of the chat lines it was given, with the dialogue position of the utterance each
+    /// gave (`None` for a line that gave none): an utterance put with one of these ids is a
+    /// correction of the line's tags, not a replay.
+    chat_ids: HashMap<String, Option<u64>>,
 }
 
 impl Admission {
@@ -184,6 +197,7 @@ impl Admission {
             commits: 0,
             commit_ids: HashMap::new(),
             last_input: Instant::now(),
+            chat_ids: HashMap::new(),
         }
     }
 
@@ -198,6 +212,14 @@ impl Admission {
             }
         }
         Ok(new)
+    }
+
+    /// A correction: the universe may grow, the dialogue keeps its length.
+    fn correct(&mut self, u: &protocol::Utterance) {
+        if let Ok(new) = self.new_elements(u) {
+            self.universe.extend(new);
+        }
+        self.last_input = Instant::now();
     }
 
     fn admit(&mut self, u: &protocol::Utterance, id: Option<&str>) {
@@ -224,6 +246,10 @@ struct Shared {
     out: tokio::sync::mpsc::UnboundedSender<Out>,
     rec: Mutex<Option<std::sync::mpsc::Sender<RecEvent>>>,
     definitions: Mutex<HashMap<PathBuf, Arc<Mission>>>,
+    /// A tagger per mission definition (by its directory), built on first chat.
+    taggers: Mutex<HashMap<PathBuf, Arc<tagger::Tagger>>>,
+    /// Numbers the chat lines that came without an id.
+    chat_lines: std::sync::atomic::AtomicU64,
     config: Config,
 }
 
@@ -375,6 +401,17 @@ impl Shared {
         Ok(m)
     }
 
+    /// The chat tagger of a mission definition.
+    fn tagger(&self, def: &Mission) -> Result<Arc<tagger::Tagger>, (String, String)> {
+        let mut taggers = self.taggers.lock_robust();
+        if let Some(t) = taggers.get(def.dir()) {
+            return Ok(t.clone());
+        }
+        let t = Arc::new(tagger::Tagger::new(def).map_err(|e| ("no_vocabulary".to_string(), e.to_string()))?);
+        taggers.insert(def.dir().to_path_buf(), t.clone());
+        Ok(t)
+    }
+
     /// A new, empty handle for the mission, now among those in memory. Only the ingest thread
     /// (and start-up, before it runs) makes handles, through [`Ingest::load`].
     fn create(&self, name: &MissionName, def: Arc<Mission>) -> Arc<MissionHandle> {
@@ -406,16 +443,26 @@ fn resume(shared: &Shared, name: &MissionName, handle: &MissionHandle, adm: &mut
     let last_at = rep.records.iter().map(Record::at_unix_ms).max();
     for r in rep.records {
         match r {
-            Record::Utterance { id, label, utterance, .. } => {
+            Record::Utterance { id, label, utterance, chat, correction, seq, .. } => {
                 if let Err(e) = adm.new_elements(&utterance) {
                     eprintln!("inferd: {name}: a journalled utterance no longer fits the mission: {e}");
                     continue;
                 }
-                adm.admit(&utterance, id.as_deref());
+                if correction {
+                    adm.correct(&utterance);
+                } else {
+                    adm.admit(&utterance, id.as_deref());
+                }
+                if let (Some(id), Some(_)) = (&id, &chat) {
+                    adm.chat_ids.insert(id.clone(), Some(seq));
+                }
                 if rerecord == Rerecord::Yes {
                     shared.record(RecEvent::Utterance { mission: name.to_string(), n: adm.utterances, label, text: utterance.to_string() });
                 }
-                handle.inbox.lock_robust().push((utterance, id));
+                handle.inbox.lock_robust().push(Inboxed { utterance, id, correction });
+            }
+            Record::Untagged { id, .. } => {
+                adm.chat_ids.entry(id).or_insert(None);
             }
             Record::Commit { seq, id, committed, .. } => {
                 adm.commits = adm.commits.max(seq);
@@ -544,6 +591,8 @@ pub async fn run(config: Config, shutdown: impl Future<Output = ()>) -> Result<(
         out: out_tx,
         rec: Mutex::new(None),
         definitions: Mutex::new(HashMap::new()),
+        taggers: Mutex::new(HashMap::new()),
+        chat_lines: std::sync::atomic::AtomicU64::new(0),
         config: config.clone(),
     });
     if let Some(r) = &recorder {
@@ -752,9 +801,13 @@ fn route(
     }
     // Only a put is an input: a delete's empty payload must not read as "commit the best plan".
     if kind != SampleKind::Put
-        && let Ok((mission, topic @ (Topic::Utterance | Topic::Commit))) = keys::parse(&key)
+        && let Ok((mission, topic @ (Topic::Utterance | Topic::Commit | Topic::Chat))) = keys::parse(&key)
     {
-        let what = if topic == Topic::Utterance { "an utterance" } else { "a commit request" };
+        let what = match topic {
+            Topic::Utterance => "an utterance",
+            Topic::Chat => "a chat line",
+            _ => "a commit request",
+        };
         let detail = format!("a delete on `{key}` is not an input: put {what} instead");
         shared.error(&key, Some(&mission), "bad_kind", detail, &payload, source);
         return;
@@ -763,10 +816,13 @@ fn route(
         Ok((mission, Topic::Utterance)) => {
             let _ = in_tx.send(Inbound::Utterance { key, mission, payload, source });
         }
+        Ok((mission, Topic::Chat)) => {
+            let _ = in_tx.send(Inbound::Chat { key, mission, payload, source });
+        }
         Ok((mission, Topic::Commit)) => {
             let _ = in_tx.send(Inbound::Commit { key, mission, payload, source, reply });
         }
-        Ok((_, _)) => {} // outputs: posterior, samples, committed, errors, sim events
+        Ok((_, _)) => {} // outputs: posterior, samples, committed, errors, tagged, questions, sim events
         Err(e) => {
             let mission = key.split('/').nth(1).and_then(|m| MissionName::new(m).ok());
             let e = bad(e.to_string(), mission.as_ref());
@@ -785,6 +841,10 @@ struct Staged {
     key: String,
     payload: Vec<u8>,
     source: Option<String>,
+    /// The chat line it was tagged from.
+    chat: Option<String>,
+    /// It replaces the utterance of the chat line with the same id.
+    correction: bool,
 }
 
 fn ingest_loop(
@@ -809,6 +869,7 @@ fn ingest_loop(
                         staged.push(s);
                     }
                 }
+                Inbound::Chat { key, mission, payload, source } => chat(shared, &mut ingest, key, mission, payload, source, &mut staged),
                 Inbound::Commit { key, mission, payload, source, reply } => {
                     // What arrived before the commit is journalled (and applied) before it: the
                     // journal's order is the order of arrival, and a commit is made against
@@ -833,16 +894,29 @@ fn journal_utterances(shared: &Shared, ingest: &mut Ingest, staged: Vec<Staged>)
     }
     let mut by_mission: Vec<(MissionName, Vec<Record>)> = Vec::new();
     let mut next_seq: HashMap<MissionName, u64> = HashMap::new();
+    let mut seqs: Vec<u64> = Vec::with_capacity(staged.len());
     for s in &staged {
-        let seq = next_seq.entry(s.mission.clone()).or_insert_with(|| ingest.admissions[&s.mission].utterances as u64);
-        *seq += 1;
+        let adm = &ingest.admissions[&s.mission];
+        // A correction keeps the position of the line it corrects.
+        let seq = match (s.correction, s.msg.id.as_ref().and_then(|id| adm.chat_ids.get(id).copied().flatten())) {
+            (true, Some(original)) => original,
+            _ => {
+                let seq = next_seq.entry(s.mission.clone()).or_insert_with(|| adm.utterances as u64);
+                *seq += 1;
+                *seq
+            }
+        };
+        seqs.push(seq);
         let rec = Record::Utterance {
-            seq: *seq,
+            seq,
             id: s.msg.id.clone(),
             label: s.msg.label.clone(),
             speaker: s.msg.speaker.clone(),
             utterance: s.msg.utterance.clone(),
             at_unix_ms: now_ms(),
+            act: s.msg.act,
+            chat: s.chat.clone(),
+            correction: s.correction,
         };
         match by_mission.iter_mut().find(|(m, _)| *m == s.mission) {
             Some((_, v)) => v.push(rec),
@@ -859,13 +933,26 @@ fn journal_utterances(shared: &Shared, ingest: &mut Ingest, staged: Vec<Staged>)
         }
     }
     // What is on disk goes to its mission's inbox, in order.
-    for s in staged.into_iter().filter(|s| !failed.contains(&s.mission)) {
+    for (s, seq) in staged.into_iter().zip(seqs).filter(|(s, _)| !failed.contains(&s.mission)) {
         let adm = ingest.admissions.get_mut(&s.mission).expect("staged missions are admitted");
-        adm.admit(&s.msg.utterance, s.msg.id.as_deref());
+        if s.correction {
+            adm.correct(&s.msg.utterance);
+        } else {
+            adm.admit(&s.msg.utterance, s.msg.id.as_deref());
+        }
+        if let (Some(id), Some(_)) = (&s.msg.id, &s.chat) {
+            adm.chat_ids.insert(id.clone(), Some(seq));
+        }
         let n = adm.utterances;
-        s.handle.inbox.lock_robust().push((s.msg.utterance.clone(), s.msg.id.clone()));
+        s.handle.inbox.lock_robust().push(Inboxed { utterance: s.msg.utterance.clone(), id: s.msg.id.clone(), correction: s.correction });
         shared.enqueue(&s.mission, Need::Fresh);
-        shared.record(RecEvent::Utterance { mission: s.mission.to_string(), n, label: s.msg.label.clone(), text: s.msg.utterance.to_string() });
+        let who = s.msg.speaker.as_ref().map(|w| format!("{w}: ")).unwrap_or_default();
+        let text = match (&s.chat, s.correction) {
+            (_, true) => format!("correction of {}: {}", s.msg.id.as_deref().unwrap_or("?"), s.msg.utterance),
+            (Some(line), false) => format!("{who}{line}  →  {}", s.msg.utterance),
+            (None, false) => s.msg.utterance.to_string(),
+        };
+        shared.record(RecEvent::Utterance { mission: s.mission.to_string(), n, label: s.msg.label.clone(), text });
     }
 }
 
@@ -891,6 +978,28 @@ fn stage(
         Ok(m) => m,
         Err(e) => return fail(e.kind(), e.to_string()),
     };
+    stage_message(shared, ingest, key, mission, msg, payload, source, staged, None)
+}
+
+/// Checks a decoded utterance (put, or tagged from a chat line) against its mission and the
+/// limits; errors are published.
+#[allow(clippy::too_many_arguments)]
+fn stage_message(
+    shared: &Shared,
+    ingest: &mut Ingest,
+    key: String,
+    mission: MissionName,
+    msg: UtteranceMessage,
+    payload: Vec<u8>,
+    source: Option<String>,
+    staged: &[Staged],
+    chat: Option<String>,
+) -> Option<Staged> {
+    let limits = shared.config.limits;
+    let fail = |reason: &str, detail: String| {
+        shared.error(&key, Some(&mission), reason, detail, &payload, source.clone());
+        None
+    };
     if msg.utterance.len() > limits.max_predicates_per_utterance {
         return fail("limit", format!("the utterance has {} predicates; the limit is {}", msg.utterance.len(), limits.max_predicates_per_utterance));
     }
@@ -911,11 +1020,15 @@ fn stage(
         Err((reason, detail)) => return fail(&reason, detail),
     };
     let in_batch: Vec<&Staged> = staged.iter().filter(|s| s.mission == mission).collect();
+    // An utterance with a chat line's id corrects that line's tags (unless it comes from chat
+    // itself: a chat line sent again is a replay).
+    let correction = chat.is_none() && msg.id.as_ref().is_some_and(|id| adm.chat_ids.contains_key(id) && adm.seen_ids.contains(id));
     if let Some(id) = &msg.id
+        && !correction
         && (adm.seen_ids.contains(id) || in_batch.iter().any(|s| s.msg.id.as_ref() == Some(id))) {
             return None; // a replay of an utterance already accepted: idempotent
         }
-    if adm.utterances + in_batch.len() >= limits.max_utterances_per_mission {
+    if !correction && adm.utterances + in_batch.len() >= limits.max_utterances_per_mission {
         return fail("limit", format!("mission {mission} has {} utterances, its limit", adm.utterances + in_batch.len()));
     }
     let mut new = match adm.new_elements(&msg.utterance) {
@@ -930,7 +1043,61 @@ fn stage(
     if adm.universe.len() + new.len() > limits.max_universe {
         return fail("limit", format!("the universe would grow to {} predicates; the limit is {}", adm.universe.len() + new.len(), limits.max_universe));
     }
-    Some(Staged { mission, handle, msg, key, payload, source })
+    Some(Staged { mission, handle, msg, key, payload, source, chat, correction })
+}
+
+/// A chat line: decoded, tagged with the mission's vocabulary, what the tagger made of it
+/// published on `tagged`, and — when it gave an utterance — staged like any utterance (its id
+/// the message's, or `chat-<n>`). A line that gave none is journalled (after what came before
+/// it) and reported on `errors`.
+fn chat(shared: &Shared, ingest: &mut Ingest, key: String, mission: MissionName, payload: Vec<u8>, source: Option<String>, staged: &mut Vec<Staged>) {
+    let fail = |reason: &str, detail: String| {
+        shared.error(&key, Some(&mission), reason, detail, &payload, source.clone());
+    };
+    let msg = match protocol::ChatMessage::decode(&payload) {
+        Ok(m) => m,
+        Err(e) => return fail(e.kind(), e.to_string()),
+    };
+    let def = match shared.definition(&mission) {
+        Ok(d) => d,
+        Err((reason, detail)) => return fail(&reason, detail),
+    };
+    let tagger = match shared.tagger(&def) {
+        Ok(t) => t,
+        Err((reason, detail)) => return fail(&reason, detail),
+    };
+    // A line sent again (same id) is a replay.
+    if let Some(id) = &msg.id
+        && let Some(adm) = ingest.admissions.get(&mission)
+        && (adm.chat_ids.contains_key(id) || adm.seen_ids.contains(id))
+    {
+        return;
+    }
+    let id = msg.id.clone().unwrap_or_else(|| format!("chat-{}-{}", now_ms(), shared.chat_lines.fetch_add(1, Ordering::Relaxed)));
+    let speaker = msg.speaker.clone().or(source.clone());
+    let line = protocol::ChatLine { line: 0, speaker: speaker.clone(), text: msg.text.clone() };
+    let tagged = tagger.tag(&msg.text);
+    shared.put(mission.key(Topic::Tagged), &tagged_line(mission.as_str(), &id, &line, &tagged));
+    match tagged {
+        Ok(t) => {
+            let um = UtteranceMessage { id: Some(id), label: None, speaker, act: Some(t.act), utterance: t.utterance };
+            if let Some(s) = stage_message(shared, ingest, key, mission, um, payload, source, staged, Some(msg.text)) {
+                staged.push(s);
+            }
+        }
+        Err(e) => {
+            fail("untagged", format!("chat line {id}: {e}"));
+            // In arrival order: what was staged before it goes to disk first.
+            journal_utterances(shared, ingest, std::mem::take(staged));
+            let staged_none = HashSet::new();
+            let Ok((_, adm)) = ingest.load(shared, &mission, &staged_none) else { return };
+            adm.chat_ids.insert(id.clone(), None);
+            let rec = Record::Untagged { id, speaker, chat: msg.text, reason: e.to_string(), at_unix_ms: now_ms() };
+            if let Err(err) = ingest.journal.append(&mission, &[rec]) {
+                eprintln!("inferd: {mission}: cannot journal an untagged chat line: {err}");
+            }
+        }
+    }
 }
 
 /// Commits the best plan or an operator's plan, after validating it.
@@ -1051,9 +1218,10 @@ fn sampler_loop(shared: &Shared) {
         let slice = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             let arrived = std::mem::take(&mut *handle.inbox.lock_robust());
             let mut l = handle.live.lock_robust();
-            for (u, id) in arrived {
+            for a in arrived {
                 // Admitted against the same mission already: it cannot fail here.
-                if let Err(e) = l.apply(&u, id.as_deref()) {
+                let applied = if a.correction { l.correct(&a.utterance, a.id.as_deref()) } else { l.apply(&a.utterance, a.id.as_deref()) };
+                if let Err(e) = applied {
                     eprintln!("inferd: {name}: {e}");
                 }
             }
@@ -1076,6 +1244,10 @@ fn sampler_loop(shared: &Shared) {
             for s in &out.samples {
                 shared.put(name.key(Topic::Samples), s);
             }
+        }
+        if let Some(q) = out.questions {
+            shared.put(name.key(Topic::Questions), &q);
+            shared.record(RecEvent::Questions { mission: name.to_string(), questions: q });
         }
         shared.finished_slice(&name, out.idle);
     }
@@ -1111,5 +1283,41 @@ mod queue_tests {
         assert_eq!(q.pop(), Some(m("a")));
         assert_eq!(q.threads_for_slice(2), 2, "only a runs: it may use the idle thread too");
         assert_eq!(q.pop(), None);
+    }
+}
+
+/// What the tagger made of a chat line, as `huddle/<mission>/tagged` carries it.
+pub fn tagged_line(mission: &str, id: &str, line: &protocol::ChatLine, tagged: &Result<tagger::Tagged, tagger::Untagged>) -> protocol::TaggedLine {
+    match tagged {
+        Ok(t) => protocol::TaggedLine {
+            mission: mission.to_string(),
+            id: id.to_string(),
+            speaker: line.speaker.clone(),
+            line: line.text.clone(),
+            utterance: Some(t.utterance.clone()),
+            act: Some(t.act),
+            spans: t.spans.clone(),
+            confidence: t.confidence,
+            untagged: None,
+            unknown: t.unknown.clone(),
+        },
+        Err(e) => protocol::TaggedLine {
+            mission: mission.to_string(),
+            id: id.to_string(),
+            speaker: line.speaker.clone(),
+            line: line.text.clone(),
+            utterance: None,
+            act: match e {
+                tagger::Untagged::NoPredicate { act, .. } => *act,
+                _ => None,
+            },
+            spans: Vec::new(),
+            confidence: 0.0,
+            untagged: Some(e.to_string()),
+            unknown: match e {
+                tagger::Untagged::NoPredicate { unknown, .. } | tagger::Untagged::NotUnderstood { unknown } => unknown.clone(),
+                _ => Vec::new(),
+            },
+        },
     }
 }

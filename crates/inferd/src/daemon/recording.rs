@@ -96,6 +96,7 @@ pub enum RecEvent {
     Utterance { mission: String, n: usize, label: Option<String>, text: String },
     Summary { mission: String, summary: Box<PosteriorSummary>, sample_count: u64, gantt: Gantt },
     Committed { mission: String, committed: Box<CommittedPlan>, gantt: Gantt },
+    Questions { mission: String, questions: protocol::Questions },
 }
 
 /// Logs on its own thread; dropped (via [`Recorder::finish`]) the recording is complete.
@@ -141,7 +142,8 @@ impl Recorder {
                     let mission = match &ev {
                         RecEvent::Utterance { mission, .. }
                         | RecEvent::Summary { mission, .. }
-                        | RecEvent::Committed { mission, .. } => mission.clone(),
+                        | RecEvent::Committed { mission, .. }
+                        | RecEvent::Questions { mission, .. } => mission.clone(),
                     };
                     if missions.insert(mission) {
                         let _ = blueprint(&missions).send(&rec, BlueprintActivation::default());
@@ -192,6 +194,7 @@ pub fn blueprint(missions: &BTreeSet<String>) -> Blueprint {
                     .into(),
                     Vertical::new([
                         TextDocumentView::new("Plan").with_origin(p("plan_text")).into(),
+                        TextDocumentView::new("Ask the team").with_origin(p("questions")).into(),
                         TextDocumentView::new("Committed").with_origin(p("committed_text")).into(),
                     ])
                     .into(),
@@ -333,6 +336,16 @@ fn log(rec: &rerun::RecordingStream, ev: RecEvent) -> Result<()> {
                 d.ess.map_or("–".into(), |e| format!("{e:.0}")),
             );
             rec.log(format!("{base}/plan_text"), &rerun::TextDocument::from_markdown(text))?;
+        }
+        RecEvent::Questions { mission, questions } => {
+            let mut text = String::from("### Ask the team\n\n");
+            if questions.questions.is_empty() {
+                text.push_str("The samples agree on every predicate and order: nothing to ask.\n");
+            }
+            for q in &questions.questions {
+                text.push_str(&format!("- **{}** ({:.2} bits; yes ≈ {:.0}%)\n", q.text, q.gain_bits, 100.0 * q.yes));
+            }
+            rec.log(format!("missions/{mission}/questions"), &rerun::TextDocument::from_markdown(text))?;
         }
         RecEvent::Committed { mission, committed, gantt } => {
             times(rec, committed.utterances, None);

@@ -1,0 +1,273 @@
+//! Chat transcripts for evaluating a tagger: each structured utterance of a corpus session
+//! written as a line of English, in the mission's own words (`[vocabulary]`), with the
+//! utterance and its dialogue act kept as the gold tags.
+//!
+//! The English varies as teams' does: several phrasings per construction, the objects' every
+//! synonym (and their aliases), fillers and hedges, misspellings (≈4% of longer words), and
+//! pronouns ("there", "that room") where a place was just said — a pronoun's predicate stays in
+//! the gold, so a tagger that cannot resolve it loses recall there. Rejections ("not d2 to the
+//! mill") are written for the utterances that mention a single thing the final plan does not
+//! hold, summaries for walkthroughs late in the session, acceptances for some single
+//! mentions of what it does hold.
+//!
+//! The phrasings come in two families: [`Phrasings::Dev`], the constructions a tagger may be
+//! written against, and [`Phrasings::Heldout`], others (other clause shapes, other ordering and
+//! act words, places before agents), kept apart so a tagger can be scored on lines it was not
+//! written against.
+
+use mission::Mission;
+use protocol::{Act, Predicate, Utterance};
+use rand::seq::IndexedRandom;
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64;
+
+use crate::corpus::Session;
+
+/// Which family of phrasings to write with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phrasings {
+    Dev,
+    Heldout,
+    /// A third family, written after the tagger had been corrected on `Heldout`'s failures and
+    /// scored once: the one no line of the tagger was written against.
+    Fresh,
+}
+
+/// One chat line and its gold tags.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChatLine {
+    pub speaker: String,
+    pub text: String,
+    pub utterance: Utterance,
+    pub act: Act,
+}
+
+const SPEAKERS: &[&str] = &["alice", "bo", "chen", "dana", "eli"];
+
+struct Words<'a> {
+    mission: &'a Mission,
+}
+
+impl Words<'_> {
+    /// A phrase for an object alias or wildcard: one of its vocabulary phrases, or the alias.
+    fn name(&self, alias: &str, rng: &mut Pcg64) -> String {
+        let v = self.mission.vocabulary();
+        let phrases = v.objects.iter().chain(&v.wildcards).find(|(a, _)| a.eq_ignore_ascii_case(alias)).map(|(_, p)| p.as_slice()).unwrap_or(&[]);
+        if phrases.is_empty() || rng.random_bool(0.1) {
+            return alias.to_string();
+        }
+        phrases.choose(rng).expect("not empty").clone()
+    }
+
+    /// A task word for a predicate abbreviation, if the vocabulary has one.
+    fn verb(&self, abbreviation: &str, rng: &mut Pcg64) -> Option<String> {
+        let v = self.mission.vocabulary();
+        let phrases = v.predicates.iter().find(|(a, _)| a.eq_ignore_ascii_case(abbreviation))?.1.as_slice();
+        phrases.choose(rng).cloned()
+    }
+}
+
+/// Writes every utterance of `session` as one chat line.
+pub fn render(mission: &Mission, session: &Session, phrasings: Phrasings, seed: u64) -> Vec<ChatLine> {
+    let mut rng = Pcg64::seed_from_u64(seed ^ 0x63686174);
+    let words = Words { mission };
+    let lines = session.dialogue.lines();
+    let n = lines.len();
+    lines
+        .iter()
+        .enumerate()
+        .map(|(i, l)| {
+            let u = &l.utterance;
+            let single = u.steps().len() == 1 && u.steps()[0].len() == 1;
+            let in_truth = |p: &Predicate| session.truth.steps().iter().flatten().any(|q| q == p);
+            let act = if single && !in_truth(&u.steps()[0][0]) && rng.random_bool(0.6) {
+                Act::Reject
+            } else if u.steps().len() >= 2 && i + 3 >= n && rng.random_bool(0.7) {
+                Act::Summary
+            } else if single && in_truth(&u.steps()[0][0]) && rng.random_bool(0.2) {
+                Act::Accept
+            } else {
+                Act::Propose
+            };
+            let text = line(&words, u, act, phrasings, &mut rng);
+            ChatLine { speaker: SPEAKERS.choose(&mut rng).expect("speakers").to_string(), text, utterance: u.clone(), act }
+        })
+        .collect()
+}
+
+/// One clause: `agent` doing `abbreviation` at each of `places` (one set). Where the mission
+/// has one task only (the rescue's `ST`) the task word may be left out.
+fn clause(w: &Words, agent: &str, abbreviation: &str, places: &[String], ph: Phrasings, rng: &mut Pcg64, pronoun_ok: bool) -> String {
+    let who = w.name(agent, rng);
+    let list = join_list(&places.iter().map(|p| w.name(p, rng)).collect::<Vec<_>>(), rng);
+    let list = if pronoun_ok && places.len() == 1 && rng.random_bool(0.35) { ["there", "that room", "it"].choose(rng).expect("pronouns").to_string() } else { list };
+    let one_task = w.mission.abbreviations().len() == 1;
+    let verb = w.verb(abbreviation, rng).unwrap_or_else(|| "to".into());
+    match ph {
+        Phrasings::Dev => match rng.random_range(0..4) {
+            0 if one_task => format!("{who} to {list}"),
+            1 if one_task => format!("send {who} to {list}"),
+            1 => format!("send {who} to {verb} {list}"),
+            3 if one_task => format!("{who} goes to {list}"),
+            3 => format!("{who} will {verb} {list}"),
+            _ => format!("{who} {verb} {list}"),
+        },
+        Phrasings::Heldout => match rng.random_range(0..5) {
+            0 => format!("let's have {who} {verb} {list}"),
+            1 if one_task => format!("{list} for {who}"),
+            1 => format!("{list} for {who} to {verb}"),
+            2 => format!("how about {who} {verb} {list}?"),
+            3 => format!("{who} should {verb} {list}"),
+            _ => format!("I'd get {who} to {verb} {list}"),
+        },
+        Phrasings::Fresh => match rng.random_range(0..6) {
+            0 if one_task => format!("{who} can take {list}"),
+            0 => format!("{who} can {verb} {list}"),
+            1 if one_task => format!("put {who} on {list}"),
+            1 => format!("we need {who} to {verb} {list}"),
+            2 => format!("{who}, please {verb} {list}"),
+            3 if one_task => format!("{who} heads over to {list}"),
+            3 => format!("{who} is going to {verb} {list}"),
+            4 => format!("what if {who} did {list}"),
+            _ => format!("{who} is on {list}"),
+        },
+    }
+}
+
+fn join_list(items: &[String], rng: &mut Pcg64) -> String {
+    match items {
+        [] => String::new(),
+        [one] => one.clone(),
+        [init @ .., last] => {
+            let sep = if rng.random_bool(0.5) { ", " } else { " and " };
+            format!("{} and {last}", init.join(sep))
+        }
+    }
+}
+
+/// The sets of an utterance as clauses, each set grouped by (agent, task).
+fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String {
+    let mut parts = Vec::new();
+    let mut previous_places: Vec<String> = Vec::new();
+    let k = u.steps().len();
+    for (j, set) in u.steps().iter().enumerate() {
+        let mut groups: Vec<(String, String, Vec<String>)> = Vec::new();
+        for p in set {
+            let (agent, place) = (p.args()[0].clone(), p.args()[1].clone());
+            match groups.iter_mut().find(|g| g.0 == agent && g.1 == p.name()) {
+                Some(g) => g.2.push(place),
+                None => groups.push((agent, p.name().to_string(), vec![place])),
+            }
+        }
+        let clauses: Vec<String> = groups
+            .iter()
+            .map(|(a, t, places)| {
+                let pronoun_ok = places.len() == 1 && previous_places.contains(&places[0]) && j > 0;
+                clause(w, a, t, places, ph, rng, pronoun_ok)
+            })
+            .collect();
+        let joiner = match ph {
+            Phrasings::Dev => [" and ", ", ", " and at the same time ", "; meanwhile "].choose(rng).expect("joiners"),
+            Phrasings::Heldout => [" and ", " while ", " in parallel with ", ", alongside "].choose(rng).expect("joiners"),
+            Phrasings::Fresh => [", and ", " plus ", "; at the same time ", " whilst "].choose(rng).expect("joiners"),
+        };
+        let set_text = clauses.join(joiner);
+        previous_places = set.iter().map(|p| p.args()[1].clone()).collect();
+        let connective = if j == 0 {
+            if k > 1 && rng.random_bool(0.5) { "first ".to_string() } else { String::new() }
+        } else if j + 1 == k && k > 2 && rng.random_bool(0.5) {
+            match ph {
+                Phrasings::Dev => ", finally ".into(),
+                Phrasings::Heldout => ", and lastly ".into(),
+                Phrasings::Fresh => ". Last, ".into(),
+            }
+        } else {
+            match ph {
+                Phrasings::Dev => [", then ", " then ", ", after that ", ", and then "].choose(rng).expect("connectives").to_string(),
+                Phrasings::Heldout => ["; next ", ", afterwards ", ", once that's done ", ", followed by "].choose(rng).expect("connectives").to_string(),
+                Phrasings::Fresh => [". Then ", ". After that, ", " and after that ", ", later ", " - then "].choose(rng).expect("connectives").to_string(),
+            }
+        };
+        parts.push(format!("{connective}{set_text}"));
+    }
+    parts.concat()
+}
+
+fn line(w: &Words, u: &Utterance, act: Act, ph: Phrasings, rng: &mut Pcg64) -> String {
+    let body = sentence(w, u, ph, rng);
+    let text = match (act, ph) {
+        (Act::Reject, Phrasings::Dev) => [format!("not {body}"), format!("no, don't do {body}"), format!("scratch that, {body} is wrong")].choose(rng).expect("x").clone(),
+        (Act::Reject, Phrasings::Heldout) => [format!("I don't think {body}"), format!("{body}? no way"), format!("forget {body}")].choose(rng).expect("x").clone(),
+        (Act::Summary, Phrasings::Dev) => [format!("so the plan is: {body}"), format!("to recap: {body}"), format!("summary: {body}")].choose(rng).expect("x").clone(),
+        (Act::Summary, Phrasings::Heldout) => [format!("all in all, {body}"), format!("final plan: {body}"), format!("to sum up, {body}")].choose(rng).expect("x").clone(),
+        (Act::Accept, Phrasings::Dev) => [format!("yes, {body}"), format!("ok, {body}"), format!("agreed, {body}")].choose(rng).expect("x").clone(),
+        (Act::Accept, Phrasings::Heldout) => [format!("sounds good, {body}"), format!("yep {body}"), format!("makes sense: {body}")].choose(rng).expect("x").clone(),
+        (Act::Reject, Phrasings::Fresh) => [format!("no, not {body}"), format!("{body}, no"), format!("let's not do {body}"), format!("nope, {body}")].choose(rng).expect("x").clone(),
+        (Act::Summary, Phrasings::Fresh) => [format!("recap: {body}"), format!("so overall: {body}"), format!("in short, {body}")].choose(rng).expect("x").clone(),
+        (Act::Accept, Phrasings::Fresh) => [format!("ok sure, {body}"), format!("yeah, {body}"), format!("fine, {body}")].choose(rng).expect("x").clone(),
+        (Act::Propose, Phrasings::Fresh) => {
+            let hedge = ["", "", "", "right, ", "hmm ", "so ", "what if "].choose(rng).expect("x");
+            format!("{hedge}{body}")
+        }
+        (Act::Propose, _) => {
+            let hedge = ["", "", "", "ok so ", "um, ", "I think ", "maybe ", "guys, "].choose(rng).expect("x");
+            format!("{hedge}{body}")
+        }
+    };
+    misspell(&text, rng)
+}
+
+/// Now and then a longer word loses a letter, doubles one or swaps two.
+fn misspell(text: &str, rng: &mut Pcg64) -> String {
+    text.split(' ')
+        .map(|word| {
+            let chars: Vec<char> = word.chars().collect();
+            if chars.len() < 5 || !chars.iter().all(|c| c.is_ascii_lowercase()) || !rng.random_bool(0.04) {
+                return word.to_string();
+            }
+            let mut c = chars.clone();
+            let i = rng.random_range(1..c.len() - 1);
+            match rng.random_range(0..3) {
+                0 => {
+                    c.remove(i);
+                }
+                1 => c.insert(i, c[i]),
+                _ => c.swap(i, i + 1),
+            }
+            c.into_iter().collect()
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// A session with its dialogue replaced by what a tagger made of its chat, for comparing the
+/// final plan from tagged input with the one from gold tags.
+pub fn with_dialogue(session: &Session, utterances: Vec<Utterance>) -> Session {
+    let lines = utterances
+        .into_iter()
+        .enumerate()
+        .map(|(i, utterance)| protocol::DialogueLine { label: Some(format!("U{}", i + 1)), act: None, utterance, line: i as u32 + 1 })
+        .collect();
+    Session { dialogue: protocol::Dialogue::new(lines), ..session.clone() }
+}
+
+/// Tag-level scores of one line: `(true positives, tagged, gold)` predicates, `(agreeing,
+/// compared)` pairs' relative order.
+pub fn score(gold: &Utterance, tagged: Option<&Utterance>) -> ((usize, usize, usize), (usize, usize)) {
+    let g: Vec<(usize, &Predicate)> = gold.mentions().collect();
+    let Some(t) = tagged else { return ((0, 0, g.len()), (0, 0)) };
+    let t: Vec<(usize, &Predicate)> = t.mentions().collect();
+    let tp = t.iter().filter(|(_, p)| g.iter().any(|(_, q)| q == p)).count();
+    let mut agree = 0;
+    let mut compared = 0;
+    for (a, (sa, pa)) in g.iter().enumerate() {
+        for (sb, pb) in &g[a + 1..] {
+            let (Some(ta), Some(tb)) = (t.iter().find(|(_, p)| p == pa).map(|x| x.0), t.iter().find(|(_, p)| p == pb).map(|x| x.0)) else { continue };
+            compared += 1;
+            if sa.cmp(sb) == ta.cmp(&tb) {
+                agree += 1;
+            }
+        }
+    }
+    ((tp, t.len(), g.len()), (agree, compared))
+}

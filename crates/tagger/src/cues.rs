@@ -1,0 +1,161 @@
+//! The English the tagger knows without a mission: how a team orders, joins and negates what it
+//! says, what a line does in the conversation, and the words that carry none of that. Anything
+//! that names an agent, a place or a task is the mission's (`[vocabulary]`).
+
+/// What a cue does to the line's reading.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Cue {
+    /// What follows is a later set.
+    Then,
+    /// What follows is an earlier set ("the medics go to B after the red robot has checked it").
+    After,
+    /// What follows is in the same set.
+    Same,
+    /// Joins agents (or places) into one subject.
+    And,
+    /// Introduces the agent of places said before it ("B and C for the red robot").
+    For,
+    /// Opens the first set; nothing to do but understood.
+    First,
+    /// The line turns something down.
+    Not,
+    /// The line puts something in the place of what it turns down: a proposal after all.
+    Instead,
+    /// The line agrees.
+    Accept,
+    /// The line sums the plan up.
+    Summary,
+    /// Stands for something said before; not resolved.
+    Pronoun,
+    /// Understood, and carries nothing.
+    Filler,
+}
+
+/// Every cue phrase. Several words are one phrase ("after that" is `Then`, not `After`); the
+/// tagger prefers the longest.
+pub const ALL: &[(&str, Cue)] = &[
+    ("then", Cue::Then),
+    ("and then", Cue::Then),
+    ("after that", Cue::Then),
+    ("after this", Cue::Then),
+    ("afterwards", Cue::Then),
+    ("afterward", Cue::Then),
+    ("next", Cue::Then),
+    ("followed by", Cue::Then),
+    ("later", Cue::Then),
+    ("before", Cue::Then),
+    ("once that's done", Cue::Then),
+    ("once done", Cue::Then),
+    ("finally", Cue::Then),
+    ("lastly", Cue::Then),
+    ("at the end", Cue::Then),
+    ("last", Cue::Then),
+    ("second", Cue::Then),
+    ("third", Cue::Then),
+    ("after", Cue::After),
+    ("once", Cue::After),
+    ("meanwhile", Cue::Same),
+    ("in the meantime", Cue::Same),
+    ("at the same time", Cue::Same),
+    ("simultaneously", Cue::Same),
+    ("in parallel", Cue::Same),
+    ("while", Cue::Same),
+    ("whilst", Cue::Same),
+    ("when", Cue::Same),
+    ("together with", Cue::Same),
+    ("as well as", Cue::Same),
+    ("alongside", Cue::Same),
+    ("and", Cue::And),
+    ("for", Cue::For),
+    ("ok so", Cue::Filler),
+    ("okay so", Cue::Filler),
+    ("plus", Cue::And),
+    ("first", Cue::First),
+    ("firstly", Cue::First),
+    ("to start", Cue::First),
+    ("start with", Cue::First),
+    ("begin with", Cue::First),
+    ("initially", Cue::First),
+    ("no", Cue::Not),
+    ("not", Cue::Not),
+    ("don't", Cue::Not),
+    ("dont", Cue::Not),
+    ("do not", Cue::Not),
+    ("never", Cue::Not),
+    ("shouldn't", Cue::Not),
+    ("should not", Cue::Not),
+    ("mustn't", Cue::Not),
+    ("can't", Cue::Not),
+    ("cannot", Cue::Not),
+    ("instead of", Cue::Not),
+    ("rather than", Cue::Not),
+    ("scratch that", Cue::Not),
+    ("instead", Cue::Instead),
+    ("forget", Cue::Not),
+    ("nope", Cue::Not),
+    ("yes", Cue::Accept),
+    ("yeah", Cue::Accept),
+    ("yep", Cue::Accept),
+    ("ok", Cue::Accept),
+    ("okay", Cue::Accept),
+    ("agreed", Cue::Accept),
+    ("agree", Cue::Accept),
+    ("sounds good", Cue::Accept),
+    ("sure", Cue::Accept),
+    ("fine", Cue::Accept),
+    ("good", Cue::Accept),
+    ("great", Cue::Accept),
+    ("makes sense", Cue::Accept),
+    ("deal", Cue::Accept),
+    ("so the plan is", Cue::Summary),
+    ("the plan is", Cue::Summary),
+    ("final plan", Cue::Summary),
+    ("to summarise", Cue::Summary),
+    ("to summarize", Cue::Summary),
+    ("summarising", Cue::Summary),
+    ("summarizing", Cue::Summary),
+    ("summary", Cue::Summary),
+    ("recap", Cue::Summary),
+    ("to recap", Cue::Summary),
+    ("to sum up", Cue::Summary),
+    ("so overall", Cue::Summary),
+    ("all in all", Cue::Summary),
+    ("so we have", Cue::Summary),
+    ("in short", Cue::Summary),
+];
+
+/// Words that carry nothing for a plan: articles, prepositions, auxiliaries, hedges, chat
+/// filler. Understood, so neither reported nor counted against a line.
+const FILLERS: &[&str] = &[
+    "the", "a", "an", "to", "into", "in", "at", "on", "of", "from", "with", "by", "up", "out", "over", "down",
+    "i", "we", "you", "us", "our", "me", "my", "let's", "lets", "let", "guys", "team", "folks",
+    "can", "could", "should", "will", "would", "shall", "must", "may", "might", "need", "needs", "want", "wants",
+    "is", "are", "be", "was", "were", "been", "being", "has", "have", "had", "do", "does", "did", "it's", "that's",
+    "so", "um", "uh", "er", "hmm", "well", "maybe", "perhaps", "probably", "just", "also", "too", "really", "actually",
+    "think", "guess", "suggest", "propose", "say", "said", "mean", "meant", "oops", "sorry", "hey", "hi", "please",
+    "what", "about", "how", "why", "who", "which", "if", "or", "but", "now", "right", "away", "straight", "directly",
+    "room", "rooms", "zone", "zones", "area", "areas", "go", "goes", "going", "gone", "head", "heads", "move",
+    "moves", "send", "sends", "sent", "get", "gets", "have", "make", "use", "using", "take", "takes", "order",
+    "plan", "both", "all", "each", "every", "one", "ones", "other", "another", "same", "time", "step", "steps",
+    "like", "as", "than", "here", "soon", "possible", "can't", "wait", "hold", "on", "cover", "covers", "handle",
+    "handles", "work", "works", "job", "jobs", "task", "tasks", "s", "t", "ll", "re", "ve", "d", "m",
+    "i'd", "i'll", "i'm", "we'd", "we'll", "we're", "you'll", "you're", "they'll", "it'll", "there's", "here's",
+    "what's",
+];
+
+/// Words that stand for something said earlier.
+const PRONOUNS: &[&str] = &["it", "there", "that", "this", "them", "those", "these", "they", "he", "she", "him", "her", "its", "their"];
+
+pub fn is_filler(lower: &str) -> bool {
+    FILLERS.contains(&lower)
+}
+
+/// A filler word one edit away ("shoud", "abotu"), for words of four letters or more.
+pub fn is_misspelt_filler(lower: &str) -> bool {
+    lower.chars().count() >= 4
+        && FILLERS.iter().any(|f| f.chars().count() >= 4 && f.len().abs_diff(lower.len()) <= 1 && strsim::damerau_levenshtein(f, lower) <= 1)
+}
+
+pub fn is_pronoun(lower: &str) -> bool {
+    PRONOUNS.contains(&lower)
+}

@@ -1,0 +1,646 @@
+//! # tagger
+//!
+//! Turns one line of a team's chat into a structured utterance, in the paper's notation, using
+//! the mission's own words (`mission.toml`'s `[vocabulary]`): "first send the red robot to B and
+//! the blue one to G, then the medics to B" becomes `({ST(rr,B), ST(br,G)}, {ST(m,B)})`.
+//!
+//! The only English here is how a team orders and negates what it says and what a line does in
+//! the conversation: "first", "then", "after that", "meanwhile", "at the same time", "finally";
+//! "no", "not", "scratch that"; "yes", "so the plan is" ([`cues`]). Everything that names an
+//! agent, a place or a task comes from the mission, so another mission brings its own words.
+//!
+//! How a line is read:
+//!
+//! 1. its words (UAX #29 word boundaries, with byte offsets) are matched against the
+//!    vocabulary's phrases and the cues, longest phrase first; a word that matches nothing
+//!    exactly may match a vocabulary word one edit away (two for long words), or a phrase
+//!    written as one word ("roomB", "redrobot"); words written in capitals in the vocabulary
+//!    ("A", "RR") match only in capitals, so the article "a" is never room A;
+//! 2. the matches are read left to right: an agent (or a list of them joined by "and") is the
+//!    subject of the places that follow it, places said before any agent wait for one ("B and C
+//!    for the red robot"), "then" and its kin open the next set, "after" puts what follows
+//!    before what came, "meanwhile" and "and" stay in the same set; the task is the one the
+//!    last task word names, or the only predicate of the mission that fits the agent and place;
+//! 3. the line's act is a summary, a rejection or an acceptance when a cue says so, else a
+//!    proposal; a rejection is tagged as what it mentions ("not the red robot to B" is
+//!    `[reject]: ({ST(rr,B)})`), as the seed paper's analysts tagged them.
+//!
+//! A line with no predicate in it is [`Untagged`], with the words that were not understood;
+//! nothing unknown is ever guessed into a predicate. Pronouns ("it", "there", "that room")
+//! are not resolved: what they stand for is left out, and said so.
+
+use std::collections::HashMap;
+
+use mission::Mission;
+use protocol::{Act, Predicate, Utterance};
+use unicode_segmentation::UnicodeSegmentation;
+
+pub mod cues;
+
+use cues::Cue;
+
+/// Vocabulary words this long may match a misspelling ("blu" for "blue").
+const VOCABULARY_FUZZY_LEN: usize = 4;
+/// Cue words only from five letters ("meanwhle", "scrathc"): "them" must not read as "then".
+const CUE_FUZZY_LEN: usize = 5;
+
+/// The longest line the tagger reads: a chat line, not a document.
+pub const MAX_LINE_BYTES: usize = 4096;
+
+/// A tagged line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tagged {
+    pub utterance: Utterance,
+    /// The byte range of the line each predicate was read from (set by set, as the utterance).
+    pub spans: Vec<Vec<(usize, usize)>>,
+    /// How much of the line was understood, in `(0, 1]`: the share of its content words that
+    /// matched, lowered for each misspelling corrected and each clause left out.
+    pub confidence: f64,
+    pub act: Act,
+    /// Words of the line that were not understood (they did not make it into any predicate).
+    pub unknown: Vec<String>,
+    /// What was left out, in words: an ambiguous task, a pronoun not resolved.
+    pub notes: Vec<String>,
+}
+
+/// Why a line gave no utterance.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Untagged {
+    #[error("an empty line")]
+    Empty,
+    #[error("the line is {0} bytes long; a chat line is at most {MAX_LINE_BYTES}")]
+    TooLong(usize),
+    #[error("the line holds a control character at byte {0}: not chat text")]
+    NotText(usize),
+    /// Nothing in it names an agent at a place; `act` is what it does when it says (an "okay"
+    /// accepts what came before, and still gives no utterance).
+    #[error("{}", describe(.unknown, .notes))]
+    NoPredicate { act: Option<Act>, unknown: Vec<String>, notes: Vec<String> },
+    /// Most of the line's words are not the mission's or the cues' (another language, say).
+    #[error("did not understand most of the line: {}", .unknown.join(", "))]
+    NotUnderstood { unknown: Vec<String> },
+}
+
+fn describe(unknown: &[String], notes: &[String]) -> String {
+    let mut parts = Vec::new();
+    if !notes.is_empty() {
+        parts.push(notes.join("; "));
+    }
+    if !unknown.is_empty() {
+        parts.push(format!("did not understand: {}", unknown.join(", ")));
+    }
+    if parts.is_empty() {
+        "no agent and place in it".to_string()
+    } else {
+        format!("no agent and place in it ({})", parts.join("; "))
+    }
+}
+
+/// Why a tagger cannot be built for a mission.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TaggerError {
+    #[error("mission {0} has no [vocabulary] section: the tagger needs the team's words for its objects and predicates")]
+    NoVocabulary(String),
+    #[error("mission {mission}: predicate {predicate} takes {arity} arguments; the tagger reads only an agent and a place")]
+    Arity { mission: String, predicate: String, arity: usize },
+}
+
+/// What a vocabulary phrase means.
+#[derive(Debug, Clone, PartialEq)]
+enum Meaning {
+    /// An object alias or a wildcard that can be a predicate's first argument (an agent)…
+    Agent(String),
+    /// …or only its second (a place).
+    Place(String),
+    /// A predicate abbreviation (a task word).
+    Task(String),
+    Cue(Cue),
+    /// A word not understood.
+    Unknown,
+}
+
+#[derive(Debug, Clone)]
+struct Phrase {
+    /// Word ids, in order.
+    words: Vec<usize>,
+    meaning: Meaning,
+}
+
+#[derive(Debug, Clone)]
+struct Word {
+    lower: String,
+    /// Written in capitals in the vocabulary: matches only so written.
+    caps: Option<String>,
+    /// May match a misspelling (not a cue, not a short word).
+    fuzzy: bool,
+}
+
+/// A chat tagger for one mission.
+#[derive(Debug, Clone)]
+pub struct Tagger {
+    words: Vec<Word>,
+    by_lower: HashMap<String, usize>,
+    /// Phrases, longest (in words) first.
+    phrases: Vec<Phrase>,
+    /// Phrases by their first word.
+    starting: HashMap<usize, Vec<usize>>,
+    /// Multi-word phrases written as one word ("roomb"), lowercased.
+    joined: HashMap<String, usize>,
+    /// The predicate each `(abbreviation, agent, place)` resolves to, for those that resolve.
+    fits: HashMap<(String, String), Vec<String>>,
+    /// The predicate abbreviations, in the mission's order.
+    predicates: Vec<String>,
+}
+
+/// One matched stretch of the line.
+#[derive(Debug, Clone)]
+struct Item {
+    meaning: Meaning,
+    span: (usize, usize),
+    /// The line's words it covers (first, one past the last).
+    words: (usize, usize),
+}
+
+impl Tagger {
+    /// A tagger for `mission`'s vocabulary.
+    pub fn new(mission: &Mission) -> Result<Tagger, TaggerError> {
+        let vocabulary = mission.vocabulary();
+        if vocabulary.is_empty() {
+            return Err(TaggerError::NoVocabulary(mission.name().to_string()));
+        }
+        let predicates: Vec<String> = mission.abbreviations().iter().map(|a| a.name.clone()).collect();
+        // Which names can be an agent (first argument) and which a place (second), by what the
+        // mission resolves.
+        let objects: Vec<(String, Vec<String>)> = vocabulary.objects.clone();
+        let wildcards: Vec<(String, Vec<String>)> = vocabulary.wildcards.clone();
+        let names: Vec<&str> = objects.iter().chain(&wildcards).map(|(n, _)| n.as_str()).collect();
+        let mut fits: HashMap<(String, String), Vec<String>> = HashMap::new();
+        for p in &predicates {
+            for &a in &names {
+                for &x in &names {
+                    let Ok(pred) = Predicate::new(p.clone(), [a, x]) else { continue };
+                    if mission.resolve(&pred).is_ok() {
+                        fits.entry((a.to_string(), x.to_string())).or_default().push(p.clone());
+                    }
+                }
+            }
+        }
+        let is_agent = |n: &str| fits.keys().any(|(a, _)| a == n);
+        let mut t = Tagger {
+            words: Vec::new(),
+            by_lower: HashMap::new(),
+            phrases: Vec::new(),
+            starting: HashMap::new(),
+            joined: HashMap::new(),
+            fits: HashMap::new(),
+            predicates: predicates.clone(),
+        };
+        for (name, phrases) in objects.iter().chain(&wildcards) {
+            let meaning = if is_agent(name) { Meaning::Agent(name.clone()) } else { Meaning::Place(name.clone()) };
+            t.add(name, meaning.clone(), VOCABULARY_FUZZY_LEN);
+            for ph in phrases {
+                t.add(ph, meaning.clone(), VOCABULARY_FUZZY_LEN);
+            }
+        }
+        for (name, phrases) in &vocabulary.predicates {
+            for ph in phrases {
+                t.add(ph, Meaning::Task(name.clone()), VOCABULARY_FUZZY_LEN);
+            }
+        }
+        for (text, cue) in cues::ALL {
+            // A vocabulary phrase wins over a cue spelled the same ("right" as a place).
+            if !t.phrases.iter().any(|p| t.text_of(p) == *text) {
+                t.add(text, Meaning::Cue(*cue), CUE_FUZZY_LEN);
+            }
+        }
+        t.phrases.sort_by_key(|p| std::cmp::Reverse(p.words.len()));
+        for (i, p) in t.phrases.iter().enumerate() {
+            t.starting.entry(p.words[0]).or_default().push(i);
+            if p.words.len() > 1 && !matches!(p.meaning, Meaning::Cue(_)) {
+                let joined: String = p.words.iter().map(|&w| t.words[w].lower.as_str()).collect();
+                t.joined.entry(joined).or_insert(i);
+            }
+        }
+        t.fits = fits;
+        Ok(t)
+    }
+
+    fn text_of(&self, p: &Phrase) -> String {
+        p.words.iter().map(|&w| self.words[w].lower.as_str()).collect::<Vec<_>>().join(" ")
+    }
+
+    /// Adds a phrase; its words of at least `fuzzy_len` letters may match misspellings.
+    fn add(&mut self, text: &str, meaning: Meaning, fuzzy_len: usize) {
+        let words: Vec<usize> = text
+            .unicode_words()
+            .map(|w| {
+                let caps = (w.chars().any(char::is_alphabetic) && w.chars().all(|c| !c.is_lowercase()) && w.chars().count() <= 3)
+                    .then(|| w.to_string());
+                let lower = w.to_lowercase();
+                let key = match &caps {
+                    Some(c) => format!("\u{1}{c}"),
+                    None => lower.clone(),
+                };
+                let long_enough = lower.chars().count() >= fuzzy_len;
+                if let Some(&id) = self.by_lower.get(&key) {
+                    self.words[id].fuzzy &= long_enough;
+                    return id;
+                }
+                let id = self.words.len();
+                self.words.push(Word { lower, caps, fuzzy: long_enough });
+                self.by_lower.insert(key, id);
+                id
+            })
+            .collect();
+        if words.is_empty() {
+            return;
+        }
+        self.phrases.push(Phrase { words, meaning });
+    }
+
+    /// The vocabulary words a line's word can be: exactly (as `Ok`), else misspelt (as `Err`).
+    fn word_matches(&self, word: &str, out: &mut Vec<(usize, bool)>) {
+        out.clear();
+        if let Some(&id) = self.by_lower.get(&format!("\u{1}{word}")) {
+            out.push((id, true));
+        }
+        let lower = word.to_lowercase();
+        if let Some(&id) = self.by_lower.get(&lower)
+            && self.words[id].caps.is_none()
+        {
+            out.push((id, true));
+        }
+        if !out.is_empty() || cues::is_filler(&lower) || lower.chars().count() < 3 {
+            return;
+        }
+        let n = lower.chars().count();
+        for (id, w) in self.words.iter().enumerate() {
+            if !w.fuzzy {
+                continue;
+            }
+            let m = w.lower.chars().count();
+            let allowed = if m >= 8 { 2 } else { 1 };
+            if n.abs_diff(m) <= allowed && strsim::damerau_levenshtein(&lower, &w.lower) <= allowed {
+                out.push((id, false));
+            }
+        }
+    }
+
+    /// Tags one chat line.
+    pub fn tag(&self, line: &str) -> Result<Tagged, Untagged> {
+        if line.len() > MAX_LINE_BYTES {
+            return Err(Untagged::TooLong(line.len()));
+        }
+        if let Some((i, _)) = line.char_indices().find(|&(_, c)| c.is_control() && c != '\t') {
+            return Err(Untagged::NotText(i));
+        }
+        let tokens: Vec<(usize, &str)> = line.unicode_word_indices().collect();
+        if tokens.is_empty() {
+            return Err(Untagged::Empty);
+        }
+        // 1. Words to phrases.
+        let mut candidates: Vec<Vec<(usize, bool)>> = Vec::with_capacity(tokens.len());
+        let mut buf = Vec::new();
+        for (_, w) in &tokens {
+            self.word_matches(w, &mut buf);
+            candidates.push(buf.clone());
+        }
+        let mut items: Vec<Item> = Vec::new();
+        let mut unknown: Vec<String> = Vec::new();
+        let mut notes: Vec<String> = Vec::new();
+        let (mut content, mut understood, mut corrections) = (0usize, 0usize, 0usize);
+        let mut i = 0;
+        while i < tokens.len() {
+            let (start, word) = tokens[i];
+            // Sentence punctuation between two words ends a clause, as "while" does.
+            if i > 0 {
+                let gap = &line[tokens[i - 1].0 + tokens[i - 1].1.len()..start];
+                if gap.contains(['?', ';', '.', '!', ':']) && !items.is_empty() {
+                    items.push(Item { meaning: Meaning::Cue(Cue::Same), span: (start, start), words: (i, i) });
+                }
+            }
+            let mut found: Option<(usize, usize, bool)> = None; // (phrase, words, exact)
+            for &(first, exact_first) in &candidates[i] {
+                for &pi in self.starting.get(&first).map(Vec::as_slice).unwrap_or(&[]) {
+                    let p = &self.phrases[pi];
+                    let k = p.words.len();
+                    if i + k > tokens.len() || found.is_some_and(|(_, fk, _)| fk >= k) {
+                        continue;
+                    }
+                    let mut exact = exact_first;
+                    let fits = (1..k).all(|j| {
+                        candidates[i + j].iter().find(|&&(w, _)| w == p.words[j]).map(|&(_, e)| exact &= e).is_some()
+                    });
+                    if fits {
+                        found = Some((pi, k, exact));
+                    }
+                }
+            }
+            if found.is_none()
+                && let Some(&pi) = self.joined.get(&word.to_lowercase())
+            {
+                found = Some((pi, 1, true));
+            }
+            match found {
+                Some((pi, k, exact)) => {
+                    let (last_start, last) = tokens[i + k - 1];
+                    let meaning = self.phrases[pi].meaning.clone();
+                    if !matches!(meaning, Meaning::Cue(Cue::Filler)) {
+                        content += 1;
+                        understood += 1;
+                    }
+                    if !exact {
+                        corrections += 1;
+                    }
+                    items.push(Item { meaning, span: (start, last_start + last.len()), words: (i, i + k) });
+                    i += k;
+                }
+                None => {
+                    let lower = word.to_lowercase();
+                    if cues::is_pronoun(&lower) {
+                        content += 1;
+                        items.push(Item { meaning: Meaning::Cue(Cue::Pronoun), span: (start, start + word.len()), words: (i, i + 1) });
+                    } else if !cues::is_filler(&lower) && !cues::is_misspelt_filler(&lower) && !word.chars().all(|c| c.is_ascii_digit()) {
+                        content += 1;
+                        unknown.push(word.to_string());
+                        items.push(Item { meaning: Meaning::Unknown, span: (start, start + word.len()), words: (i, i + 1) });
+                    }
+                    i += 1;
+                }
+            }
+        }
+        // 2. Matches to predicates.
+        let mut reader = Reader::default();
+        for (idx, item) in items.iter().enumerate() {
+            let previous = idx.checked_sub(1).map(|j| &items[j].meaning);
+            let before_previous = idx.checked_sub(2).map(|j| &items[j].meaning);
+            // An agent right next to a word not understood ("the purple robot") may be another
+            // one altogether: not guessed, and the places said of it wait for no one else.
+            let unknown_at = |j: Option<usize>, touching: &dyn Fn(&Item) -> bool| {
+                j.and_then(|j| items.get(j)).filter(|o| o.meaning == Meaning::Unknown && touching(o)).map(|o| o.span)
+            };
+            if matches!(item.meaning, Meaning::Agent(_)) {
+                let before = unknown_at(idx.checked_sub(1), &|o| o.words.1 == item.words.0);
+                let after = unknown_at(Some(idx + 1), &|o| o.words.0 == item.words.1);
+                if let Some((from, to)) = before.map(|b| (b.0, item.span.1)).or(after.map(|a| (item.span.0, a.1))) {
+                    notes.push(format!("\"{}\" is not one of the mission's agents", &line[from..to]));
+                    reader.agents.clear();
+                    reader.doubtful = true;
+                    continue;
+                }
+            }
+            if !matches!(item.meaning, Meaning::Task(_) | Meaning::Cue(Cue::Filler)) {
+                reader.emit_claimed(self, &mut notes);
+            }
+            match &item.meaning {
+                Meaning::Unknown => {}
+                Meaning::Agent(a) => {
+                    // "the medics and the mechanic to E": one subject. Not after a clause that
+                    // ended with its agent ("B and C for the red robot and the blue one …").
+                    let joins = !reader.closed
+                        && (matches!(previous, Some(Meaning::Agent(_)))
+                            || matches!((previous, before_previous), (Some(Meaning::Cue(Cue::And)), Some(Meaning::Agent(_)))));
+                    reader.doubtful = false;
+                    reader.closed = false;
+                    if !joins {
+                        reader.agents.clear();
+                        if reader.then_after_clause && reader.sets.get(reader.cursor).is_some_and(|s| !s.is_empty()) {
+                            reader.then_after_clause = false;
+                            reader.next_set();
+                        }
+                    }
+                    reader.agents.push((a.clone(), item.span));
+                    // Places said before it are its own when nothing came before them ("room D
+                    // and room H for the blue one") or when it is introduced by "for"; places
+                    // after another subject's clause ("…, then C") stay that subject's.
+                    let claims_all = matches!(previous, Some(Meaning::Cue(Cue::For)));
+                    let (mine, theirs): (Vec<_>, Vec<_>) = std::mem::take(&mut reader.waiting).into_iter().partition(|w| claims_all || w.3.is_empty());
+                    reader.waiting = theirs;
+                    reader.closed = !mine.is_empty();
+                    // Emitted when its clause ends, so that a task word after the agent counts
+                    // ("the mill for the first boat to scout").
+                    reader.claimed = mine.into_iter().map(|(place, span, set, _)| (place, span, set)).collect();
+                }
+                Meaning::Place(x) => {
+                    if reader.doubtful {
+                        notes.push(format!("{x} is said of an agent not understood"));
+                    } else if reader.closed {
+                        // A place after "… for the red robot": its own clause, whose agent follows.
+                        reader.agents.clear();
+                        reader.stale.clear();
+                        reader.closed = false;
+                        reader.current();
+                        reader.waiting.push((x.clone(), item.span, reader.cursor, Vec::new()));
+                    } else if reader.agents.is_empty() {
+                        reader.current();
+                        reader.waiting.push((x.clone(), item.span, reader.cursor, reader.stale.clone()));
+                    } else {
+                        reader.emit_for(self, x, item.span, &mut notes, false);
+                    }
+                }
+                Meaning::Task(p) => {
+                    reader.task = Some(p.clone());
+                    reader.emit_claimed(self, &mut notes);
+                }
+                Meaning::Cue(cue) => match cue {
+                    Cue::Then => {
+                        reader.separate(self, &mut notes);
+                        reader.next_set();
+                    }
+                    Cue::After => {
+                        reader.separate(self, &mut notes);
+                        reader.earlier_set();
+                    }
+                    Cue::Not => reader.reject = true,
+                    Cue::Instead => reader.instead = true,
+                    Cue::Accept => reader.accept = true,
+                    Cue::Summary => reader.summary = true,
+                    Cue::Pronoun => {
+                        let word = &line[item.span.0..item.span.1];
+                        if let Some((agent, _)) = reader.agents.last() {
+                            notes.push(format!("\"{word}\" for {agent}'s place is not resolved"));
+                        } else {
+                            notes.push(format!("\"{word}\" is not resolved"));
+                        }
+                    }
+                    Cue::Same => reader.separate(self, &mut notes),
+                    Cue::And | Cue::For | Cue::First | Cue::Filler => {}
+                },
+            }
+        }
+        reader.emit_claimed(self, &mut notes);
+        reader.separate(self, &mut notes);
+        for (place, _, _, _) in &reader.waiting {
+            notes.push(format!("no agent for {place}"));
+        }
+        let act = if reader.summary {
+            Act::Summary
+        } else if reader.reject && !reader.instead {
+            Act::Reject
+        } else if reader.accept {
+            Act::Accept
+        } else {
+            Act::Propose
+        };
+        let mut sets = reader.sets;
+        sets.retain(|s| !s.is_empty());
+        if sets.is_empty() {
+            if content > 0 && unknown.len() * 2 > content {
+                return Err(Untagged::NotUnderstood { unknown });
+            }
+            let act = (reader.accept || reader.reject || reader.summary).then_some(act);
+            return Err(Untagged::NoPredicate { act, unknown, notes });
+        }
+        if unknown.len() > understood {
+            return Err(Untagged::NotUnderstood { unknown });
+        }
+        let spans: Vec<Vec<(usize, usize)>> = sets.iter().map(|s| s.iter().map(|(_, sp)| *sp).collect()).collect();
+        let steps: Vec<Vec<Predicate>> = sets.into_iter().map(|s| s.into_iter().map(|(p, _)| p).collect()).collect();
+        let utterance = Utterance::new(steps).expect("every set holds a predicate");
+        let share = if content == 0 { 1.0 } else { understood as f64 / content as f64 };
+        let confidence = share * 0.9f64.powi(corrections as i32) * 0.8f64.powi(notes.len() as i32);
+        Ok(Tagged { utterance, spans, confidence, act, unknown, notes })
+    }
+}
+
+/// The state of reading one line's matches.
+#[derive(Default)]
+struct Reader {
+    sets: Vec<Vec<(Predicate, (usize, usize))>>,
+    cursor: usize,
+    agents: Vec<(String, (usize, usize))>,
+    /// Places said before their agent, with the set each belongs to and the subject of the
+    /// clause before them, whose they are if no agent of their own follows ("…, then C").
+    waiting: Vec<(String, (usize, usize), usize, Vec<(String, (usize, usize))>)>,
+    /// The subject of the last clause, after a separator ended it.
+    stale: Vec<(String, (usize, usize))>,
+    /// Places the current agent took from before it, not yet emitted.
+    claimed: Vec<(String, (usize, usize), usize)>,
+    task: Option<String>,
+    /// "after …" opened the line: the clause it introduces comes first, the next one after it.
+    then_after_clause: bool,
+    /// The last agent was not understood: its places are nobody else's.
+    doubtful: bool,
+    /// The last agent took places said before it: its clause is over.
+    closed: bool,
+    reject: bool,
+    instead: bool,
+    accept: bool,
+    summary: bool,
+}
+
+impl Reader {
+    /// The places the current agent took, for it, with the task known now.
+    fn emit_claimed(&mut self, tagger: &Tagger, notes: &mut Vec<String>) {
+        let cursor = self.cursor;
+        for (place, span, set) in std::mem::take(&mut self.claimed) {
+            self.cursor = set;
+            self.emit_for(tagger, &place, span, notes, true);
+        }
+        self.cursor = cursor;
+    }
+
+    /// A clause ends ("then", "while", "after"): the places waiting with a subject before them
+    /// and no agent since go to that subject; the current subject becomes the one places that
+    /// follow fall back to.
+    fn separate(&mut self, tagger: &Tagger, notes: &mut Vec<String>) {
+        self.doubtful = false;
+        self.closed = false;
+        let (fall_back, keep): (Vec<_>, Vec<_>) = std::mem::take(&mut self.waiting).into_iter().partition(|w| !w.3.is_empty());
+        self.waiting = keep;
+        let (agents, cursor) = (std::mem::take(&mut self.agents), self.cursor);
+        for (place, span, set, subject) in fall_back {
+            self.agents = subject;
+            self.cursor = set;
+            self.emit_for(tagger, &place, span, notes, false);
+        }
+        self.agents = agents;
+        self.cursor = cursor;
+        if !self.agents.is_empty() {
+            self.stale = std::mem::take(&mut self.agents);
+        }
+    }
+
+    fn current(&mut self) -> &mut Vec<(Predicate, (usize, usize))> {
+        if self.sets.is_empty() {
+            self.sets.push(Vec::new());
+        }
+        &mut self.sets[self.cursor]
+    }
+
+    /// "then": what follows goes into the set after the current one.
+    fn next_set(&mut self) {
+        let waits_here = self.waiting.iter().any(|w| w.2 == self.cursor);
+        if waits_here || self.sets.get(self.cursor).is_some_and(|s| !s.is_empty()) {
+            self.cursor += 1;
+            self.sets.insert(self.cursor, Vec::new());
+        }
+    }
+
+    /// "after": what follows goes into a set before the current one — or, when nothing came
+    /// yet ("after the robot checks B, the medics go in"), the clause that follows comes first
+    /// and the next one after it.
+    fn earlier_set(&mut self) {
+        if self.sets.get(self.cursor).is_some_and(|s| !s.is_empty()) {
+            self.sets.insert(self.cursor, Vec::new());
+        } else {
+            self.then_after_clause = true;
+        }
+    }
+
+    /// Each current agent at `place`.
+    fn emit_for(&mut self, tagger: &Tagger, place: &str, span: (usize, usize), notes: &mut Vec<String>, place_first: bool) {
+        let agents = self.agents.clone();
+        for (agent, agent_span) in agents {
+            let Some(options) = tagger.fits.get(&(agent.clone(), place.to_string())) else {
+                notes.push(format!("no task of the mission takes {agent} to {place}"));
+                continue;
+            };
+            let chosen = match &self.task {
+                Some(t) if options.contains(t) => Some(t.clone()),
+                _ if options.len() == 1 => Some(options[0].clone()),
+                _ => None,
+            };
+            let Some(name) = chosen else {
+                let mut names: Vec<&str> = tagger.predicates.iter().filter(|p| options.contains(p)).map(String::as_str).collect();
+                names.dedup();
+                notes.push(format!("{agent} at {place} could be {} and no task word says which", names.join(" or ")));
+                continue;
+            };
+            let predicate = Predicate::new(name, [agent.as_str(), place]).expect("vocabulary names are notation names");
+            let whole = if place_first { (span.0, agent_span.1) } else { (agent_span.0.min(span.0), span.1.max(agent_span.1)) };
+            let set = self.current();
+            if !set.iter().any(|(p, _)| *p == predicate) {
+                set.push((predicate, whole));
+            }
+        }
+    }
+}
+
+/// A chat transcript tagged line by line: for each line of the text, `None` for a blank or
+/// comment line, else the message and what the tagger made of it.
+pub fn tag_transcript<'a>(tagger: &Tagger, lines: &'a [Option<protocol::ChatLine>]) -> Vec<Option<(&'a protocol::ChatLine, Result<Tagged, Untagged>)>> {
+    lines.iter().map(|l| l.as_ref().map(|l| (l, tagger.tag(&l.text)))).collect()
+}
+
+/// The dialogue of a tagged transcript: one utterance per tagged line (labelled `L<line>`),
+/// with its act; untagged lines give none.
+pub fn dialogue_of(tagged: &[Option<(&protocol::ChatLine, Result<Tagged, Untagged>)>]) -> protocol::Dialogue {
+    protocol::Dialogue::new(
+        tagged
+            .iter()
+            .flatten()
+            .filter_map(|(l, t)| {
+                let t = t.as_ref().ok()?;
+                Some(protocol::DialogueLine { label: Some(format!("L{}", l.line)), act: Some(t.act), utterance: t.utterance.clone(), line: l.line })
+            })
+            .collect(),
+    )
+}
+
+impl Tagged {
+    /// The line in the dialogue notation with its act: `[propose]: ({ST(rr,B)})`.
+    pub fn notation(&self) -> String {
+        format!("[{}]: {}", self.act, self.utterance)
+    }
+}
