@@ -500,6 +500,7 @@ async fn the_recording_holds_the_operators_entities_and_timelines() {
         ("/missions/alpha/step_marginal", "sample"),
         ("/missions/alpha/plan/actions", "utterance"),
         ("/missions/alpha/plan_text", "utterance"),
+        ("/missions/alpha/questions", "utterance"),
         ("/missions/alpha/committed/actions", "utterance"),
         ("/missions/alpha/committed_text", "utterance"),
     ] {

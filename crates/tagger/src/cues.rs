@@ -146,14 +146,42 @@ const FILLERS: &[&str] = &[
 /// Words that stand for something said earlier.
 const PRONOUNS: &[&str] = &["it", "there", "that", "this", "them", "those", "these", "they", "he", "she", "him", "her", "its", "their"];
 
+/// The fillers as a set, and those of four letters or more by length (for misspellings).
+struct FillerIndex {
+    all: std::collections::HashSet<&'static str>,
+    by_len: std::collections::HashMap<usize, Vec<&'static str>>,
+}
+
+static FILLER_INDEX: std::sync::LazyLock<FillerIndex> = std::sync::LazyLock::new(|| {
+    let mut by_len: std::collections::HashMap<usize, Vec<&'static str>> = std::collections::HashMap::new();
+    for f in FILLERS.iter().filter(|f| f.chars().count() >= 4) {
+        by_len.entry(f.chars().count()).or_default().push(f);
+    }
+    FillerIndex { all: FILLERS.iter().copied().collect(), by_len }
+});
+
 pub fn is_filler(lower: &str) -> bool {
-    FILLERS.contains(&lower)
+    FILLER_INDEX.all.contains(lower)
 }
 
 /// A filler word one edit away ("shoud", "abotu"), for words of four letters or more.
 pub fn is_misspelt_filler(lower: &str) -> bool {
-    lower.chars().count() >= 4
-        && FILLERS.iter().any(|f| f.chars().count() >= 4 && f.len().abs_diff(lower.len()) <= 1 && strsim::damerau_levenshtein(f, lower) <= 1)
+    let n = lower.chars().count();
+    n >= 4
+        && (n - 1..=n + 1)
+            .filter_map(|len| FILLER_INDEX.by_len.get(&len))
+            .flatten()
+            .any(|f| may_be_misspelt(lower, f) && strsim::osa_distance(f, lower) <= 1)
+}
+
+/// A cheap screen before an edit distance: a typo keeps the first letter or the second, or
+/// swaps the two ("blu" for "blue", "mechnic", "orbot"), so a word that shares neither is not
+/// compared.
+pub fn may_be_misspelt(word: &str, of: &str) -> bool {
+    let mut w = word.chars();
+    let mut o = of.chars();
+    let (w0, w1, o0, o1) = (w.next(), w.next(), o.next(), o.next());
+    w0 == o0 || w1 == o1 || (w0 == o1 && w1 == o0)
 }
 
 pub fn is_pronoun(lower: &str) -> bool {

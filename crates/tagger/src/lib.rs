@@ -146,6 +146,8 @@ pub struct Tagger {
     starting: HashMap<usize, Vec<usize>>,
     /// Multi-word phrases written as one word ("roomb"), lowercased.
     joined: HashMap<String, usize>,
+    /// The words that may match a misspelling, by their length in characters.
+    fuzzy_by_len: HashMap<usize, Vec<usize>>,
     /// The predicate each `(abbreviation, agent, place)` resolves to, for those that resolve.
     fits: HashMap<(String, String), Vec<String>>,
     /// The predicate abbreviations, in the mission's order.
@@ -192,6 +194,7 @@ impl Tagger {
             phrases: Vec::new(),
             starting: HashMap::new(),
             joined: HashMap::new(),
+            fuzzy_by_len: HashMap::new(),
             fits: HashMap::new(),
             predicates: predicates.clone(),
         };
@@ -220,6 +223,9 @@ impl Tagger {
                 let joined: String = p.words.iter().map(|&w| t.words[w].lower.as_str()).collect();
                 t.joined.entry(joined).or_insert(i);
             }
+        }
+        for (id, w) in t.words.iter().enumerate().filter(|(_, w)| w.fuzzy) {
+            t.fuzzy_by_len.entry(w.lower.chars().count()).or_default().push(id);
         }
         t.fits = fits;
         Ok(t)
@@ -274,14 +280,15 @@ impl Tagger {
             return;
         }
         let n = lower.chars().count();
-        for (id, w) in self.words.iter().enumerate() {
-            if !w.fuzzy {
+        for m in n.saturating_sub(2)..=n + 2 {
+            let allowed = if m >= 8 { 2 } else { 1 };
+            if n.abs_diff(m) > allowed {
                 continue;
             }
-            let m = w.lower.chars().count();
-            let allowed = if m >= 8 { 2 } else { 1 };
-            if n.abs_diff(m) <= allowed && strsim::damerau_levenshtein(&lower, &w.lower) <= allowed {
-                out.push((id, false));
+            for &id in self.fuzzy_by_len.get(&m).map(Vec::as_slice).unwrap_or(&[]) {
+                if cues::may_be_misspelt(&lower, &self.words[id].lower) && strsim::osa_distance(&lower, &self.words[id].lower) <= allowed {
+                    out.push((id, false));
+                }
             }
         }
     }

@@ -1247,7 +1247,8 @@ fn sampler_loop(shared: &Shared) {
         }
         if let Some(q) = out.questions {
             shared.put(name.key(Topic::Questions), &q);
-            shared.record(RecEvent::Questions { mission: name.to_string(), questions: q });
+            let utterances = handle.latest.lock_robust().as_ref().map_or(0, |s| s.utterances);
+            shared.record(RecEvent::Questions { mission: name.to_string(), questions: q, utterances, sample_count: samples_so_far });
         }
         shared.finished_slice(&name, out.idle);
     }

@@ -96,7 +96,7 @@ pub enum RecEvent {
     Utterance { mission: String, n: usize, label: Option<String>, text: String },
     Summary { mission: String, summary: Box<PosteriorSummary>, sample_count: u64, gantt: Gantt },
     Committed { mission: String, committed: Box<CommittedPlan>, gantt: Gantt },
-    Questions { mission: String, questions: protocol::Questions },
+    Questions { mission: String, questions: protocol::Questions, utterances: usize, sample_count: u64 },
 }
 
 /// Logs on its own thread; dropped (via [`Recorder::finish`]) the recording is complete.
@@ -337,7 +337,8 @@ fn log(rec: &rerun::RecordingStream, ev: RecEvent) -> Result<()> {
             );
             rec.log(format!("{base}/plan_text"), &rerun::TextDocument::from_markdown(text))?;
         }
-        RecEvent::Questions { mission, questions } => {
+        RecEvent::Questions { mission, questions, utterances, sample_count } => {
+            times(rec, utterances, Some(sample_count));
             let mut text = String::from("### Ask the team\n\n");
             if questions.questions.is_empty() {
                 text.push_str("The samples agree on every predicate and order: nothing to ask.\n");
