@@ -65,10 +65,11 @@ pub struct TagEvalArgs {
     pub corpus: PathBuf,
     #[arg(long, default_value = "missions/rescue")]
     pub mission: PathBuf,
-    /// Which phrasings the chat is written with: `fresh` (constructions no line of the tagger
-    /// was written against; the default), `heldout` (held out at first, then the tagger was
-    /// corrected on its failures) or `dev` (what the tagger was written against).
-    #[arg(long, default_value = "fresh", value_parser = clap::builder::PossibleValuesParser::new(["fresh", "heldout", "dev"]))]
+    /// Which phrasings the chat is written with: `blind` (the default: written before the
+    /// tagger's last correction and scored once after it), `fresh` and `heldout` (each scored
+    /// blind once, then the tagger was corrected on its failures) or `dev` (what the tagger was
+    /// written against).
+    #[arg(long, default_value = "blind", value_parser = clap::builder::PossibleValuesParser::new(["blind", "fresh", "heldout", "dev"]))]
     pub phrasings: String,
     /// Only the sessions of this split (default: test).
     #[arg(long, default_value = "test")]
@@ -957,7 +958,8 @@ fn tag_eval(a: TagEvalArgs, out: &mut impl Write) -> Result<()> {
     let phrasings = match a.phrasings.as_str() {
         "dev" => Phrasings::Dev,
         "heldout" => Phrasings::Heldout,
-        _ => Phrasings::Fresh,
+        "fresh" => Phrasings::Fresh,
+        _ => Phrasings::Blind,
     };
     let (_, all) = corpus::read(&a.corpus).map_err(anyhow::Error::msg)?;
     let conditions: Vec<Condition> = a.conditions.iter().map(|c| c.parse()).collect::<Result<_, _>>().map_err(anyhow::Error::msg)?;

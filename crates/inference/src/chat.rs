@@ -10,10 +10,10 @@
 //! hold, summaries for walkthroughs late in the session, acceptances for some single
 //! mentions of what it does hold.
 //!
-//! The phrasings come in two families: [`Phrasings::Dev`], the constructions a tagger may be
-//! written against, and [`Phrasings::Heldout`], others (other clause shapes, other ordering and
-//! act words, places before agents), kept apart so a tagger can be scored on lines it was not
-//! written against.
+//! The phrasings come in four families ([`Phrasings`]): `Dev`, the constructions a tagger may be
+//! written against, and three written apart from it (other clause shapes, other ordering and
+//! act words, places before agents, unknown verbs), each scored blind once before the tagger
+//! was corrected on what it showed — so only the latest, `Blind`, is still held out.
 
 use mission::Mission;
 use protocol::{Act, Predicate, Utterance};
@@ -29,8 +29,11 @@ pub enum Phrasings {
     Dev,
     Heldout,
     /// A third family, written after the tagger had been corrected on `Heldout`'s failures and
-    /// scored once: the one no line of the tagger was written against.
+    /// scored once.
     Fresh,
+    /// A fourth, written before the tagger was corrected on what `Fresh` showed (a verb before
+    /// the agent read as a modifier), to score that correction blind.
+    Blind,
 }
 
 /// One chat line and its gold tags.
@@ -120,6 +123,18 @@ fn clause(w: &Words, agent: &str, abbreviation: &str, places: &[String], ph: Phr
             3 => format!("{who} should {verb} {list}"),
             _ => format!("I'd get {who} to {verb} {list}"),
         },
+        Phrasings::Blind => match rng.random_range(0..6) {
+            0 if one_task => format!("assign {who} to {list}"),
+            0 => format!("assign {who} to {verb} {list}"),
+            1 if one_task => format!("{who} takes care of {list}"),
+            1 => format!("{who} should really {verb} {list}"),
+            2 if one_task => format!("have {who} go to {list}"),
+            2 => format!("have {who} {verb} {list}"),
+            3 => format!("okay {who} you {verb} {list}"),
+            4 if one_task => format!("task for {who} is {list}"),
+            4 => format!("next job for {who} is to {verb} {list}"),
+            _ => format!("I want {who} at {list}"),
+        },
         Phrasings::Fresh => match rng.random_range(0..6) {
             0 if one_task => format!("{who} can take {list}"),
             0 => format!("{who} can {verb} {list}"),
@@ -170,6 +185,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
             Phrasings::Dev => [" and ", ", ", " and at the same time ", "; meanwhile "].choose(rng).expect("joiners"),
             Phrasings::Heldout => [" and ", " while ", " in parallel with ", ", alongside "].choose(rng).expect("joiners"),
             Phrasings::Fresh => [", and ", " plus ", "; at the same time ", " whilst "].choose(rng).expect("joiners"),
+            Phrasings::Blind => [" & ", ", also ", " and meanwhile ", ", simultaneously "].choose(rng).expect("joiners"),
         };
         let set_text = clauses.join(joiner);
         previous_places = set.iter().map(|p| p.args()[1].clone()).collect();
@@ -180,12 +196,14 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                 Phrasings::Dev => ", finally ".into(),
                 Phrasings::Heldout => ", and lastly ".into(),
                 Phrasings::Fresh => ". Last, ".into(),
+                Phrasings::Blind => ", and at the end ".into(),
             }
         } else {
             match ph {
                 Phrasings::Dev => [", then ", " then ", ", after that ", ", and then "].choose(rng).expect("connectives").to_string(),
                 Phrasings::Heldout => ["; next ", ", afterwards ", ", once that's done ", ", followed by "].choose(rng).expect("connectives").to_string(),
                 Phrasings::Fresh => [". Then ", ". After that, ", " and after that ", ", later ", " - then "].choose(rng).expect("connectives").to_string(),
+                Phrasings::Blind => ["; then ", ", and next ", ". Next: ", ", afterward "].choose(rng).expect("connectives").to_string(),
             }
         };
         parts.push(format!("{connective}{set_text}"));
@@ -204,6 +222,13 @@ fn line(w: &Words, u: &Utterance, act: Act, ph: Phrasings, rng: &mut Pcg64) -> S
         (Act::Accept, Phrasings::Heldout) => [format!("sounds good, {body}"), format!("yep {body}"), format!("makes sense: {body}")].choose(rng).expect("x").clone(),
         (Act::Reject, Phrasings::Fresh) => [format!("no, not {body}"), format!("{body}, no"), format!("let's not do {body}"), format!("nope, {body}")].choose(rng).expect("x").clone(),
         (Act::Summary, Phrasings::Fresh) => [format!("recap: {body}"), format!("so overall: {body}"), format!("in short, {body}")].choose(rng).expect("x").clone(),
+        (Act::Reject, Phrasings::Blind) => [format!("no no, not {body}"), format!("cancel {body}"), format!("we should not do {body}")].choose(rng).expect("x").clone(),
+        (Act::Summary, Phrasings::Blind) => [format!("final plan then: {body}"), format!("to summarize: {body}"), format!("so we have {body}")].choose(rng).expect("x").clone(),
+        (Act::Accept, Phrasings::Blind) => [format!("yes: {body}"), format!("great, {body}"), format!("agreed - {body}")].choose(rng).expect("x").clone(),
+        (Act::Propose, Phrasings::Blind) => {
+            let hedge = ["", "", "", "ok, ", "well ", "suggestion: ", "how about this: "].choose(rng).expect("x");
+            format!("{hedge}{body}")
+        }
         (Act::Accept, Phrasings::Fresh) => [format!("ok sure, {body}"), format!("yeah, {body}"), format!("fine, {body}")].choose(rng).expect("x").clone(),
         (Act::Propose, Phrasings::Fresh) => {
             let hedge = ["", "", "", "right, ", "hmm ", "so ", "what if "].choose(rng).expect("x");

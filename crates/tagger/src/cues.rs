@@ -184,6 +184,11 @@ pub fn may_be_misspelt(word: &str, of: &str) -> bool {
     w0 == o0 || w1 == o1 || (w0 == o1 && w1 == o0)
 }
 
+/// Words after which an unknown word is read as describing what follows ("the purple robot").
+pub fn is_determiner(lower: &str) -> bool {
+    ["the", "a", "an", "some", "any", "this", "that", "our", "my", "your", "their", "one"].contains(&lower)
+}
+
 pub fn is_pronoun(lower: &str) -> bool {
     PRONOUNS.contains(&lower)
 }

@@ -381,13 +381,16 @@ impl Tagger {
         for (idx, item) in items.iter().enumerate() {
             let previous = idx.checked_sub(1).map(|j| &items[j].meaning);
             let before_previous = idx.checked_sub(2).map(|j| &items[j].meaning);
-            // An agent right next to a word not understood ("the purple robot") may be another
-            // one altogether: not guessed, and the places said of it wait for no one else.
+            // An agent right next to a word not understood may be another one altogether: not
+            // guessed, and the places said of it wait for no one else. Before it, the word is
+            // a modifier only after a determiner ("the purple robot"); at a clause's start it
+            // is a verb the cues do not know ("put the red robot on B", "put mech crew on H").
             let unknown_at = |j: Option<usize>, touching: &dyn Fn(&Item) -> bool| {
                 j.and_then(|j| items.get(j)).filter(|o| o.meaning == Meaning::Unknown && touching(o)).map(|o| o.span)
             };
             if matches!(item.meaning, Meaning::Agent(_)) {
-                let before = unknown_at(idx.checked_sub(1), &|o| o.words.1 == item.words.0);
+                let modifies = |o: &Item| o.words.1 == item.words.0 && o.words.0 > 0 && cues::is_determiner(&tokens[o.words.0 - 1].1.to_lowercase());
+                let before = unknown_at(idx.checked_sub(1), &modifies);
                 let after = unknown_at(Some(idx + 1), &|o| o.words.0 == item.words.1);
                 if let Some((from, to)) = before.map(|b| (b.0, item.span.1)).or(after.map(|a| (item.span.0, a.1))) {
                     notes.push(format!("\"{}\" is not one of the mission's agents", &line[from..to]));

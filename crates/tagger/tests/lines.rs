@@ -132,6 +132,9 @@ fn regressions_from_the_heldout_phrasings() {
     c("ok so let's have the mechanic clear room D", "[propose] ({ST(mech,D)})");
     c("scrathc that, send rm to room B", "[reject] ({ST(rm,B)})");
     c("red robot to A, affter that blue robot to E", "[propose] ({ST(rr,A)}, {ST(br,E)})");
+    // An unknown word at a clause's start is a verb, not a modifier (from the fresh phrasings).
+    c("put mech crew on room H", "[propose] ({ST(mech,H)})");
+    c("put the red robot on B, then the blue one on C", "[propose] ({ST(rr,B)}, {ST(br,C)})");
     // The places of an agent not understood wait for no one.
     c("the purple robot to D, then red medic to B", "[propose] ({ST(rm,B)})");
 }
