@@ -458,6 +458,9 @@ pub struct BenchArgs {
     /// Drive many missions at once instead: one JSON line per mission count.
     #[arg(long)]
     pub load: bool,
+    /// Live: put each utterance as a chat line for the daemon to tag (`huddle/<m>/chat`).
+    #[arg(long, requires = "live")]
+    pub chat: bool,
     /// Time the chat tagger instead: every line of `--sessions` corpus sessions written as
     /// chat (the fresh phrasings), tagged `--rounds` times; one JSON line.
     #[arg(long)]
@@ -819,7 +822,7 @@ fn bench(a: BenchArgs, out: &mut impl Write) -> Result<()> {
     }
     if a.live {
         let rt = runtime()?;
-        let line = rt.block_on(crate::livebench::run(&a.mission, a.sessions, a.pace_ms, a.seed))?;
+        let line = rt.block_on(crate::livebench::run(&a.mission, a.sessions, a.pace_ms, a.seed, a.chat))?;
         writeln!(out, "{line}")?;
         return Ok(());
     }

@@ -4,7 +4,9 @@
 //! For each corpus session (its own mission), utterances are put one by one at a chat-like
 //! pace; the latency of an utterance is the time from its put to the first summary that
 //! reflects it; convergence is the time from the last utterance's put to the first summary
-//! with R-hat below 1.05.
+//! with R-hat below 1.05. With `chat`, each utterance is put as a chat line written from it
+//! (`inference::chat`, the dev phrasings) on `huddle/<m>/chat` instead, so the daemon tags it
+//! first; a line the tagger cannot tag adds no utterance and is not timed.
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -17,8 +19,9 @@ use protocol::messages::PosteriorSummary;
 
 use crate::benchdaemon::{BenchDaemon, percentile};
 
-pub async fn run(mission_dir: &Path, sessions: usize, pace_ms: u64, seed: u64) -> Result<serde_json::Value> {
+pub async fn run(mission_dir: &Path, sessions: usize, pace_ms: u64, seed: u64, chat: bool) -> Result<serde_json::Value> {
     let mission = mission::Mission::load(mission_dir)?;
+    let tagger = if chat { Some(tagger::Tagger::new(&mission)?) } else { None };
     let corpus = inference::corpus::generate(&mission, sessions, seed).map_err(anyhow::Error::msg)?;
     let daemon = BenchDaemon::start(mission_dir, |_| {}).await?;
     let s = bus::open(&bus::BusConfig::peer_connecting(&daemon.endpoint)).await?;
@@ -46,13 +49,26 @@ pub async fn run(mission_dir: &Path, sessions: usize, pace_ms: u64, seed: u64) -
     let mut worst: Vec<(f64, usize, usize)> = Vec::new();
     for (i, session) in corpus.iter().enumerate() {
         let name = format!("bench-{i}");
-        let key = MissionName::new(&name).expect("a valid mission name").key(Topic::Utterance);
+        let mission_name = MissionName::new(&name).expect("a valid mission name");
+        // What to put, and whether the daemon will count it as an utterance.
+        let inputs: Vec<(String, String, bool)> = match &tagger {
+            None => session.dialogue.lines().iter().map(|l| (mission_name.key(Topic::Utterance), l.utterance.to_string(), true)).collect(),
+            Some(t) => inference::chat::render(&mission, session, inference::chat::Phrasings::Dev, seed + i as u64)
+                .into_iter()
+                .map(|l| (mission_name.key(Topic::Chat), format!("{}: {}", l.speaker, l.text), t.tag(&l.text).is_ok()))
+                .collect(),
+        };
         let mut sent = Vec::new();
-        for line in session.dialogue.lines() {
+        for (key, payload, counts) in inputs {
             let t = Instant::now();
-            s.put(&key, line.utterance.to_string()).await.map_err(|e| anyhow!("{e}"))?;
-            sent.push(t);
+            s.put(&key, payload).await.map_err(|e| anyhow!("{e}"))?;
+            if counts {
+                sent.push(t);
+            }
             tokio::time::sleep(Duration::from_millis(pace_ms)).await;
+        }
+        if sent.is_empty() {
+            continue;
         }
         let n = sent.len();
         // Wait for convergence (at most 10 s) after the last utterance.
@@ -82,7 +98,7 @@ pub async fn run(mission_dir: &Path, sessions: usize, pace_ms: u64, seed: u64) -
     worst.truncate(5);
     convergence.sort_by(f64::total_cmp);
     Ok(serde_json::json!({
-        "bench": "live",
+        "bench": if chat { "live-chat" } else { "live" },
         "sessions": sessions,
         "utterances": latencies.len(),
         "pace_ms": pace_ms,
