@@ -871,3 +871,28 @@ async fn bad_chat_lines_get_an_error_naming_what_was_wrong_and_lose_nothing() {
     s.close().await.unwrap();
     d.stop().await;
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_correction_sent_right_behind_its_chat_line_replaces_it() {
+    let d = Daemon::start(|_| {}).await;
+    let s = d.client().await;
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    // Back to back: the two often reach the ingest thread in one batch, before the line is
+    // journalled; the correction must still replace it, not be taken for a replay.
+    put(&s, "huddle/alpha/chat", r#"{"id":"c1","text":"the blue one checks G"}"#).await;
+    put(&s, "huddle/alpha/utterance", r#"{"id":"c1","utterance":[["ST(br,E)"]]}"#).await;
+    let x = query_until(&s, "alpha", 60, |x| x.diagnostics.stopped && x.marginals.iter().any(|m| m.predicate.to_string() == "ST(br,E)")).await;
+    assert_eq!(x.utterances, 1);
+    assert!(!x.marginals.iter().any(|m| m.predicate.to_string() == "ST(br,G)"), "{:?}", x.marginals);
+    s.close().await.unwrap();
+    let journal = d.stop_keeping_journal().await;
+    let records = inferd::daemon::journal::read(journal.path(), &protocol::keys::MissionName::new("alpha").unwrap()).unwrap().unwrap().records;
+    let seqs: Vec<(u64, bool)> = records
+        .iter()
+        .filter_map(|r| match r {
+            inferd::daemon::journal::Record::Utterance { seq, correction, .. } => Some((*seq, *correction)),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(seqs, [(1, false), (1, true)], "the correction keeps the line's position");
+}

@@ -895,10 +895,15 @@ fn journal_utterances(shared: &Shared, ingest: &mut Ingest, staged: Vec<Staged>)
     let mut by_mission: Vec<(MissionName, Vec<Record>)> = Vec::new();
     let mut next_seq: HashMap<MissionName, u64> = HashMap::new();
     let mut seqs: Vec<u64> = Vec::with_capacity(staged.len());
+    // Positions given in this batch to chat lines, for corrections in the same batch.
+    let mut chat_seqs: HashMap<(MissionName, String), u64> = HashMap::new();
     for s in &staged {
         let adm = &ingest.admissions[&s.mission];
         // A correction keeps the position of the line it corrects.
-        let seq = match (s.correction, s.msg.id.as_ref().and_then(|id| adm.chat_ids.get(id).copied().flatten())) {
+        let original = s.msg.id.as_ref().and_then(|id| {
+            adm.chat_ids.get(id).copied().flatten().or_else(|| chat_seqs.get(&(s.mission.clone(), id.clone())).copied())
+        });
+        let seq = match (s.correction, original) {
             (true, Some(original)) => original,
             _ => {
                 let seq = next_seq.entry(s.mission.clone()).or_insert_with(|| adm.utterances as u64);
@@ -906,6 +911,9 @@ fn journal_utterances(shared: &Shared, ingest: &mut Ingest, staged: Vec<Staged>)
                 *seq
             }
         };
+        if let (Some(id), Some(_)) = (&s.msg.id, &s.chat) {
+            chat_seqs.insert((s.mission.clone(), id.clone()), seq);
+        }
         seqs.push(seq);
         let rec = Record::Utterance {
             seq,
@@ -1022,7 +1030,11 @@ fn stage_message(
     let in_batch: Vec<&Staged> = staged.iter().filter(|s| s.mission == mission).collect();
     // An utterance with a chat line's id corrects that line's tags (unless it comes from chat
     // itself: a chat line sent again is a replay).
-    let correction = chat.is_none() && msg.id.as_ref().is_some_and(|id| adm.chat_ids.contains_key(id) && adm.seen_ids.contains(id));
+    // (The line may still be in this batch, not yet journalled: its correction is one too.)
+    let correction = chat.is_none()
+        && msg.id.as_ref().is_some_and(|id| {
+            (adm.chat_ids.contains_key(id) && adm.seen_ids.contains(id)) || in_batch.iter().any(|s| s.chat.is_some() && s.msg.id.as_ref() == Some(id))
+        });
     if let Some(id) = &msg.id
         && !correction
         && (adm.seen_ids.contains(id) || in_batch.iter().any(|s| s.msg.id.as_ref() == Some(id))) {
