@@ -983,12 +983,12 @@ fn tag_eval(a: TagEvalArgs, out: &mut impl Write) -> Result<()> {
             let t = tagger.tag(&l.text);
             timing.push(started.elapsed().as_secs_f64());
             lines_n += 1;
-            let ((a1, b1, c1), (d1, e1)) = chat::score(&l.utterance, t.as_ref().ok().map(|t| &t.utterance));
-            tp += a1;
-            tagged_n += b1;
-            gold_n += c1;
-            agree += d1;
-            compared += e1;
+            let ((hits, tags, golds), (agreeing, pairs)) = chat::score(&l.utterance, t.as_ref().ok().map(|t| &t.utterance));
+            tp += hits;
+            tagged_n += tags;
+            gold_n += golds;
+            agree += agreeing;
+            compared += pairs;
             let act = match &t {
                 Ok(t) => Some(t.act),
                 Err(tagger::Untagged::NoPredicate { act, .. }) => *act,

@@ -342,11 +342,6 @@ impl Schedule {
             .filter(|&(x, &s)| s > 0 && !self.enablers[x].iter().any(|&y| steps[y as usize] == s - 1))
             .count()
     }
-
-    /// The enablers of element `x`.
-    pub fn enablers(&self, x: usize) -> &[u32] {
-        &self.enablers[x]
-    }
 }
 
 /// Observations as flat arrays: utterances → levels → mentions → elements, each a range

@@ -148,7 +148,8 @@ pub struct Tagger {
     joined: HashMap<String, usize>,
     /// The words that may match a misspelling, by their length in characters.
     fuzzy_by_len: HashMap<usize, Vec<usize>>,
-    /// The predicate each `(abbreviation, agent, place)` resolves to, for those that resolve.
+    /// The predicate abbreviations an `(agent, place)` pair resolves under, for the pairs that
+    /// resolve under any.
     fits: HashMap<(String, String), Vec<String>>,
     /// The predicate abbreviations, in the mission's order.
     predicates: Vec<String>,
@@ -173,9 +174,7 @@ impl Tagger {
         let predicates: Vec<String> = mission.abbreviations().iter().map(|a| a.name.clone()).collect();
         // Which names can be an agent (first argument) and which a place (second), by what the
         // mission resolves.
-        let objects: Vec<(String, Vec<String>)> = vocabulary.objects.clone();
-        let wildcards: Vec<(String, Vec<String>)> = vocabulary.wildcards.clone();
-        let names: Vec<&str> = objects.iter().chain(&wildcards).map(|(n, _)| n.as_str()).collect();
+        let names: Vec<&str> = vocabulary.objects.iter().chain(&vocabulary.wildcards).map(|(n, _)| n.as_str()).collect();
         let mut fits: HashMap<(String, String), Vec<String>> = HashMap::new();
         for p in &predicates {
             for &a in &names {
@@ -187,7 +186,7 @@ impl Tagger {
                 }
             }
         }
-        let is_agent = |n: &str| fits.keys().any(|(a, _)| a == n);
+        let agents: std::collections::HashSet<&str> = fits.keys().map(|(a, _)| a.as_str()).collect();
         let mut t = Tagger {
             words: Vec::new(),
             by_lower: HashMap::new(),
@@ -196,10 +195,10 @@ impl Tagger {
             joined: HashMap::new(),
             fuzzy_by_len: HashMap::new(),
             fits: HashMap::new(),
-            predicates: predicates.clone(),
+            predicates,
         };
-        for (name, phrases) in objects.iter().chain(&wildcards) {
-            let meaning = if is_agent(name) { Meaning::Agent(name.clone()) } else { Meaning::Place(name.clone()) };
+        for (name, phrases) in vocabulary.objects.iter().chain(&vocabulary.wildcards) {
+            let meaning = if agents.contains(name.as_str()) { Meaning::Agent(name.clone()) } else { Meaning::Place(name.clone()) };
             t.add(name, meaning.clone(), VOCABULARY_FUZZY_LEN);
             for ph in phrases {
                 t.add(ph, meaning.clone(), VOCABULARY_FUZZY_LEN);
@@ -264,20 +263,22 @@ impl Tagger {
         self.phrases.push(Phrase { words, meaning });
     }
 
-    /// The vocabulary words a line's word can be: exactly (as `Ok`), else misspelt (as `Err`).
-    fn word_matches(&self, word: &str, out: &mut Vec<(usize, bool)>) {
-        out.clear();
-        if let Some(&id) = self.by_lower.get(&format!("\u{1}{word}")) {
+    /// The vocabulary words a line's word (`lower`: lowercased) can be, each with whether it
+    /// matched exactly (else it is one or two edits away).
+    fn word_matches(&self, word: &str, lower: &str) -> Vec<(usize, bool)> {
+        let mut out = Vec::new();
+        if word.chars().count() <= 3
+            && let Some(&id) = self.by_lower.get(&format!("\u{1}{word}"))
+        {
             out.push((id, true));
         }
-        let lower = word.to_lowercase();
-        if let Some(&id) = self.by_lower.get(&lower)
+        if let Some(&id) = self.by_lower.get(lower)
             && self.words[id].caps.is_none()
         {
             out.push((id, true));
         }
-        if !out.is_empty() || cues::is_filler(&lower) || lower.chars().count() < 3 {
-            return;
+        if !out.is_empty() || cues::is_filler(lower) || lower.chars().count() < 3 {
+            return out;
         }
         let n = lower.chars().count();
         for m in n.saturating_sub(2)..=n + 2 {
@@ -286,11 +287,12 @@ impl Tagger {
                 continue;
             }
             for &id in self.fuzzy_by_len.get(&m).map(Vec::as_slice).unwrap_or(&[]) {
-                if cues::may_be_misspelt(&lower, &self.words[id].lower) && strsim::osa_distance(&lower, &self.words[id].lower) <= allowed {
+                if cues::may_be_misspelt(lower, &self.words[id].lower) && strsim::osa_distance(lower, &self.words[id].lower) <= allowed {
                     out.push((id, false));
                 }
             }
         }
+        out
     }
 
     /// Tags one chat line.
@@ -306,12 +308,8 @@ impl Tagger {
             return Err(Untagged::Empty);
         }
         // 1. Words to phrases.
-        let mut candidates: Vec<Vec<(usize, bool)>> = Vec::with_capacity(tokens.len());
-        let mut buf = Vec::new();
-        for (_, w) in &tokens {
-            self.word_matches(w, &mut buf);
-            candidates.push(buf.clone());
-        }
+        let lowers: Vec<String> = tokens.iter().map(|(_, w)| w.to_lowercase()).collect();
+        let candidates: Vec<Vec<(usize, bool)>> = tokens.iter().zip(&lowers).map(|((_, w), lower)| self.word_matches(w, lower)).collect();
         let mut items: Vec<Item> = Vec::new();
         let mut unknown: Vec<String> = Vec::new();
         let mut notes: Vec<String> = Vec::new();
@@ -344,7 +342,7 @@ impl Tagger {
                 }
             }
             if found.is_none()
-                && let Some(&pi) = self.joined.get(&word.to_lowercase())
+                && let Some(&pi) = self.joined.get(&lowers[i])
             {
                 found = Some((pi, 1, true));
             }
@@ -363,11 +361,11 @@ impl Tagger {
                     i += k;
                 }
                 None => {
-                    let lower = word.to_lowercase();
-                    if cues::is_pronoun(&lower) {
+                    let lower = &lowers[i];
+                    if cues::is_pronoun(lower) {
                         content += 1;
                         items.push(Item { meaning: Meaning::Cue(Cue::Pronoun), span: (start, start + word.len()), words: (i, i + 1) });
-                    } else if !cues::is_filler(&lower) && !cues::is_misspelt_filler(&lower) && !word.chars().all(|c| c.is_ascii_digit()) {
+                    } else if !cues::is_filler(lower) && !cues::is_misspelt_filler(lower) && !word.chars().all(|c| c.is_ascii_digit()) {
                         content += 1;
                         unknown.push(word.to_string());
                         items.push(Item { meaning: Meaning::Unknown, span: (start, start + word.len()), words: (i, i + 1) });
@@ -389,7 +387,7 @@ impl Tagger {
                 j.and_then(|j| items.get(j)).filter(|o| o.meaning == Meaning::Unknown && touching(o)).map(|o| o.span)
             };
             if matches!(item.meaning, Meaning::Agent(_)) {
-                let modifies = |o: &Item| o.words.1 == item.words.0 && o.words.0 > 0 && cues::is_determiner(&tokens[o.words.0 - 1].1.to_lowercase());
+                let modifies = |o: &Item| o.words.1 == item.words.0 && o.words.0 > 0 && cues::is_determiner(&lowers[o.words.0 - 1]);
                 let before = unknown_at(idx.checked_sub(1), &modifies);
                 let after = unknown_at(Some(idx + 1), &|o| o.words.0 == item.words.1);
                 if let Some((from, to)) = before.map(|b| (b.0, item.span.1)).or(after.map(|a| (item.span.0, a.1))) {

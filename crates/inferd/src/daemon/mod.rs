@@ -1301,36 +1301,16 @@ mod queue_tests {
 
 /// What the tagger made of a chat line, as `huddle/<mission>/tagged` carries it.
 pub fn tagged_line(mission: &str, id: &str, line: &protocol::ChatLine, tagged: &Result<tagger::Tagged, tagger::Untagged>) -> protocol::TaggedLine {
-    match tagged {
-        Ok(t) => protocol::TaggedLine {
-            mission: mission.to_string(),
-            id: id.to_string(),
-            speaker: line.speaker.clone(),
-            line: line.text.clone(),
-            utterance: Some(t.utterance.clone()),
-            act: Some(t.act),
-            spans: t.spans.clone(),
-            confidence: t.confidence,
-            untagged: None,
-            unknown: t.unknown.clone(),
-        },
-        Err(e) => protocol::TaggedLine {
-            mission: mission.to_string(),
-            id: id.to_string(),
-            speaker: line.speaker.clone(),
-            line: line.text.clone(),
-            utterance: None,
-            act: match e {
-                tagger::Untagged::NoPredicate { act, .. } => *act,
-                _ => None,
-            },
-            spans: Vec::new(),
-            confidence: 0.0,
-            untagged: Some(e.to_string()),
-            unknown: match e {
-                tagger::Untagged::NoPredicate { unknown, .. } | tagger::Untagged::NotUnderstood { unknown } => unknown.clone(),
-                _ => Vec::new(),
-            },
-        },
-    }
+    let (utterance, act, spans, confidence, untagged, unknown) = match tagged {
+        Ok(t) => (Some(t.utterance.clone()), Some(t.act), t.spans.clone(), t.confidence, None, t.unknown.clone()),
+        Err(e) => {
+            let (act, unknown) = match e {
+                tagger::Untagged::NoPredicate { act, unknown, .. } => (*act, unknown.clone()),
+                tagger::Untagged::NotUnderstood { unknown } => (None, unknown.clone()),
+                _ => (None, Vec::new()),
+            };
+            (None, act, Vec::new(), 0.0, Some(e.to_string()), unknown)
+        }
+    };
+    protocol::TaggedLine { mission: mission.to_string(), id: id.to_string(), speaker: line.speaker.clone(), line: line.text.clone(), utterance, act, spans, confidence, untagged, unknown }
 }
