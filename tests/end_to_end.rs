@@ -180,7 +180,8 @@ fn the_demo_records_talk_posterior_commit_and_execution_in_one_verified_recordin
     for e in [
         "/missions/rescue/dialogue",
         "/missions/rescue/trace/log_posterior",
-        "/missions/rescue/step_marginal",
+        "/missions/rescue/step_marginal/cells",
+        "/missions/rescue/inclusion/bars",
         "/missions/rescue/plan/actions",
         "/missions/rescue/committed/actions",
         "/missions/rescue/sim/agents",

@@ -8,6 +8,9 @@
 use std::path::PathBuf;
 
 pub use zenoh;
+pub use zenoh_ext;
+
+pub mod state;
 
 /// The embedded default: inferd's peer listens here.
 pub const DEFAULT_ENDPOINT: &str = "tcp/127.0.0.1:7447";

@@ -81,6 +81,11 @@ pub struct DemoArgs {
     /// Also serve the recording over gRPC on 127.0.0.1 for viewers to join.
     #[arg(long, num_args = 0..=1, default_missing_value = "9876")]
     pub serve: Option<u16>,
+    /// Serve the dashboard in the browser: the Rerun web viewer on http://127.0.0.1:PORT
+    /// (default 9090), connected to the recording's gRPC server (--serve's port, or 9876).
+    /// When the demo is over the dashboard stays up until Ctrl-C.
+    #[arg(long, num_args = 0..=1, default_missing_value = "9090")]
+    pub web: Option<u16>,
     /// The Zenoh endpoint of the embedded bus (default: a free port on 127.0.0.1).
     #[arg(long)]
     pub listen: Option<String>,
@@ -225,14 +230,23 @@ pub async fn run(a: DemoArgs, shutdown: impl Future<Output = ()>, out: &mut impl
     }
     let name = MissionName::new(mission.name()).map_err(|e| anyhow!("{e}"))?;
     let endpoint = a.listen.clone().unwrap_or_else(|| format!("tcp/127.0.0.1:{}", bus::free_loopback_port()));
-    let sinks = recording::RerunSinks { save: Some(a.save.clone()), connect: a.connect.clone(), serve: a.serve, recording_id: None };
+    let sinks = recording::RerunSinks {
+        save: Some(a.save.clone()),
+        connect: a.connect.clone(),
+        serve: a.serve,
+        web: a.web,
+        ..Default::default()
+    };
     let opened = recording::open(&sinks)?;
-    let (stream, saved) = (opened.stream, opened.file.unwrap_or_else(|| a.save.clone()));
+    let (stream, saved, web) = (opened.stream, opened.file.unwrap_or_else(|| a.save.clone()), opened.web);
     let journal = tempfile::tempdir().context("cannot make a temporary journal")?;
 
     writeln!(out, "huddle demo: mission {name}, {title}, {} utterances", lines.len())?;
     let kept = if saved != a.save { format!(" ({} exists and is kept)", a.save.display()) } else { String::new() };
     writeln!(out, "  bus: Zenoh peer on {endpoint} (loopback, no scouting); recording: {}{kept}", saved.display())?;
+    if let Some(web) = &web {
+        writeln!(out, "  dashboard: open {} in a browser", web.url())?;
+    }
 
     // The daemon.
     let mut config = Config::embedded(journal.path().to_path_buf());
@@ -270,12 +284,10 @@ pub async fn run(a: DemoArgs, shutdown: impl Future<Output = ()>, out: &mut impl
 
     // The operator.
     let operator = bus::open(&bus::BusConfig::peer_connecting(&endpoint)).await?;
-    let result = {
-        tokio::pin!(shutdown);
-        tokio::select! {
-            r = operate(&a, &operator, &name, &lines, out) => r,
-            _ = &mut shutdown => Err(anyhow!("interrupted")),
-        }
+    tokio::pin!(shutdown);
+    let result = tokio::select! {
+        r = operate(&a, &operator, &name, &lines, out) => r,
+        _ = &mut shutdown => Err(anyhow!("interrupted")),
     };
 
     // Wind down in order: the simulator and the daemon finish their recording, then ours
@@ -286,7 +298,14 @@ pub async fn run(a: DemoArgs, shutdown: impl Future<Output = ()>, out: &mut impl
     let daemon_result = daemon.await.map_err(|e| anyhow!("the daemon task failed: {e}"))?;
     operator.close().await.map_err(zerr)?;
     stream.flush_blocking().map_err(|e| anyhow!("rerun: {e}"))?;
+    // The gRPC server the browser reads from goes with the stream; so does the file's footer.
+    if let (Some(web), Ok(_)) = (&web, &result) {
+        writeln!(out, "the demo is over; the dashboard stays at {} until Ctrl-C", web.url())?;
+        out.flush()?;
+        shutdown.await;
+    }
     drop(stream);
+    drop(web);
     daemon_result.context("the daemon stopped with an error")?;
     sim_result.context("the simulator stopped with an error")?;
     let (committed, report) = result?;

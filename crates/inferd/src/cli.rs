@@ -133,6 +133,15 @@ pub struct RunArgs {
     /// Serve the recording over gRPC on 127.0.0.1 for viewers to join (default port 9876).
     #[arg(long, num_args = 0..=1, default_missing_value = "9876")]
     pub serve: Option<u16>,
+    /// Serve the dashboard in the browser: the Rerun web viewer on http://127.0.0.1:PORT
+    /// (default 9090), connected to the recording's gRPC server (--serve's port, or 9876).
+    #[arg(long, num_args = 0..=1, default_missing_value = "9090")]
+    pub web: Option<u16>,
+    /// The address the gRPC and web servers listen on. Only 127.0.0.1 by default; an
+    /// operations centre's screens on other machines need 0.0.0.0 (or this host's address),
+    /// and a firewall that admits only them.
+    #[arg(long, default_value = "127.0.0.1")]
+    pub bind: std::net::IpAddr,
     /// A Rerun recording id, to merge with another process's recording (the simulator's).
     #[arg(long)]
     pub recording_id: Option<String>,
@@ -199,6 +208,8 @@ impl RunArgs {
             save: self.save.clone(),
             connect: rerun_urls.first().cloned(),
             serve: self.serve,
+            web: self.web,
+            bind: Some(self.bind),
             recording_id: self.recording_id.clone(),
         };
         c.sampling.chains = self.chains.max(1);

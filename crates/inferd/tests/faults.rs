@@ -224,6 +224,26 @@ async fn behind_the_hardened_router_only_the_operator_commits_and_only_the_daemo
     let published = committed.recv_timeout(Duration::from_secs(5)).expect("the daemon publishes committed");
     assert_eq!(published.seq, 1);
 
+    // A dashboard that joins now catches up through the router's rules — and only on what the
+    // daemon published: the tagger's own state publisher, cache and all, is refused.
+    let forger = bus::state::publisher(&tagger, "huddle/mike/posterior".into()).await.unwrap();
+    forged.seq = 999_998;
+    forger.put(serde_json::to_vec(&forged).unwrap()).await.unwrap();
+    let dashboard = bus::open(&client_as(&endpoint, "tagger", "tagger-secret")).await.unwrap();
+    let late = bus::state::subscriber(&dashboard, "huddle/mike/posterior".into()).await.unwrap();
+    let late_commits = bus::state::subscriber(&dashboard, "huddle/mike/committed".into()).await.unwrap();
+    let mut caught_up = Vec::new();
+    let end = Instant::now() + Duration::from_secs(3);
+    while let Ok(Ok(x)) = tokio::time::timeout(end.saturating_duration_since(Instant::now()), late.recv_async()).await {
+        caught_up.push(serde_json::from_slice::<protocol::messages::PosteriorSummary>(&x.payload().to_bytes()).unwrap().seq);
+    }
+    assert!(!caught_up.is_empty(), "a late dashboard gets the posterior through the hardened router");
+    assert!(caught_up.iter().all(|&seq| seq < 999_998), "and never a forged one: {caught_up:?}");
+    let c = tokio::time::timeout(Duration::from_secs(3), late_commits.recv_async()).await.expect("the committed plan, late").unwrap();
+    assert_eq!(serde_json::from_slice::<CommittedPlan>(&c.payload().to_bytes()).unwrap().seq, 1);
+    drop((late, late_commits, forger));
+    dashboard.close().await.unwrap();
+
     operator.close().await.unwrap();
     tagger.close().await.unwrap();
     daemon.stop();

@@ -77,7 +77,7 @@ async fn killed_mid_dialogue_and_restarted_it_loses_and_duplicates_nothing() {
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn a_python_zenoh_client_posts_a_dialogue_reads_a_summary_and_queries_the_plan() {
+async fn a_python_zenoh_client_posts_a_dialogue_reads_a_summary_queries_the_plan_and_catches_up_late() {
     let python = std::env::var("HUDDLE_PYTHON").map(PathBuf::from).unwrap_or_else(|_| root().join(".venv/bin/python"));
     assert!(python.exists(), "{} not found: run scripts/test.sh, which installs eclipse-zenoh==1.10.2 into .venv", python.display());
     let journal = tempfile::tempdir().unwrap();
@@ -97,6 +97,8 @@ async fn a_python_zenoh_client_posts_a_dialogue_reads_a_summary_and_queries_the_
     assert_eq!(seen["last_utterances"], 8, "{seen}");
     assert_eq!(seen["queried_utterances"], 8);
     assert_eq!(seen["queried_mission"], "papa");
+    assert_eq!(seen["late_joiner_utterances"], 8, "an advanced subscriber joining late gets the latest posterior: {seen}");
+    assert_eq!(seen["late_joiner_missed"], 0, "joining late is not a miss");
     assert!(seen["plan"].as_array().is_some_and(|p| !p.is_empty()));
 }
 
@@ -338,4 +340,61 @@ async fn crash_campaign_of_a_hundred_kills() {
     let kills = std::env::var("HUDDLE_CRASH_KILLS").ok().and_then(|k| k.parse().ok()).unwrap_or(100);
     let seed = std::env::var("HUDDLE_CRASH_SEED").ok().and_then(|k| k.parse().ok()).unwrap_or(1);
     crash_campaign(kills, seed).await;
+}
+
+/// `GET path` over HTTP/1.0 on 127.0.0.1:`port`: the status line, the headers and the body.
+fn http_get(port: u16, path: &str) -> (String, String, Vec<u8>) {
+    use std::io::{Read, Write};
+    let mut s = std::net::TcpStream::connect(("127.0.0.1", port)).unwrap();
+    s.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
+    write!(s, "GET {path} HTTP/1.0\r\nHost: 127.0.0.1\r\n\r\n").unwrap();
+    let mut raw = Vec::new();
+    s.read_to_end(&mut raw).unwrap();
+    let split = raw.windows(4).position(|w| w == b"\r\n\r\n").expect("a header block");
+    let head = String::from_utf8_lossy(&raw[..split]).into_owned();
+    let (status, headers) = head.split_once("\r\n").unwrap_or((&head, ""));
+    (status.to_string(), headers.to_lowercase(), raw[split + 4..].to_vec())
+}
+
+#[test]
+fn inferd_run_web_serves_the_viewer_on_loopback_and_says_where() {
+    let journal = tempfile::tempdir().unwrap();
+    let endpoint = format!("tcp/127.0.0.1:{}", bus::free_loopback_port());
+    let (web, grpc) = (bus::free_loopback_port(), bus::free_loopback_port());
+    let mut daemon = Proc(
+        Command::new(env!("CARGO_BIN_EXE_inferd"))
+            .args(["run", "--listen", &endpoint, "--journal", journal.path().to_str().unwrap()])
+            .args(["--mission", root().join("missions/rescue").to_str().unwrap()])
+            .args(["--web", &web.to_string(), "--serve", &grpc.to_string()])
+            .env("RERUN_ANALYTICS", "0")
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("start inferd"),
+    );
+    let stderr = daemon.0.stderr.take().unwrap();
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for line in std::io::BufRead::lines(std::io::BufReader::new(stderr)).map_while(Result::ok) {
+            let _ = tx.send(line);
+        }
+    });
+    let said = loop {
+        let line = rx.recv_timeout(Duration::from_secs(20)).expect("inferd names the dashboard's URL on stderr");
+        if let Some(url) = line.strip_prefix("inferd: the dashboard is at ") {
+            break url.to_string();
+        }
+    };
+    assert_eq!(said, format!("http://127.0.0.1:{web}/?url=rerun%2Bhttp%3A%2F%2F127.0.0.1%3A{grpc}%2Fproxy"));
+    let (status, _, page) = http_get(web, "/");
+    assert!(status.contains(" 200"), "{status}");
+    let page = String::from_utf8_lossy(&page);
+    assert!(page.contains("re_viewer"), "the page loads the viewer: {page}");
+    let (status, headers, wasm) = http_get(web, "/re_viewer_bg.wasm");
+    assert!(status.contains(" 200"), "{status}");
+    assert!(headers.contains("content-type: application/wasm"), "{headers}");
+    assert!(wasm.starts_with(b"\0asm") && wasm.len() > 1 << 20, "the viewer's wasm, {} bytes", wasm.len());
+    daemon.signal("-TERM");
+    assert!(daemon.0.wait().unwrap().success());
+    assert!(std::net::TcpStream::connect(("127.0.0.1", web)).is_err(), "the web server stops with the daemon");
 }

@@ -19,6 +19,12 @@
 //!
 //! A mission name is one key chunk of letters, digits, `_`, `-` and `.`. `@daemons` is a
 //! verbatim chunk, so `huddle/*/…` never matches it.
+//!
+//! `posterior`, `committed` and `sim/report` hold state (each sample replaces the one before;
+//! [`Delivery::State`]): their publishers keep the latest sample for subscribers that join
+//! late and say when a subscriber missed one, by Zenoh's advanced publish/subscribe under the
+//! key's `@adv/…` suffix (`bus::state`). A plain subscriber gets the same samples without the
+//! history.
 
 use std::fmt;
 
@@ -93,6 +99,28 @@ impl Topic {
         }
     }
 }
+
+/// How a topic's samples are published.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Delivery {
+    /// A stream of events: what was missed is gone.
+    Stream,
+    /// A state that each sample replaces: the latest is kept for late joiners, and a
+    /// subscriber is told when it missed a sample.
+    State,
+}
+
+impl Topic {
+    pub fn delivery(self) -> Delivery {
+        match self {
+            Topic::Posterior | Topic::Committed => Delivery::State,
+            _ => Delivery::Stream,
+        }
+    }
+}
+
+/// The simulator's event that holds state: its report on the plan it ran (`sim/report`).
+pub const SIM_REPORT: &str = "report";
 
 impl fmt::Display for Topic {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {

@@ -128,6 +128,7 @@ impl RunArgs {
             connect: rerun_urls.first().cloned(),
             serve: self.serve,
             recording_id: self.recording_id.clone(),
+            ..Default::default()
         }
     }
 

@@ -85,13 +85,16 @@ pub async fn serve(
         .declare_token(keys::simulator_token(name, &session.zid().to_string()))
         .await
         .map_err(|e| anyhow!("zenoh: {e}"))?;
+    // The report holds state: a dashboard that joins after a run gets its report at once.
+    let report_publisher =
+        bus::state::publisher(session, name.sim_key(keys::SIM_REPORT)).await.map_err(|e| anyhow!("zenoh: {e}"))?;
     let mut reports = Vec::new();
 
     // A run a previous simulator did not finish comes first.
     if let Some(path) = &options.state {
         match RunState::load(path) {
             Ok(Some(state)) if !state.finished && state.committed.mission == name.as_str() => {
-                match run_plan(session, mission, name, rec.clone(), options, state.committed.clone(), Some(state)).await {
+                match run_plan(session, &report_publisher, mission, name, rec.clone(), options, state.committed.clone(), Some(state)).await {
                     Ok(report) => {
                         on_report(&report)?;
                         reports.push(report);
@@ -120,7 +123,7 @@ pub async fn serve(
                 continue;
             }
         };
-        let report = match run_plan(session, mission, name, rec.clone(), options, committed, None).await {
+        let report = match run_plan(session, &report_publisher, mission, name, rec.clone(), options, committed, None).await {
             Ok(r) => r,
             Err(e) => {
                 eprintln!("robot-sim: {e:#}");
@@ -149,6 +152,7 @@ fn set_aside(path: &Path, why: &str) {
 /// Runs one committed plan (resuming `from` when given), keeping the state file current.
 async fn run_plan(
     session: &zenoh::Session,
+    report_publisher: &bus::zenoh_ext::AdvancedPublisher<'_>,
     mission: &Arc<Mission>,
     name: &MissionName,
     rec: Option<recording::rerun::RecordingStream>,
@@ -206,6 +210,10 @@ async fn run_plan(
         progress.finished = true;
         progress.save(path)?;
     }
-    put("report", serde_json::to_vec(&report)?).await.map_err(|e| anyhow!("zenoh: {e}"))?;
+    report_publisher
+        .put(serde_json::to_vec(&report)?)
+        .encoding(Encoding::APPLICATION_JSON)
+        .await
+        .map_err(|e| anyhow!("zenoh: {e}"))?;
     Ok(report)
 }

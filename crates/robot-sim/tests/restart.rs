@@ -1,5 +1,6 @@
 //! The simulator killed in the middle of executing a plan, and started again on its state
-//! file: it resumes the run, redoes no finished action, and still meets every goal safely.
+//! file: it resumes the run, redoes no finished action, and still meets every goal safely; a
+//! dashboard that joins after the run gets the run's report.
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -100,8 +101,9 @@ async fn killed_mid_plan_it_resumes_from_its_state_file_and_finishes_the_plan_sa
     assert!(saved.done.len() >= 5 && saved.done.len() < total, "killed part-way: {} of {total} done", saved.done.len());
     assert_eq!(saved.committed.seq, 3);
 
-    // Started again on the same state file, with nothing new committed.
-    let _sim = simulator(&endpoint, &state, &[]);
+    // Started again on the same state file, with nothing new committed (and kept running
+    // after the run, for the late joiner below).
+    let _sim = simulator(&endpoint, &state, &["--keep"]);
     let end = Instant::now() + Duration::from_secs(60);
     let mut after: Vec<SimEvent> = Vec::new();
     let report = loop {
@@ -124,6 +126,14 @@ async fn killed_mid_plan_it_resumes_from_its_state_file_and_finishes_the_plan_sa
     assert!(report.goals_unmet.is_empty(), "{:?}", report.goals_unmet);
     assert_eq!(report.resumed_at_s, Some(saved.time_s));
     assert!(RunState::load(&state).unwrap().unwrap().finished);
+
+    // A dashboard that joins after the run gets its report at once: the report holds state.
+    let late = bus::open(&bus::BusConfig::peer_connecting(&endpoint)).await.unwrap();
+    let reports = bus::state::subscriber(&late, "huddle/romeo/sim/report".into()).await.unwrap();
+    let got = tokio::time::timeout(Duration::from_secs(10), reports.recv_async()).await.expect("the report, to a late joiner").unwrap();
+    assert_eq!(serde_json::from_slice::<SimReport>(&got.payload().to_bytes()).unwrap(), report);
+    drop(reports);
+    late.close().await.unwrap();
     s.close().await.unwrap();
 }
 

@@ -645,15 +645,12 @@ pub async fn run(config: Config, shutdown: impl Future<Output = ()>) -> Result<(
         .await
         .map_err(zerr)?;
 
+    let mut state_publishers = StatePublishers::new(2 * config.limits.max_missions.max(1));
     tokio::pin!(shutdown);
     loop {
         tokio::select! {
             _ = &mut shutdown => break,
-            Some(out) = out_rx.recv() => {
-                if let Err(e) = session.put(out.key.clone(), out.payload).encoding(Encoding::APPLICATION_JSON).await {
-                    eprintln!("inferd: cannot publish on {}: {e}", out.key);
-                }
-            }
+            Some(out) = out_rx.recv() => publish(&session, &mut state_publishers, out).await,
             Ok(sample) = subscriber.recv_async() => {
                 let key = sample.key_expr().as_str().to_string();
                 let payload = sample.payload().to_bytes().into_owned();
@@ -738,8 +735,9 @@ pub async fn run(config: Config, shutdown: impl Future<Output = ()>) -> Result<(
         let _ = w.join();
     }
     while let Ok(out) = out_rx.try_recv() {
-        let _ = session.put(out.key, out.payload).encoding(Encoding::APPLICATION_JSON).await;
+        publish(&session, &mut state_publishers, out).await;
     }
+    drop(state_publishers);
     *shared.rec.lock_robust() = None;
     if let Some(r) = recorder {
         r.finish();
@@ -747,6 +745,61 @@ pub async fn run(config: Config, shutdown: impl Future<Output = ()>) -> Result<(
     drop(token);
     session.close().await.map_err(zerr)?;
     Ok(())
+}
+
+/// The advanced publishers of the state keys (a mission's posterior and committed plan), each
+/// declared on its key's first sample and kept so that a late joiner gets a resting mission's
+/// last summary too — up to `cap` of them, the one used longest ago undeclared to make room, so
+/// that a daemon serving many missions over weeks keeps bounded memory. (A mission whose
+/// publishers went has no history for late joiners until its next summary.)
+struct StatePublishers {
+    held: HashMap<String, (bus::zenoh_ext::AdvancedPublisher<'static>, u64)>,
+    cap: usize,
+    clock: u64,
+}
+
+impl StatePublishers {
+    fn new(cap: usize) -> StatePublishers {
+        StatePublishers { held: HashMap::new(), cap, clock: 0 }
+    }
+
+    /// The publisher of `key`, declared now if need be (`None` if Zenoh refuses).
+    async fn get(&mut self, session: &zenoh::Session, key: &str) -> Option<&bus::zenoh_ext::AdvancedPublisher<'static>> {
+        self.clock += 1;
+        if !self.held.contains_key(key) {
+            if self.held.len() >= self.cap
+                && let Some(oldest) = self.held.iter().min_by_key(|(_, (_, used))| *used).map(|(k, _)| k.clone())
+            {
+                self.held.remove(&oldest);
+            }
+            match bus::state::publisher(session, key.to_string()).await {
+                Ok(p) => {
+                    self.held.insert(key.to_string(), (p, 0));
+                }
+                Err(e) => {
+                    eprintln!("inferd: cannot declare the state publisher on {key}: {e}");
+                    return None;
+                }
+            }
+        }
+        let (p, used) = self.held.get_mut(key)?;
+        *used = self.clock;
+        Some(p)
+    }
+}
+
+/// Puts `out` on the bus: a state topic's sample through its key's advanced publisher, anything
+/// else (and a state sample whose publisher could not be declared) as a plain put.
+async fn publish(session: &zenoh::Session, state: &mut StatePublishers, out: Out) {
+    let holds_state = keys::parse(&out.key).is_ok_and(|(_, topic)| topic.delivery() == keys::Delivery::State);
+    let publisher = if holds_state { state.get(session, &out.key).await } else { None };
+    let sent = match publisher {
+        Some(p) => p.put(out.payload).encoding(Encoding::APPLICATION_JSON).await,
+        None => session.put(out.key.clone(), out.payload).encoding(Encoding::APPLICATION_JSON).await,
+    };
+    if let Err(e) = sent {
+        eprintln!("inferd: cannot publish on {}: {e}", out.key);
+    }
 }
 
 /// Hands a commit query to the ingest thread and replies with its answer.

@@ -2,10 +2,12 @@
 //! viewers to join — any combination — laid out for an operator by a blueprint.
 //!
 //! Per mission `m`, under `missions/m/`:
-//! - `dialogue`: the utterances, as a text log;
+//! - `dialogue`: the latest [`DIALOGUE_SHOWN`] utterances, as a text document replaced with each
+//!   one (a text log of a 2,000-utterance mission made the viewer crawl);
 //! - `trace/{log_posterior,acceptance,rhat,ess}`: the sampler's trace, as time series;
-//! - `inclusion`: each predicate's inclusion probability, a bar chart (`predicates` is the legend);
-//! - `step_marginal`: predicate × step probabilities, a heat-map tensor;
+//! - `inclusion`: each predicate's inclusion probability, a bar per predicate named by it;
+//! - `step_marginal`: predicate × step probabilities, a heat map with its predicates and steps
+//!   written beside it;
 //! - `plan`: the best plan as a Gantt chart (a lane per agent, a box per action), with
 //!   `plan_text` its notation and probability;
 //! - `committed`, `committed_text`: the committed plan and its validation report.
@@ -13,7 +15,7 @@
 //! Timelines: `utterance` (how many utterances the data reflects), `sample` (samples drawn
 //! so far), `wall_time`. Rerun's time is per thread, so all logging happens on one thread.
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeSet, HashMap, VecDeque};
 use std::sync::mpsc;
 use std::thread::JoinHandle;
 
@@ -21,9 +23,13 @@ use anyhow::{Context, Result};
 use protocol::messages::{CommittedPlan, PosteriorSummary};
 use ::recording::rerun;
 use ::recording::rerun::blueprint::{
-    BarChartView, Blueprint, BlueprintActivation, BlueprintPanel, Grid, Horizontal, SelectionPanel, Spatial2DView, Tabs,
-    TensorView, TextDocumentView, TextLogView, TimePanel, TimeSeriesView, Vertical, components::PanelState,
+    Blueprint, BlueprintActivation, BlueprintPanel, Grid, Horizontal, SelectionPanel, Spatial2DView, Tabs, TextDocumentView,
+    TimePanel, TimeSeriesView, Vertical, components::PanelState,
 };
+use protocol::messages::PredicateMarginal;
+
+/// How many of the latest utterances the dialogue view shows.
+pub const DIALOGUE_SHOWN: usize = 30;
 
 pub use recording::RerunSinks;
 
@@ -103,6 +109,8 @@ pub enum RecEvent {
 pub struct Recorder {
     tx: mpsc::Sender<RecEvent>,
     handle: JoinHandle<()>,
+    /// The web viewer, when asked for: served until the recorder finishes.
+    web: Option<recording::WebViewer>,
 }
 
 fn color_of(kind: &str) -> [u8; 3] {
@@ -120,8 +128,8 @@ fn color_of(kind: &str) -> [u8; 3] {
 impl Recorder {
     /// Logs into `existing`, or else opens the sinks (none: no recorder).
     pub fn start(sinks: &RerunSinks, existing: Option<rerun::RecordingStream>) -> Result<Option<Recorder>> {
-        let rec = match existing {
-            Some(rec) => rec,
+        let (rec, web) = match existing {
+            Some(rec) => (rec, None),
             None if sinks.any() => {
                 let opened = recording::open(sinks)?;
                 if let (Some(asked), Some(file)) = (&sinks.save, &opened.file)
@@ -129,7 +137,10 @@ impl Recorder {
                 {
                     eprintln!("inferd: {} exists; recording to {} instead", asked.display(), file.display());
                 }
-                opened.stream
+                if let Some(web) = &opened.web {
+                    eprintln!("inferd: the dashboard is at {}", web.url());
+                }
+                (opened.stream, opened.web)
             }
             None => return Ok(None),
         };
@@ -138,6 +149,7 @@ impl Recorder {
             .name("rerun".into())
             .spawn(move || {
                 let mut missions: BTreeSet<String> = BTreeSet::new();
+                let mut dialogues: HashMap<String, Dialogue> = HashMap::new();
                 for ev in rx {
                     let mission = match &ev {
                         RecEvent::Utterance { mission, .. }
@@ -148,7 +160,7 @@ impl Recorder {
                     if missions.insert(mission) {
                         let _ = blueprint(&missions).send(&rec, BlueprintActivation::default());
                     }
-                    if let Err(e) = log(&rec, ev) {
+                    if let Err(e) = log(&rec, ev, &mut dialogues) {
                         eprintln!("inferd: rerun: {e}");
                     }
                 }
@@ -157,7 +169,12 @@ impl Recorder {
                 drop(rec);
             })
             .context("cannot start the rerun thread")?;
-        Ok(Some(Recorder { tx, handle }))
+        Ok(Some(Recorder { tx, handle, web }))
+    }
+
+    /// The page that shows the dashboard, when the web viewer is served.
+    pub fn web_url(&self) -> Option<&str> {
+        self.web.as_ref().map(|w| w.url())
     }
 
     pub fn send(&self, ev: RecEvent) {
@@ -173,6 +190,7 @@ impl Recorder {
     pub fn finish(self) {
         drop(self.tx);
         let _ = self.handle.join();
+        drop(self.web);
     }
 }
 
@@ -185,7 +203,7 @@ pub fn blueprint(missions: &BTreeSet<String>) -> Blueprint {
             let p = |s: &str| format!("/missions/{m}/{s}");
             Vertical::new([
                 Horizontal::new([
-                    TextLogView::new("Dialogue").with_origin(p("dialogue")).into(),
+                    TextDocumentView::new("Dialogue").with_origin(p("dialogue")).into(),
                     Tabs::new([
                         Spatial2DView::new("Best plan").with_origin(p("plan")).into(),
                         Spatial2DView::new("Committed plan").with_origin(p("committed")).into(),
@@ -210,13 +228,8 @@ pub fn blueprint(missions: &BTreeSet<String>) -> Blueprint {
                     ])
                     .with_grid_columns(2)
                     .into(),
-                    Vertical::new([
-                        BarChartView::new("Inclusion probability").with_origin(p("inclusion")).into(),
-                        TextDocumentView::new("Predicates").with_origin(p("predicates")).into(),
-                    ])
-                    .with_row_shares([3.0, 1.0])
-                    .into(),
-                    TensorView::new("Predicate × step").with_origin(p("step_marginal")).into(),
+                    Spatial2DView::new("Inclusion probability").with_origin(p("inclusion")).into(),
+                    Spatial2DView::new("Predicate × step").with_origin(p("step_marginal")).into(),
                 ])
                 .into(),
             ])
@@ -228,7 +241,8 @@ pub fn blueprint(missions: &BTreeSet<String>) -> Blueprint {
     // The operator watches the mission, not the viewer's tree of views or its selection details:
     // both side panels start collapsed (one click opens either).
     Blueprint::new(Tabs::new(tabs))
-        .with_time_panel(TimePanel::new().with_timeline("utterance"))
+        // The time panel folded to its bar of controls: the views need the height more.
+        .with_time_panel(TimePanel::new().with_timeline("utterance").with_state(PanelState::Collapsed))
         .with_blueprint_panel(BlueprintPanel::from_state(PanelState::Collapsed))
         .with_selection_panel(SelectionPanel::from_state(PanelState::Collapsed))
 }
@@ -249,33 +263,149 @@ fn times(rec: &rerun::RecordingStream, utterance: usize, sample: Option<u64>) {
 /// are boxes so that the view's automatic bounds take in the lane names.
 pub fn log_gantt(rec: &rerun::RecordingStream, path: &str, g: &Gantt) -> Result<()> {
     const HEADER: f32 = 3.4; // lane header width, in steps: room for "mech (mechanic1)"
-    const LABEL_Y: f32 = 0.22; // a label point's offset into its box; the text hangs below it
-    const GREY: [u8; 3] = [200, 200, 200];
-    // Text at points too small to see.
-    let texts = |at: Vec<(f32, f32)>, text: Vec<String>, colors: Vec<[u8; 3]>| {
-        rerun::Points2D::new(at).with_labels(text).with_colors(colors).with_radii([0.01]).with_show_labels(true)
-    };
     let mins: Vec<(f32, f32)> = g.boxes.iter().map(|b| (b.step as f32, b.lane as f32)).collect();
     let sizes: Vec<(f32, f32)> = g.boxes.iter().map(|_| (0.92, 0.8)).collect();
     let colors: Vec<[u8; 3]> = g.boxes.iter().map(|b| color_of(&b.kind)).collect();
     rec.log(format!("{path}/actions"), &rerun::Boxes2D::from_mins_and_sizes(mins, sizes).with_colors(colors.clone()))?;
     let label_pos = g.boxes.iter().map(|b| (b.step as f32 + 0.46, b.lane as f32 + LABEL_Y)).collect();
     rec.log(format!("{path}/action_labels"), &texts(label_pos, g.boxes.iter().map(|b| b.label.clone()).collect(), colors))?;
-    let lanes = g.lanes.len();
-    rec.log(
-        format!("{path}/lane_headers"),
-        &rerun::Boxes2D::from_mins_and_sizes((0..lanes).map(|i| (-HEADER - 0.1, i as f32)), (0..lanes).map(|_| (HEADER, 0.8)))
-            .with_colors([[70, 70, 70]]),
-    )?;
-    let lane_pos = (0..lanes).map(|i| (-HEADER / 2.0 - 0.1, i as f32 + LABEL_Y)).collect();
-    rec.log(format!("{path}/lanes"), &texts(lane_pos, g.lanes.clone(), vec![GREY]))?;
-    let steps = g.steps();
-    let step_pos = (0..steps).map(|j| (j as f32 + 0.46, -0.55)).collect();
-    rec.log(format!("{path}/steps"), &texts(step_pos, (1..=steps).map(|j| j.to_string()).collect(), vec![GREY]))?;
+    log_row_headers(rec, path, "lane", &g.lanes, HEADER, LABEL_Y)?;
+    log_step_numbers(rec, path, g.steps(), 0.46)?;
     Ok(())
 }
 
-fn log(rec: &rerun::RecordingStream, ev: RecEvent) -> Result<()> {
+/// A label point's offset into its row; the text hangs below the point.
+const LABEL_Y: f32 = 0.22;
+/// The same in the charts with a row per predicate, which the viewer draws small: the text,
+/// a row high or more, hangs from just above the row so that it centres on the row's bar.
+const SMALL_LABEL_Y: f32 = -0.15;
+const GREY: [u8; 3] = [200, 200, 200];
+
+/// Text at points too small to see: the viewer's only way to write in a 2D view.
+fn texts(at: Vec<(f32, f32)>, text: Vec<String>, colors: Vec<[u8; 3]>) -> rerun::Points2D {
+    rerun::Points2D::new(at).with_labels(text).with_colors(colors).with_radii([0.01]).with_show_labels(true)
+}
+
+/// A header box left of each row (so that the view's automatic bounds take in the names) with
+/// the row's name in it: `{path}/{what}_headers` and `{path}/{what}s`.
+fn log_row_headers(rec: &rerun::RecordingStream, path: &str, what: &str, names: &[String], width: f32, label_y: f32) -> Result<()> {
+    let rows = names.len();
+    rec.log(
+        format!("{path}/{what}_headers"),
+        &rerun::Boxes2D::from_mins_and_sizes((0..rows).map(|i| (-width - 0.1, i as f32)), (0..rows).map(|_| (width, 0.8)))
+            .with_colors([[70, 70, 70]]),
+    )?;
+    let at = (0..rows).map(|i| (-width / 2.0 - 0.1, i as f32 + label_y)).collect();
+    rec.log(format!("{path}/{what}s"), &texts(at, names.to_vec(), vec![GREY]))?;
+    Ok(())
+}
+
+/// The steps numbered from 1 above a chart whose columns are steps (`{path}/steps`).
+fn log_step_numbers(rec: &rerun::RecordingStream, path: &str, steps: usize, x_in_column: f32) -> Result<()> {
+    // Past nine steps two-digit numbers overlap in narrow columns: number every other one.
+    let stride = if steps > 9 { 2 } else { 1 };
+    let numbered: Vec<usize> = (0..steps).step_by(stride).collect();
+    let at = numbered.iter().map(|&j| (j as f32 + x_in_column, -0.55)).collect();
+    rec.log(format!("{path}/steps"), &texts(at, numbered.iter().map(|j| (j + 1).to_string()).collect(), vec![GREY]))?;
+    Ok(())
+}
+
+/// A header wide enough for the longest predicate, in chart units: Rerun draws labels at a
+/// fixed screen size, so this is a guess at the view's scale, kept generous.
+fn header_width(names: &[String]) -> f32 {
+    (names.iter().map(|n| n.chars().count()).max().unwrap_or(4) as f32 * 0.7).max(2.0)
+}
+
+/// The inclusion chart under `path`: a row per predicate (named in a header on the left), a
+/// bar as long as its inclusion probability (grey below one half, so the plan's own stand
+/// out) over a faint full-length track, the percentage beside it, and a scale above.
+pub fn log_inclusion(rec: &rerun::RecordingStream, path: &str, marginals: &[PredicateMarginal]) -> Result<()> {
+    const LENGTH: f32 = 20.0; // a probability of 1, in chart units (a row is 1)
+    let names: Vec<String> = marginals.iter().map(|m| m.predicate.to_string()).collect();
+    let y = |i: usize| i as f32 + 0.4;
+    let tracks = (0..marginals.len()).map(|i| vec![(0.0, y(i)), (LENGTH, y(i))]);
+    rec.log(format!("{path}/track"), &rerun::LineStrips2D::new(tracks).with_colors([[55, 55, 60]]).with_radii([0.36]))?;
+    let bars = marginals.iter().enumerate().map(|(i, m)| vec![(0.0, y(i)), ((m.inclusion as f32 * LENGTH).max(0.05), y(i))]);
+    let colors: Vec<[u8; 3]> = marginals
+        .iter()
+        .map(|m| if m.inclusion >= 0.5 { color_of(m.action.trim_start_matches('(')) } else { [110, 110, 110] })
+        .collect();
+    rec.log(format!("{path}/bars"), &rerun::LineStrips2D::new(bars).with_colors(colors).with_radii([0.32]))?;
+    let at = marginals.iter().enumerate().map(|(i, _)| (LENGTH + 3.0, i as f32 + SMALL_LABEL_Y)).collect();
+    let percents = marginals.iter().map(|m| format!("{:.0}%", 100.0 * m.inclusion)).collect();
+    rec.log(format!("{path}/values"), &texts(at, percents, vec![GREY]))?;
+    log_row_headers(rec, path, "predicate", &names, header_width(&names), SMALL_LABEL_Y)?;
+    let scale = [0.0, 0.5, 1.0].map(|p| (p * LENGTH, -1.2)).to_vec();
+    rec.log(format!("{path}/scale"), &texts(scale, ["0", "50%", "100%"].map(String::from).to_vec(), vec![GREY]))?;
+    Ok(())
+}
+
+/// The colour of a probability in the heat map: viridis, from dark violet to yellow.
+fn heat_color(p: f64) -> [u8; 3] {
+    const STOPS: [[f64; 3]; 5] = [[68.0, 1.0, 84.0], [59.0, 82.0, 139.0], [33.0, 145.0, 140.0], [94.0, 201.0, 98.0], [253.0, 231.0, 37.0]];
+    let x = p.clamp(0.0, 1.0) * (STOPS.len() - 1) as f64;
+    let i = (x.floor() as usize).min(STOPS.len() - 2);
+    let t = x - i as f64;
+    std::array::from_fn(|c| (STOPS[i][c] + (STOPS[i + 1][c] - STOPS[i][c]) * t).round() as u8)
+}
+
+/// The predicate × step heat map under `path`: an image, a pixel per cell (drawn unsmoothed),
+/// the probability that the predicate is in the plan at that step; predicates named on the
+/// left, steps numbered above.
+pub fn log_step_heat(rec: &rerun::RecordingStream, path: &str, marginals: &[PredicateMarginal]) -> Result<()> {
+    let steps = marginals.iter().map(|m| m.steps.len()).max().unwrap_or(0).max(1);
+    let rows = marginals.len().max(1);
+    let mut rgb = Vec::with_capacity(rows * steps * 3);
+    for i in 0..rows {
+        for j in 0..steps {
+            let p = marginals.get(i).map_or(0.0, |m| m.inclusion * m.steps.get(j).copied().unwrap_or(0.0));
+            rgb.extend(heat_color(p));
+        }
+    }
+    rec.log(
+        format!("{path}/cells"),
+        &rerun::Image::from_rgb24(rgb, [steps as u32, rows as u32])
+            .with_magnification_filter(rerun::components::MagnificationFilter::Nearest),
+    )?;
+    let names: Vec<String> = marginals.iter().map(|m| m.predicate.to_string()).collect();
+    log_row_headers(rec, path, "predicate", &names, header_width(&names), SMALL_LABEL_Y)?;
+    log_step_numbers(rec, path, steps, 0.5)?;
+    Ok(())
+}
+
+/// A mission's latest utterances, for the dialogue view.
+#[derive(Default)]
+struct Dialogue {
+    lines: VecDeque<String>,
+    total: usize,
+}
+
+impl Dialogue {
+    fn push(&mut self, line: String) {
+        self.total += 1;
+        self.lines.push_back(line);
+        if self.lines.len() > DIALOGUE_SHOWN {
+            self.lines.pop_front();
+        }
+    }
+
+    /// Markdown: the newest last, as in a chat window, with how many came before.
+    fn markdown(&self) -> String {
+        let earlier = self.total - self.lines.len();
+        let mut text = if earlier > 0 {
+            format!("*{earlier} earlier utterances not shown; the latest {}:*\n\n", self.lines.len())
+        } else {
+            String::new()
+        };
+        for line in &self.lines {
+            // A dialogue line is the team's text: keep Markdown from reading it.
+            text.push_str(&format!("- `{}`\n", line.replace('`', "'")));
+        }
+        text
+    }
+}
+
+fn log(rec: &rerun::RecordingStream, ev: RecEvent, dialogues: &mut HashMap<String, Dialogue>) -> Result<()> {
     match ev {
         RecEvent::Utterance { mission, n, label, text } => {
             times(rec, n, None);
@@ -283,7 +413,9 @@ fn log(rec: &rerun::RecordingStream, ev: RecEvent) -> Result<()> {
                 Some(l) => format!("{l}: {text}"),
                 None => text,
             };
-            rec.log(format!("missions/{mission}/dialogue"), &rerun::TextLog::new(line).with_level(rerun::TextLogLevel::INFO))?;
+            let dialogue = dialogues.entry(mission.clone()).or_default();
+            dialogue.push(line);
+            rec.log(format!("missions/{mission}/dialogue"), &rerun::TextDocument::from_markdown(dialogue.markdown()))?;
         }
         RecEvent::Summary { mission, summary, sample_count, gantt } => {
             let s = &*summary;
@@ -297,25 +429,8 @@ fn log(rec: &rerun::RecordingStream, ev: RecEvent) -> Result<()> {
             if let Some(e) = s.diagnostics.ess {
                 rec.log(format!("{base}/trace/ess"), &rerun::Scalars::single(e))?;
             }
-            let inclusion: Vec<f64> = s.marginals.iter().map(|m| m.inclusion).collect();
-            rec.log(format!("{base}/inclusion"), &rerun::BarChart::new(inclusion))?;
-            let legend: String = s
-                .marginals
-                .iter()
-                .enumerate()
-                .map(|(i, m)| format!("{i}. `{}` — {:.0}%\n", m.predicate, 100.0 * m.inclusion))
-                .collect();
-            rec.log(format!("{base}/predicates"), &rerun::TextDocument::from_markdown(legend))?;
-            let steps = s.marginals.iter().map(|m| m.steps.len()).max().unwrap_or(0).max(1);
-            let mut heat = vec![0f32; s.marginals.len() * steps];
-            for (i, m) in s.marginals.iter().enumerate() {
-                for (j, p) in m.steps.iter().enumerate() {
-                    heat[i * steps + j] = (m.inclusion * p) as f32;
-                }
-            }
-            let data = rerun::TensorData::new(vec![s.marginals.len() as u64, steps as u64], rerun::TensorBuffer::F32(heat.into()))
-                .with_dim_names(["predicate", "step"]);
-            rec.log(format!("{base}/step_marginal"), &rerun::Tensor::new(data).with_value_range([0.0, 1.0]))?;
+            log_inclusion(rec, &format!("{base}/inclusion"), &s.marginals)?;
+            log_step_heat(rec, &format!("{base}/step_marginal"), &s.marginals)?;
             log_gantt(rec, &format!("{base}/plan"), &gantt)?;
             let d = &s.diagnostics;
             let conv = match (d.converged, d.stopped) {
@@ -382,6 +497,33 @@ mod tests {
         let got: Vec<(usize, usize, &str)> = g.boxes.iter().map(|b| (b.step, b.lane, b.label.as_str())).collect();
         assert_eq!(got, boxes, "boxes of {plan}");
         assert_eq!(g.steps(), plan.steps().len(), "steps of {plan}");
+    }
+
+    #[test]
+    fn the_heat_map_runs_from_dark_violet_to_yellow() {
+        let check = |p: f64, expected: [u8; 3]| assert_eq!(heat_color(p), expected, "colour of {p}");
+        check(0.0, [68, 1, 84]);
+        check(0.5, [33, 145, 140]);
+        check(1.0, [253, 231, 37]);
+        // Out of range is clamped, not extrapolated.
+        check(-0.2, [68, 1, 84]);
+        check(1.7, [253, 231, 37]);
+        check(0.125, [64, 42, 112]);
+    }
+
+    #[test]
+    fn the_dialogue_view_keeps_the_latest_utterances_and_counts_the_rest() {
+        let mut d = Dialogue::default();
+        d.push("U1: ({ST(rr,B)})".into());
+        assert_eq!(d.markdown(), "- `U1: ({ST(rr,B)})`\n");
+        for i in 2..=DIALOGUE_SHOWN + 5 {
+            d.push(format!("U{i}: `x`"));
+        }
+        let md = d.markdown();
+        assert!(md.starts_with("*5 earlier utterances not shown; the latest 30:*"), "{md}");
+        assert_eq!(md.lines().filter(|l| l.starts_with("- ")).count(), DIALOGUE_SHOWN);
+        assert!(md.ends_with(&format!("- `U{}: 'x'`\n", DIALOGUE_SHOWN + 5)), "backticks in the team's text are neutralised: {md}");
+        assert!(!md.contains("U5:"), "the oldest are gone: {md}");
     }
 
     #[test]
