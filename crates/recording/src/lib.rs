@@ -83,15 +83,14 @@ impl std::fmt::Debug for WebViewer {
 fn serve_web(bind: IpAddr, port: u16, grpc_port: u16) -> Result<WebViewer> {
     let server = re_web_viewer_server::WebViewerServer::new(&bind.to_string(), re_web_viewer_server::WebViewerServerPort(port))
         .with_context(|| format!("cannot serve the web viewer on {bind}:{port}"))?;
-    // A browser on this machine reaches a server bound to every interface on loopback; one
-    // elsewhere replaces the host in both addresses.
-    let host = if bind.is_unspecified() { IpAddr::V4(Ipv4Addr::LOCALHOST) } else { bind };
-    let host = match host {
+    // A browser on this machine reaches a server bound to every interface on loopback (and
+    // `server_url` says so); one elsewhere replaces the host in both addresses.
+    let host = match bind {
+        _ if bind.is_unspecified() => Ipv4Addr::LOCALHOST.to_string(),
         IpAddr::V6(v6) => format!("[{v6}]"),
-        v4 => v4.to_string(),
+        IpAddr::V4(v4) => v4.to_string(),
     };
-    let page = server.server_url().replace(&format!("//{bind}:"), &format!("//{host}:"));
-    let url = format!("{page}/?url=rerun%2Bhttp%3A%2F%2F{host}%3A{grpc_port}%2Fproxy");
+    let url = format!("{}/?url=rerun%2Bhttp%3A%2F%2F{host}%3A{grpc_port}%2Fproxy", server.server_url());
     Ok(WebViewer { url, _server: server })
 }
 

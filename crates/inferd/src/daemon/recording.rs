@@ -3,7 +3,7 @@
 //!
 //! Per mission `m`, under `missions/m/`:
 //! - `dialogue`: the latest [`DIALOGUE_SHOWN`] utterances, as a text document replaced with each
-//!   one (a text log of a 2,000-utterance mission made the viewer crawl);
+//!   one (a text log view draws every row it holds: 2,000 for a 2,000-utterance mission);
 //! - `trace/{log_posterior,acceptance,rhat,ess}`: the sampler's trace, as time series;
 //! - `inclusion`: each predicate's inclusion probability, a bar per predicate named by it;
 //! - `step_marginal`: predicate × step probabilities, a heat map with its predicates and steps
@@ -20,13 +20,12 @@ use std::sync::mpsc;
 use std::thread::JoinHandle;
 
 use anyhow::{Context, Result};
-use protocol::messages::{CommittedPlan, PosteriorSummary};
+use protocol::messages::{CommittedPlan, PosteriorSummary, PredicateMarginal};
 use ::recording::rerun;
 use ::recording::rerun::blueprint::{
     Blueprint, BlueprintActivation, BlueprintPanel, Grid, Horizontal, SelectionPanel, Spatial2DView, Tabs, TextDocumentView,
     TimePanel, TimeSeriesView, Vertical, components::PanelState,
 };
-use protocol::messages::PredicateMarginal;
 
 /// How many of the latest utterances the dialogue view shows.
 pub const DIALOGUE_SHOWN: usize = 30;
@@ -170,11 +169,6 @@ impl Recorder {
             })
             .context("cannot start the rerun thread")?;
         Ok(Some(Recorder { tx, handle, web }))
-    }
-
-    /// The page that shows the dashboard, when the web viewer is served.
-    pub fn web_url(&self) -> Option<&str> {
-        self.web.as_ref().map(|w| w.url())
     }
 
     pub fn send(&self, ev: RecEvent) {
@@ -324,13 +318,17 @@ pub fn log_inclusion(rec: &rerun::RecordingStream, path: &str, marginals: &[Pred
     let names: Vec<String> = marginals.iter().map(|m| m.predicate.to_string()).collect();
     let y = |i: usize| i as f32 + 0.4;
     let tracks = (0..marginals.len()).map(|i| vec![(0.0, y(i)), (LENGTH, y(i))]);
-    rec.log(format!("{path}/track"), &rerun::LineStrips2D::new(tracks).with_colors([[55, 55, 60]]).with_radii([0.36]))?;
+    // Draw orders explicit: without them the native viewer drew the track over the bars.
+    rec.log(
+        format!("{path}/track"),
+        &rerun::LineStrips2D::new(tracks).with_colors([[55, 55, 60]]).with_radii([0.36]).with_draw_order(15.0),
+    )?;
     let bars = marginals.iter().enumerate().map(|(i, m)| vec![(0.0, y(i)), ((m.inclusion as f32 * LENGTH).max(0.05), y(i))]);
     let colors: Vec<[u8; 3]> = marginals
         .iter()
         .map(|m| if m.inclusion >= 0.5 { color_of(m.action.trim_start_matches('(')) } else { [110, 110, 110] })
         .collect();
-    rec.log(format!("{path}/bars"), &rerun::LineStrips2D::new(bars).with_colors(colors).with_radii([0.32]))?;
+    rec.log(format!("{path}/bars"), &rerun::LineStrips2D::new(bars).with_colors(colors).with_radii([0.32]).with_draw_order(25.0))?;
     let at = marginals.iter().enumerate().map(|(i, _)| (LENGTH + 3.0, i as f32 + SMALL_LABEL_Y)).collect();
     let percents = marginals.iter().map(|m| format!("{:.0}%", 100.0 * m.inclusion)).collect();
     rec.log(format!("{path}/values"), &texts(at, percents, vec![GREY]))?;
