@@ -10,10 +10,15 @@
 //! hold, summaries for walkthroughs late in the session, acceptances for some single
 //! mentions of what it does hold.
 //!
-//! The phrasings come in four families ([`Phrasings`]): `Dev`, the constructions a tagger may be
-//! written against, and three written apart from it (other clause shapes, other ordering and
-//! act words, places before agents, unknown verbs), each scored blind once before the tagger
-//! was corrected on what it showed — so only the latest, `Blind`, is still held out.
+//! The phrasings come in six families ([`Phrasings`]): `Dev`, the constructions a tagger may be
+//! written against, and five written apart from it (other clause shapes, other ordering and
+//! act words, places before agents, unknown verbs). `Heldout`, `Fresh`, `Blind` and `Unseen`
+//! (arrows and roster shorthand, verb-first calls to an agent, places handed to an agent) were
+//! each scored blind before the tagger was corrected on what they showed, so the tagger has
+//! now been corrected on all four; only the latest, `Sixth` (written without reading the
+//! tagger while it was being corrected on `Unseen`: places that fall to an agent, dispatches,
+//! "is to" and "ought to" orders, numbered phases, "subsequently" and "in tandem", and its own
+//! act words), is still held out.
 
 use mission::Mission;
 use protocol::{Act, Predicate, Utterance};
@@ -34,6 +39,12 @@ pub enum Phrasings {
     /// A fourth, written before the tagger was corrected on what `Fresh` showed (a verb before
     /// the agent read as a modifier), to score that correction blind.
     Blind,
+    /// A fifth family, written without reading the tagger, after the tagger had been corrected
+    /// on `Blind`; the tagger has since been corrected on it too.
+    Unseen,
+    /// A sixth family, written without reading the tagger while it was being corrected on
+    /// `Unseen`: the only one held out now.
+    Sixth,
 }
 
 /// One chat line and its gold tags.
@@ -146,6 +157,32 @@ fn clause(w: &Words, agent: &str, abbreviation: &str, places: &[String], ph: Phr
             4 => format!("what if {who} did {list}"),
             _ => format!("{who} is on {list}"),
         },
+        Phrasings::Unseen => match rng.random_range(0..6) {
+            0 if one_task => format!("{who} -> {list}"),
+            0 => format!("{who} -> {verb} {list}"),
+            1 if one_task => format!("get {who} over to {list}"),
+            1 => format!("ask {who} to {verb} {list}"),
+            2 if one_task => format!("{who} covers {list}"),
+            2 => format!("{who} needs to {verb} {list}"),
+            3 => format!("{verb} {list}, {who}"),
+            4 if one_task => format!("{list} goes to {who}"),
+            4 => format!("{who} to {verb} {list}"),
+            _ if one_task => format!("{who} into {list}"),
+            _ => format!("let {who} {verb} {list}"),
+        },
+        Phrasings::Sixth => match rng.random_range(0..6) {
+            0 if one_task => format!("{who} gets {list}"),
+            0 => format!("{who} gets to {verb} {list}"),
+            1 if one_task => format!("dispatch {who} to {list}"),
+            1 => format!("{who} ought to {verb} {list}"),
+            2 if one_task => format!("{who} makes for {list} asap"),
+            2 => format!("{who}: {verb} {list} asap"),
+            3 if one_task => format!("{list} falls to {who}"),
+            3 => format!("{who} will be the one to {verb} {list}"),
+            4 if one_task => format!("move {who} to {list}"),
+            4 => format!("{who}'s task: {verb} {list}"),
+            _ => format!("{who} is to {verb} {list}"),
+        },
     }
 }
 
@@ -186,17 +223,29 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
             Phrasings::Heldout => [" and ", " while ", " in parallel with ", ", alongside "].choose(rng).expect("joiners"),
             Phrasings::Fresh => [", and ", " plus ", "; at the same time ", " whilst "].choose(rng).expect("joiners"),
             Phrasings::Blind => [" & ", ", also ", " and meanwhile ", ", simultaneously "].choose(rng).expect("joiners"),
+            Phrasings::Unseen => [" / ", " and also ", "; same time, ", ", with "].choose(rng).expect("joiners"),
+            Phrasings::Sixth => ["; in tandem, ", ", concurrently ", " + ", " and, at the same moment, "].choose(rng).expect("joiners"),
         };
         let set_text = clauses.join(joiner);
         previous_places = set.iter().map(|p| p.args()[1].clone()).collect();
         let connective = if j == 0 {
-            if k > 1 && rng.random_bool(0.5) { "first ".to_string() } else { String::new() }
+            if k > 1 && rng.random_bool(0.5) {
+                match ph {
+                    Phrasings::Unseen => ["to start, ", "first off, ", "to begin, "].choose(rng).expect("openers").to_string(),
+                    Phrasings::Sixth => ["phase 1: ", "step one, ", "initially ", "to kick things off, "].choose(rng).expect("openers").to_string(),
+                    _ => "first ".to_string(),
+                }
+            } else {
+                String::new()
+            }
         } else if j + 1 == k && k > 2 && rng.random_bool(0.5) {
             match ph {
                 Phrasings::Dev => ", finally ".into(),
                 Phrasings::Heldout => ", and lastly ".into(),
                 Phrasings::Fresh => ". Last, ".into(),
                 Phrasings::Blind => ", and at the end ".into(),
+                Phrasings::Unseen => ", and to wrap up, ".into(),
+                Phrasings::Sixth => "; as the last step, ".into(),
             }
         } else {
             match ph {
@@ -204,6 +253,14 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                 Phrasings::Heldout => ["; next ", ", afterwards ", ", once that's done ", ", followed by "].choose(rng).expect("connectives").to_string(),
                 Phrasings::Fresh => [". Then ", ". After that, ", " and after that ", ", later ", " - then "].choose(rng).expect("connectives").to_string(),
                 Phrasings::Blind => ["; then ", ", and next ", ". Next: ", ", afterward "].choose(rng).expect("connectives").to_string(),
+                Phrasings::Unseen => [", once that's clear, ", ", after which ", " and when done ", "; when finished, ", "; following that, "].choose(rng).expect("connectives").to_string(),
+                Phrasings::Sixth => match rng.random_range(0..5) {
+                    0 => ", subsequently ".to_string(),
+                    1 => "; in the next phase, ".to_string(),
+                    2 => ", as soon as that's finished, ".to_string(),
+                    3 => format!(". Phase {}: ", j + 1),
+                    _ => ", thereafter ".to_string(),
+                },
             }
         };
         parts.push(format!("{connective}{set_text}"));
@@ -234,6 +291,23 @@ fn line(w: &Words, u: &Utterance, act: Act, ph: Phrasings, rng: &mut Pcg64) -> S
             let hedge = ["", "", "", "right, ", "hmm ", "so ", "what if "].choose(rng).expect("x");
             format!("{hedge}{body}")
         }
+        (Act::Reject, Phrasings::Unseen) => [format!("scrap {body}"), format!("{body} is off the table"), format!("not {body} after all"), format!("negative on {body}")].choose(rng).expect("x").clone(),
+        (Act::Summary, Phrasings::Unseen) => [format!("locking in: {body}"), format!("where we landed: {body}"), format!("ok, full plan - {body}")].choose(rng).expect("x").clone(),
+        (Act::Accept, Phrasings::Unseen) => [format!("works for me, {body}"), format!("copy, {body}"), format!("roger, {body}"), format!("{body} - fine by me")].choose(rng).expect("x").clone(),
+        (Act::Propose, Phrasings::Unseen) => {
+            let hedge = ["", "", "", "how about ", "suggest: ", "idea - ", "we could go with "].choose(rng).expect("x");
+            format!("{hedge}{body}")
+        }
+        (Act::Reject, Phrasings::Sixth) => [format!("drop {body}"), format!("{body} won't work"), format!("veto on {body}"), format!("{body}? nah, bad idea")].choose(rng).expect("x").clone(),
+        (Act::Summary, Phrasings::Sixth) => [format!("final answer: {body}"), format!("confirming: {body}"), format!("for the record: {body}"), format!("so that's settled - {body}")].choose(rng).expect("x").clone(),
+        (Act::Accept, Phrasings::Sixth) => [format!("aye, {body}"), format!("good call, {body}"), format!("{body} - yes, do it"), format!("affirmative, {body}")].choose(rng).expect("x").clone(),
+        (Act::Propose, Phrasings::Sixth) => match rng.random_range(0..7) {
+            0 => format!("what about: {body}?"),
+            1 => format!("proposal: {body}"),
+            2 => format!("could we try this - {body}?"),
+            3 => format!("{body}, thoughts?"),
+            _ => body,
+        },
         (Act::Propose, _) => {
             let hedge = ["", "", "", "ok so ", "um, ", "I think ", "maybe ", "guys, "].choose(rng).expect("x");
             format!("{hedge}{body}")

@@ -52,6 +52,13 @@ pub const ALL: &[(&str, Cue)] = &[
     ("last", Cue::Then),
     ("second", Cue::Then),
     ("third", Cue::Then),
+    // Added after the `unseen` phrasings were scored blind (see `inference::chat`).
+    ("after which", Cue::Then),
+    ("following that", Cue::Then),
+    ("when done", Cue::Then),
+    ("when finished", Cue::Then),
+    ("once that's clear", Cue::Then),
+    ("to wrap up", Cue::Then),
     ("after", Cue::After),
     ("once", Cue::After),
     ("meanwhile", Cue::Same),
@@ -65,6 +72,8 @@ pub const ALL: &[(&str, Cue)] = &[
     ("together with", Cue::Same),
     ("as well as", Cue::Same),
     ("alongside", Cue::Same),
+    ("same time", Cue::Same),
+    ("with", Cue::Same),
     ("and", Cue::And),
     ("for", Cue::For),
     ("ok so", Cue::Filler),
@@ -76,6 +85,11 @@ pub const ALL: &[(&str, Cue)] = &[
     ("start with", Cue::First),
     ("begin with", Cue::First),
     ("initially", Cue::First),
+    ("first off", Cue::First),
+    ("to begin", Cue::First),
+    // A place handed to the agent that follows ("room C goes to the red robot"), like "for".
+    ("goes to", Cue::For),
+    ("go to", Cue::For),
     ("no", Cue::Not),
     ("not", Cue::Not),
     ("don't", Cue::Not),
@@ -93,6 +107,9 @@ pub const ALL: &[(&str, Cue)] = &[
     ("instead", Cue::Instead),
     ("forget", Cue::Not),
     ("nope", Cue::Not),
+    ("scrap", Cue::Not),
+    ("off the table", Cue::Not),
+    ("negative", Cue::Not),
     ("yes", Cue::Accept),
     ("yeah", Cue::Accept),
     ("yep", Cue::Accept),
@@ -107,6 +124,9 @@ pub const ALL: &[(&str, Cue)] = &[
     ("great", Cue::Accept),
     ("makes sense", Cue::Accept),
     ("deal", Cue::Accept),
+    ("works for me", Cue::Accept),
+    ("copy", Cue::Accept),
+    ("roger", Cue::Accept),
     ("so the plan is", Cue::Summary),
     ("the plan is", Cue::Summary),
     ("final plan", Cue::Summary),
@@ -122,6 +142,9 @@ pub const ALL: &[(&str, Cue)] = &[
     ("all in all", Cue::Summary),
     ("so we have", Cue::Summary),
     ("in short", Cue::Summary),
+    ("locking in", Cue::Summary),
+    ("where we landed", Cue::Summary),
+    ("full plan", Cue::Summary),
 ];
 
 /// Words that carry nothing for a plan: articles, prepositions, auxiliaries, hedges, chat
@@ -140,7 +163,7 @@ const FILLERS: &[&str] = &[
     "like", "as", "than", "here", "soon", "possible", "wait", "hold", "cover", "covers", "handle",
     "handles", "work", "works", "job", "jobs", "task", "tasks", "s", "t", "ll", "re", "ve", "d", "m",
     "i'd", "i'll", "i'm", "we'd", "we'll", "we're", "you'll", "you're", "they'll", "it'll", "there's", "here's",
-    "what's",
+    "what's", "ask", "idea",
 ];
 
 /// Words that stand for something said earlier.

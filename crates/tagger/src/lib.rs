@@ -317,10 +317,11 @@ impl Tagger {
         let mut i = 0;
         while i < tokens.len() {
             let (start, word) = tokens[i];
-            // Sentence punctuation between two words ends a clause, as "while" does.
+            // Sentence punctuation between two words ends a clause, as "while" does (and a
+            // slash: "the red robot to B / the blue one to G").
             if i > 0 {
                 let gap = &line[tokens[i - 1].0 + tokens[i - 1].1.len()..start];
-                if gap.contains(['?', ';', '.', '!', ':']) && !items.is_empty() {
+                if gap.contains(['?', ';', '.', '!', ':', '/']) && !items.is_empty() {
                     items.push(Item { meaning: Meaning::Cue(Cue::Same), span: (start, start), words: (i, i) });
                 }
             }
@@ -421,7 +422,11 @@ impl Tagger {
                     // Places said before it are its own when nothing came before them ("room D
                     // and room H for the blue one") or when it is introduced by "for"; places
                     // after another subject's clause ("…, then C") stay that subject's.
-                    let claims_all = matches!(previous, Some(Meaning::Cue(Cue::For)));
+                    // So are those of a clause that opened with its task word, when the agent
+                    // comes right after them ("search E and F, the blue medic").
+                    let claims_all = matches!(previous, Some(Meaning::Cue(Cue::For)))
+                        || (reader.verb_first && matches!(previous, Some(Meaning::Place(_))));
+                    reader.verb_first = false;
                     let (mine, theirs): (Vec<_>, Vec<_>) = std::mem::take(&mut reader.waiting).into_iter().partition(|w| claims_all || w.3.is_empty());
                     reader.waiting = theirs;
                     reader.closed = !mine.is_empty();
@@ -447,6 +452,7 @@ impl Tagger {
                     }
                 }
                 Meaning::Task(p) => {
+                    reader.verb_first = reader.agents.is_empty();
                     reader.task = Some(p.clone());
                     reader.emit_claimed(self, &mut notes);
                 }
@@ -531,6 +537,8 @@ struct Reader {
     doubtful: bool,
     /// The last agent took places said before it: its clause is over.
     closed: bool,
+    /// The clause opened with a task word, before any agent.
+    verb_first: bool,
     reject: bool,
     instead: bool,
     accept: bool,
@@ -554,6 +562,7 @@ impl Reader {
     fn separate(&mut self, tagger: &Tagger, notes: &mut Vec<String>) {
         self.doubtful = false;
         self.closed = false;
+        self.verb_first = false;
         let (fall_back, keep): (Vec<_>, Vec<_>) = std::mem::take(&mut self.waiting).into_iter().partition(|w| !w.3.is_empty());
         self.waiting = keep;
         let (agents, cursor) = (std::mem::take(&mut self.agents), self.cursor);

@@ -138,3 +138,25 @@ fn regressions_from_the_heldout_phrasings() {
     // The places of an agent not understood wait for no one.
     c("the purple robot to D, then red medic to B", "[propose] ({ST(rm,B)})");
 }
+
+#[test]
+fn regressions_from_the_unseen_phrasings() {
+    let t = tagger("rescue");
+    let c = |line: &str, expected: &str| check(&t, line, expected);
+    // "after which" opens the next set; "after" alone puts what follows first.
+    c("red robot to A, after which blue robot to E", "[propose] ({ST(rr,A)}, {ST(br,E)})");
+    c("first off, red robot to C and when done red robot to G", "[propose] ({ST(rr,C)}, {ST(rr,G)})");
+    c("red robot to C; following that, blue robot to D, and to wrap up, mechanic to A", "[propose] ({ST(rr,C)}, {ST(br,D)}, {ST(mech,A)})");
+    // A place handed to the agent that follows it, after another clause's agent.
+    c("red crew to B; same time, room H and room F goes to blue robot", "[propose] ({ST(rm,B), ST(br,H), ST(br,F)})");
+    // A clause that opens with its task word: its places are the agent's that follows them…
+    c("red robot to B; inspect room E, the blue robot", "[propose] ({ST(rr,B), ST(br,E)})");
+    // …but a "then" clause without an agent of its own stays the last subject's.
+    c("red robot to B, then room E", "[propose] ({ST(rr,B)}, {ST(rr,E)})");
+    // A slash parts clauses; "with" starts one in the same set.
+    c("blue robot to H / red robot to B", "[propose] ({ST(br,H), ST(rr,B)})");
+    c("blue robot to D, with red medic to B", "[propose] ({ST(br,D), ST(rm,B)})");
+    c("scrap the red robot to B", "[reject] ({ST(rr,B)})");
+    c("locking in: red robot to C", "[summary] ({ST(rr,C)})");
+    c("copy, mechanic to D", "[accept] ({ST(mech,D)})");
+}
