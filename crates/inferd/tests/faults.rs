@@ -7,7 +7,7 @@ use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{Proc, query_until, root, summaries, wait};
+use common::{Proc, open_router, query_until, root, summaries, wait};
 use protocol::messages::CommittedPlan;
 
 fn inferd(journal: &Path, bus_args: &[&str]) -> Proc {
@@ -89,7 +89,7 @@ async fn a_record_torn_by_a_crash_is_dropped_on_restart_and_nothing_before_it_is
 
 async fn router(port: u16, acl: Option<&Path>) -> zenoh::Session {
     let mut b = bus::BusConfig::router_listening(&format!("tcp/127.0.0.1:{port}"));
-    let mut config = match acl {
+    let config = match acl {
         Some(users) => {
             b.file = Some(root().join("deploy/zenohd-acl.json5"));
             let mut c = bus::zenoh_config(&b).unwrap();
@@ -98,19 +98,7 @@ async fn router(port: u16, acl: Option<&Path>) -> zenoh::Session {
         }
         None => bus::zenoh_config(&b).unwrap(),
     };
-    // A restarted router rebinds its port at once, as zenohd does after a crash.
-    config.insert_json5("listen/exit_on_failure", "true").unwrap();
-    let end = Instant::now() + Duration::from_secs(10);
-    loop {
-        match zenoh::open(config.clone()).await {
-            Ok(s) => return s,
-            Err(e) if Instant::now() < end => {
-                eprintln!("router not up yet: {e}");
-                tokio::time::sleep(Duration::from_millis(200)).await;
-            }
-            Err(e) => panic!("cannot start the router: {e}"),
-        }
-    }
+    open_router(config).await
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

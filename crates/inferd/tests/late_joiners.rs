@@ -8,7 +8,7 @@ mod common;
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
-use common::{query_until, root, summaries, wait};
+use common::{open_router, query_until, root, summaries, wait};
 use inferd::benchdaemon::BenchDaemon;
 use protocol::messages::{CommittedPlan, PosteriorSummary};
 use zenoh::Session;
@@ -114,19 +114,7 @@ async fn a_dashboard_that_joins_after_the_conversation_gets_the_posterior_and_th
 async fn router(port: u16, daemon: &str) -> Session {
     let mut b = bus::BusConfig::router_listening(&format!("tcp/127.0.0.1:{port}"));
     b.connect = vec![daemon.to_string()];
-    let mut config = bus::zenoh_config(&b).unwrap();
-    config.insert_json5("listen/exit_on_failure", "true").unwrap();
-    let end = Instant::now() + Duration::from_secs(10);
-    loop {
-        match zenoh::open(config.clone()).await {
-            Ok(s) => return s,
-            Err(e) if Instant::now() < end => {
-                eprintln!("router not up yet: {e}");
-                tokio::time::sleep(Duration::from_millis(200)).await;
-            }
-            Err(e) => panic!("cannot start the router: {e}"),
-        }
-    }
+    open_router(bus::zenoh_config(&b).unwrap()).await
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

@@ -46,6 +46,24 @@ impl Proc {
     }
 }
 
+/// A Zenoh router opened in this process on `config`, retried for ten seconds while the port
+/// is still held by one just closed. It gives up its port at once when closed, as zenohd does
+/// after a crash.
+pub async fn open_router(mut config: zenoh::Config) -> zenoh::Session {
+    config.insert_json5("listen/exit_on_failure", "true").unwrap();
+    let end = Instant::now() + Duration::from_secs(10);
+    loop {
+        match zenoh::open(config.clone()).await {
+            Ok(s) => return s,
+            Err(e) if Instant::now() < end => {
+                eprintln!("router not up yet: {e}");
+                tokio::time::sleep(Duration::from_millis(200)).await;
+            }
+            Err(e) => panic!("cannot start the router: {e}"),
+        }
+    }
+}
+
 /// Every summary put on `key`, as it arrives.
 pub async fn summaries(s: &zenoh::Session, key: &str) -> (std::sync::mpsc::Receiver<PosteriorSummary>, zenoh::pubsub::Subscriber<()>) {
     let (tx, rx) = std::sync::mpsc::channel();
