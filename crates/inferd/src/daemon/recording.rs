@@ -149,6 +149,10 @@ impl Recorder {
             .spawn(move || {
                 let mut missions: BTreeSet<String> = BTreeSet::new();
                 let mut dialogues: HashMap<String, Dialogue> = HashMap::new();
+                let waiting = "### Waiting for a mission\n\nEach mission gets its tab here with its first utterance \
+                               (`huddle/<mission>/utterance`) or chat line (`huddle/<mission>/chat`).\n";
+                let _ = rec.log_static("waiting", &rerun::TextDocument::from_markdown(waiting));
+                let _ = blueprint(&missions).send(&rec, BlueprintActivation::default());
                 for ev in rx {
                     let mission = match &ev {
                         RecEvent::Utterance { mission, .. }
@@ -232,9 +236,16 @@ pub fn blueprint(missions: &BTreeSet<String>) -> Blueprint {
             .into()
         })
         .collect();
+    // Before the first mission a viewer that joins (a browser opened on the dashboard's URL)
+    // says what it waits for, rather than showing an empty recording.
+    let root: rerun::blueprint::ContainerLike = if tabs.is_empty() {
+        Tabs::new([TextDocumentView::new("huddle").with_origin("/waiting").into()]).into()
+    } else {
+        Tabs::new(tabs).into()
+    };
     // The operator watches the mission, not the viewer's tree of views or its selection details:
     // both side panels start collapsed (one click opens either).
-    Blueprint::new(Tabs::new(tabs))
+    Blueprint::new(root)
         // The time panel folded to its bar of controls: the views need the height more.
         .with_time_panel(TimePanel::new().with_timeline("utterance").with_state(PanelState::Collapsed))
         .with_blueprint_panel(BlueprintPanel::from_state(PanelState::Collapsed))
