@@ -94,8 +94,9 @@ pub async fn serve(
     if let Some(path) = &options.state {
         match RunState::load(path) {
             Ok(Some(state)) if !state.finished && state.committed.mission == name.as_str() => {
-                match run_plan(session, &report_publisher, mission, name, rec.clone(), options, state.committed.clone(), Some(state)).await {
+                match run_plan(session, mission, name, rec.clone(), options, state.committed.clone(), Some(state)).await {
                     Ok(report) => {
+                        publish_report(&report_publisher, &report).await;
                         on_report(&report)?;
                         reports.push(report);
                         if options.once {
@@ -123,13 +124,14 @@ pub async fn serve(
                 continue;
             }
         };
-        let report = match run_plan(session, &report_publisher, mission, name, rec.clone(), options, committed, None).await {
+        let report = match run_plan(session, mission, name, rec.clone(), options, committed, None).await {
             Ok(r) => r,
             Err(e) => {
                 eprintln!("robot-sim: {e:#}");
                 continue;
             }
         };
+        publish_report(&report_publisher, &report).await;
         on_report(&report)?;
         reports.push(report);
         if options.once {
@@ -152,7 +154,6 @@ fn set_aside(path: &Path, why: &str) {
 /// Runs one committed plan (resuming `from` when given), keeping the state file current.
 async fn run_plan(
     session: &zenoh::Session,
-    report_publisher: &bus::zenoh_ext::AdvancedPublisher<'_>,
     mission: &Arc<Mission>,
     name: &MissionName,
     rec: Option<recording::rerun::RecordingStream>,
@@ -210,10 +211,14 @@ async fn run_plan(
         progress.finished = true;
         progress.save(path)?;
     }
-    report_publisher
-        .put(serde_json::to_vec(&report)?)
-        .encoding(Encoding::APPLICATION_JSON)
-        .await
-        .map_err(|e| anyhow!("zenoh: {e}"))?;
     Ok(report)
+}
+
+/// Puts a run's report through the report's state publisher. A bus that refuses it costs the
+/// report's subscribers, not the simulator: the run is over and its state file says so.
+async fn publish_report(publisher: &bus::zenoh_ext::AdvancedPublisher<'_>, report: &SimReport) {
+    let body = serde_json::to_vec(report).expect("reports serialize");
+    if let Err(e) = publisher.put(body).encoding(Encoding::APPLICATION_JSON).await {
+        eprintln!("robot-sim: cannot publish the report on {}: {e}", publisher.key_expr());
+    }
 }
