@@ -24,9 +24,6 @@ pub mod rerun {
 /// The gRPC port viewers join when none is named (Rerun's own default).
 pub const DEFAULT_GRPC_PORT: u16 = 9876;
 
-/// The web viewer's port when none is named (Rerun's own default).
-pub const DEFAULT_WEB_PORT: u16 = re_web_viewer_server::DEFAULT_WEB_VIEWER_SERVER_PORT;
-
 /// Where a recording goes.
 #[derive(Debug, Clone, Default)]
 pub struct RerunSinks {
