@@ -287,7 +287,7 @@ pub struct Model {
     e_beta_1: f64,
     /// The observations flattened for [`Model::log_marginal`]'s inner loops.
     flat: Flat,
-    /// What enables what, for the schedule prior; `None` without a specification.
+    /// What enables what, for the schedule prior; `None` where it does not act.
     schedule: Option<Schedule>,
 }
 
@@ -400,10 +400,11 @@ impl Model {
             flat: Flat::default(),
             // A degraded specification may lack the very rules that order a plan (PDDL-2 has
             // no inspect-before-enter): scheduled against it, crews were pulled ahead of their
-            // inspections, so the schedule prior needs the whole specification.
+            // inspections, so the schedule prior needs the whole specification. Without a late
+            // weight (the paper's model) there is nothing to schedule against.
             schedule: match &prior {
-                Prior::Pddl(task) => Some(Schedule::new(task)),
-                Prior::Partial(_) | Prior::Uniform => None,
+                Prior::Pddl(task) if params.late_weight != 0.0 => Some(Schedule::new(task)),
+                _ => None,
             },
             prior,
         }
@@ -471,15 +472,14 @@ impl Model {
     #[inline]
     pub fn log_shape_prior(&self, plan: &PlanState) -> f64 {
         let mut shape = self.params.step_weight * plan.num_steps() as f64;
-        if self.params.late_weight != 0.0
-            && let Some(schedule) = &self.schedule
-        {
+        if let Some(schedule) = &self.schedule {
             shape += self.params.late_weight * schedule.late(plan) as f64;
         }
         shape
     }
 
-    /// What enables what under the specification (`None` under a uniform prior).
+    /// What enables what under the specification, when the schedule prior acts (the full
+    /// specification and a non-zero `late_weight`).
     pub fn schedule(&self) -> Option<&Schedule> {
         self.schedule.as_ref()
     }

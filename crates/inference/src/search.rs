@@ -35,7 +35,7 @@ pub fn climb(
     let groups = agent_groups(model);
     // With a schedule prior, one move that reorders an agent's route leaves the tasks that
     // hung on it late or invalid; the route's reorderings are tried rescheduled as a whole.
-    let rescheduling = model.params().late_weight != 0.0 && model.schedule().is_some();
+    let rescheduling = model.schedule().is_some();
     let mut current = start.clone();
     current.grow(model.universe_len());
     let mut current_lp = score(model, checker, buf, &current);
