@@ -268,6 +268,9 @@ pub struct SamplingArgs {
     /// schedule prior; needs a specification).
     #[arg(long)]
     pub late_weight: Option<f64>,
+    /// Log prior weight of each task beyond an agent's first in one step.
+    #[arg(long)]
+    pub overlap_weight: Option<f64>,
     /// How a wildcard mention counts a step holding several of its groundings: summed, as the
     /// paper (default), or once.
     #[arg(long, default_value = "sum", value_parser = wildcard())]
@@ -322,6 +325,7 @@ impl SamplingArgs {
             relevance_last: self.relevance_last.unwrap_or(d.relevance_last),
             step_weight: self.step_weight.unwrap_or(d.step_weight),
             late_weight: self.late_weight.unwrap_or(d.late_weight),
+            overlap_weight: self.overlap_weight.unwrap_or(d.overlap_weight),
         }
     }
 

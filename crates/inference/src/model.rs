@@ -77,6 +77,12 @@ pub struct Params {
     /// under a partial one, which may lack the rules that order a plan.
     #[serde(default)]
     pub late_weight: f64,
+    /// Log prior weight of each task beyond an agent's first in one step (an agent is a
+    /// predicate's first argument). A step is what runs at the same time and an agent does one
+    /// thing at a time: a specification's validator forbids the overlap outright, but without
+    /// one (No PDDL) nothing else says so. Negative: each agent's tasks in steps of their own.
+    #[serde(default)]
+    pub overlap_weight: f64,
 }
 
 impl Default for Params {
@@ -99,6 +105,7 @@ impl Params {
             relevance_last: 0.0,
             step_weight: 0.0,
             late_weight: 0.0,
+            overlap_weight: 0.0,
         }
     }
 
@@ -112,6 +119,9 @@ impl Params {
     /// step prior is off. The schedule prior (`late_weight`, fitted afterwards under PDDL, the
     /// only condition it acts in) took the training score from 94.4 to 97.1 at −2, on a plateau
     /// from −1 to −5.
+    /// The overlap prior (`overlap_weight`, fitted last under No PDDL, where no validator
+    /// keeps an agent to one task per step) took that condition's training score from 87.4 to
+    /// 89.7 at −2.
     pub fn mixture() -> Params {
         Params {
             w_p: 0.7,
@@ -123,6 +133,7 @@ impl Params {
             relevance_last: 2.0,
             step_weight: 0.0,
             late_weight: -2.0,
+            overlap_weight: -2.0,
         }
     }
 
@@ -148,13 +159,14 @@ pub enum ModelKind {
     /// regard to the plan (each mention uniform over the universe, the order uniform over the
     /// weak orderings of its mentions). Its plan prior also weighs each action that starts
     /// later than its preconditions allow by `e^late_weight` (the schedule prior: teams run
-    /// their agents in parallel, each task as soon as it can start — see [`Schedule`]), and
-    /// optionally each step by `e^step_weight`. Fitted on the training splits, the relevance
-    /// rises from ½ to 0.88, the late weight is −2 and the step weight 0; see
-    /// [`Params::mixture`].
+    /// their agents in parallel, each task as soon as it can start — see [`Schedule`]), each
+    /// task beyond its agent's first in one step by `e^overlap_weight` (a step is what runs at
+    /// the same time), and optionally each step by `e^step_weight`. Fitted on the training
+    /// splits, the relevance rises from ½ to 0.88, the late and overlap weights are −2 and the
+    /// step weight 0; see [`Params::mixture`].
     ///
     /// The default: it beats the paper's model on the test splits of all three corpora under
-    /// PDDL, PDDL-1 and PDDL-2 (the README's accuracy tables say where it does not).
+    /// all four conditions (the README's accuracy tables).
     #[default]
     Mixture,
 }
@@ -289,6 +301,9 @@ pub struct Model {
     flat: Flat,
     /// What enables what, for the schedule prior; `None` where it does not act.
     schedule: Option<Schedule>,
+    /// Each universe element's agent (its first argument), as an index into `agents`.
+    agent_of: Vec<u16>,
+    agents: Vec<String>,
 }
 
 /// The enablers of each universe element under the specification ([`GroundTask::enables`]):
@@ -342,6 +357,35 @@ impl Schedule {
             .filter(|&(x, &s)| s > 0 && !self.enablers[x].iter().any(|&y| steps[y as usize] == s - 1))
             .count()
     }
+}
+
+/// The most agents [`overlaps_by_bits`] counts for.
+const OVERLAP_AGENTS: usize = 32;
+
+/// Tasks beyond their agent's first in one step, for plans of at most 128 steps and
+/// [`OVERLAP_AGENTS`] agents: one bit per step per agent, on the stack, since the count is
+/// part of every likelihood.
+fn overlaps_by_bits(agent_of: &[u16], steps: &[i16]) -> usize {
+    let mut held = [0u128; OVERLAP_AGENTS];
+    let mut overlaps = 0;
+    for (x, &s) in steps.iter().enumerate() {
+        if s >= 0 {
+            let (mask, bit) = (&mut held[agent_of[x] as usize], 1u128 << s);
+            overlaps += usize::from(*mask & bit != 0);
+            *mask |= bit;
+        }
+    }
+    overlaps
+}
+
+/// [`overlaps_by_bits`] for plans of any size.
+fn overlaps_by_sorting(agent_of: &[u16], steps: &[i16]) -> usize {
+    let mut held: Vec<(u16, i16)> =
+        steps.iter().enumerate().filter(|&(_, &s)| s >= 0).map(|(x, &s)| (agent_of[x], s)).collect();
+    let tasks = held.len();
+    held.sort_unstable();
+    held.dedup();
+    tasks - held.len()
 }
 
 /// Observations as flat arrays: utterances → levels → mentions → elements, each a range
@@ -407,6 +451,8 @@ impl Model {
                 _ => None,
             },
             prior,
+            agent_of: Vec::new(),
+            agents: Vec::new(),
         }
     }
 
@@ -467,15 +513,28 @@ impl Model {
         }
     }
 
-    /// `log p(plan)`'s part that depends on the plan's shape: `step_weight` per step and
-    /// `late_weight` per action that starts later than its preconditions allow.
+    /// `log p(plan)`'s part that depends on the plan's shape: `step_weight` per step,
+    /// `late_weight` per action that starts later than its preconditions allow,
+    /// and `overlap_weight` per task beyond an agent's first in a step.
     #[inline]
     pub fn log_shape_prior(&self, plan: &PlanState) -> f64 {
         let mut shape = self.params.step_weight * plan.num_steps() as f64;
         if let Some(schedule) = &self.schedule {
             shape += self.params.late_weight * schedule.late(plan) as f64;
         }
+        if self.params.overlap_weight != 0.0 {
+            shape += self.params.overlap_weight * self.overlaps(plan) as f64;
+        }
         shape
+    }
+
+    /// The plan's tasks that overlap another task of their agent in one step.
+    pub fn overlaps(&self, plan: &PlanState) -> usize {
+        if self.agents.len() <= OVERLAP_AGENTS && plan.num_steps() <= 128 {
+            overlaps_by_bits(&self.agent_of, plan.raw_steps())
+        } else {
+            overlaps_by_sorting(&self.agent_of, plan.raw_steps())
+        }
     }
 
     /// What enables what under the specification, when the schedule prior acts (the full
@@ -503,6 +562,15 @@ impl Model {
             return i;
         }
         let i = self.universe.len() as u32;
+        let agent = call.args().first().map_or("", String::as_str);
+        let a = match self.agents.iter().position(|x| x == agent) {
+            Some(a) => a,
+            None => {
+                self.agents.push(agent.to_owned());
+                self.agents.len() - 1
+            }
+        };
+        self.agent_of.push(a as u16);
         self.index.insert(call.clone(), i);
         self.universe.push(call);
         i
@@ -1142,5 +1210,26 @@ impl PlanChecker {
             .map(|s| s.into_iter().filter(|&x| !self.skip.get(x).copied().unwrap_or(false)).map(|x| model.universe()[x].clone()).collect())
             .collect();
         Some(ground.validate_steps(&validator::StepPlan { steps }))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// The two ways of counting an agent's overlapping tasks agree, and count what they say.
+    #[test]
+    fn overlaps_are_counted_alike_by_bits_and_by_sorting() {
+        // Agents 0, 0, 1, 0, 1; steps 0, 0, 0, 1, absent: the second task of agent 0 in step 0.
+        assert_eq!(overlaps_by_bits(&[0, 0, 1, 0, 1], &[0, 0, 0, 1, -1]), 1);
+        assert_eq!(overlaps_by_sorting(&[0, 0, 1, 0, 1], &[0, 0, 0, 1, -1]), 1);
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
+        for _ in 0..2000 {
+            let n = rng.random_range(1..40);
+            let agents: Vec<u16> = (0..n).map(|_| rng.random_range(0..OVERLAP_AGENTS as u16)).collect();
+            let steps: Vec<i16> = (0..n).map(|_| rng.random_range(-1..128)).collect();
+            assert_eq!(overlaps_by_bits(&agents, &steps), overlaps_by_sorting(&agents, &steps), "{agents:?} {steps:?}");
+        }
     }
 }

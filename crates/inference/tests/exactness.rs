@@ -272,9 +272,10 @@ fn the_marginal_likelihood_is_the_brute_force_sum_over_latent_steps() {
     let mixture = Params::mixture();
     let mixture_other = Params { w_p: 0.6, beta: 2.0, relevance_first: -1.5, relevance_last: 2.0, step_weight: -0.7, ..Params::mixture() };
     let scheduled = Params { late_weight: -1.3, step_weight: 0.4, ..mixture_other };
+    let overlapping = Params { overlap_weight: -0.9, late_weight: 0.0, ..mixture_other };
     let mission = Arc::new(Mission::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/tiny")).unwrap());
     let mut ground = mission.task().ground();
-    for params in [Params::paper(), Params { w_p: 0.6, alpha: 3.0, beta: 2.0, ..Params::paper() }, once, mixture, mixture_other, scheduled] {
+    for params in [Params::paper(), Params { w_p: 0.6, alpha: 3.0, beta: 2.0, ..Params::paper() }, once, mixture, mixture_other, scheduled, overlapping] {
         let model = tiny(true, params);
         let n = model.universe_len() as f64;
         let u = model.observations().len();
@@ -293,7 +294,17 @@ fn the_marginal_likelihood_is_the_brute_force_sum_over_latent_steps() {
                 .flat_map(|j| steps[j].iter().map(move |&x| (j, x)))
                 .filter(|&(j, x)| !steps[j - 1].iter().any(|&y| ground.enables(ids[y], ids[x])))
                 .count();
-            let mut brute = params.step_weight * plan.num_steps() as f64 + params.late_weight * late as f64;
+            // Overlapping: a task whose agent (first argument) has another task in its step.
+            let overlaps: usize = steps
+                .iter()
+                .map(|step| {
+                    let agents: std::collections::HashSet<&String> = step.iter().map(|&x| &model.universe()[x].args()[0]).collect();
+                    step.len() - agents.len()
+                })
+                .sum();
+            let mut brute = params.step_weight * plan.num_steps() as f64
+                + params.late_weight * late as f64
+                + params.overlap_weight * overlaps as f64;
             for (t, obs) in model.observations().iter().enumerate() {
                 let mentions: Vec<&[u32]> = obs.mentions().map(|m| m.elements.as_slice()).collect();
                 let relative: Vec<usize> = obs.levels.iter().enumerate().flat_map(|(r, l)| std::iter::repeat_n(r, l.len())).collect();
