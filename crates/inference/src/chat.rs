@@ -10,14 +10,16 @@
 //! hold, summaries for walkthroughs late in the session, acceptances for some single
 //! mentions of what it does hold.
 //!
-//! The phrasings come in six families ([`Phrasings`]): `Dev`, the constructions a tagger may be
-//! written against, and five written apart from it (other clause shapes, other ordering and
-//! act words, places before agents, unknown verbs). `Heldout`, `Fresh`, `Blind` and `Unseen`
-//! (arrows and roster shorthand, verb-first calls to an agent, places handed to an agent) were
-//! each scored blind before the tagger was corrected on what they showed, so the tagger has
-//! now been corrected on all four; only the latest, `Sixth` (written without reading the
-//! tagger while it was being corrected on `Unseen`: places that fall to an agent, dispatches,
-//! "is to" and "ought to" orders, numbered phases, "subsequently" and "in tandem", and its own
+//! The phrasings come in seven families ([`Phrasings`]): `Dev`, the constructions a tagger may
+//! be written against, and six written apart from it (other clause shapes, other ordering and
+//! act words, places before agents, unknown verbs). `Heldout`, `Fresh`, `Blind`, `Unseen`
+//! (arrows and roster shorthand, verb-first calls to an agent, places handed to an agent) and
+//! `Sixth` (places that fall to an agent, dispatches, "is to" and "ought to" orders, numbered
+//! phases, "subsequently" and "in tandem") were each scored blind before the tagger was
+//! corrected on what they showed, so the tagger has now been corrected on all five; only the
+//! latest, `Seventh` (written without reading the tagger after it was corrected on `Sixth`:
+//! agents stationed at, rushed toward or owning a place, "@" shorthand, "must", "has to" and
+//! "tell ... to" orders, volunteers, numbered waves, "in turn" and "side by side", and its own
 //! act words), is still held out.
 
 use mission::Mission;
@@ -43,8 +45,11 @@ pub enum Phrasings {
     /// on `Blind`; the tagger has since been corrected on it too.
     Unseen,
     /// A sixth family, written without reading the tagger while it was being corrected on
-    /// `Unseen`: the only one held out now.
+    /// `Unseen`; scored blind once, the tagger has since been corrected on it too.
     Sixth,
+    /// A seventh family, written without reading the tagger after it was corrected on `Sixth`:
+    /// the only one held out now.
+    Seventh,
 }
 
 /// One chat line and its gold tags.
@@ -183,6 +188,19 @@ fn clause(w: &Words, agent: &str, abbreviation: &str, places: &[String], ph: Phr
             4 => format!("{who}'s task: {verb} {list}"),
             _ => format!("{who} is to {verb} {list}"),
         },
+        Phrasings::Seventh => match rng.random_range(0..6) {
+            0 if one_task => format!("{who} owns {list}"),
+            0 => format!("{who} must {verb} {list}"),
+            1 if one_task => format!("station {who} at {list}"),
+            1 => format!("tell {who} to {verb} {list}"),
+            2 if one_task => format!("{who} @ {list}, pronto"),
+            2 => format!("{who} has to {verb} {list}, pronto"),
+            3 if one_task => format!("{list} is {who}'s responsibility"),
+            3 => format!("{who} is best placed to {verb} {list}"),
+            4 if one_task => format!("rush {who} toward {list}"),
+            4 => format!("{who} volunteers to {verb} {list}"),
+            _ => format!("{who} is our pick to {verb} {list}"),
+        },
     }
 }
 
@@ -225,6 +243,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
             Phrasings::Blind => [" & ", ", also ", " and meanwhile ", ", simultaneously "].choose(rng).expect("joiners"),
             Phrasings::Unseen => [" / ", " and also ", "; same time, ", ", with "].choose(rng).expect("joiners"),
             Phrasings::Sixth => ["; in tandem, ", ", concurrently ", " + ", " and, at the same moment, "].choose(rng).expect("joiners"),
+            Phrasings::Seventh => [", as well as ", "; side by side, ", "; in sync, ", "; in the meantime, "].choose(rng).expect("joiners"),
         };
         let set_text = clauses.join(joiner);
         previous_places = set.iter().map(|p| p.args()[1].clone()).collect();
@@ -233,6 +252,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                 match ph {
                     Phrasings::Unseen => ["to start, ", "first off, ", "to begin, "].choose(rng).expect("openers").to_string(),
                     Phrasings::Sixth => ["phase 1: ", "step one, ", "initially ", "to kick things off, "].choose(rng).expect("openers").to_string(),
+                    Phrasings::Seventh => ["before anything else, ", "top priority: ", "opening move: ", "wave 1: "].choose(rng).expect("openers").to_string(),
                     _ => "first ".to_string(),
                 }
             } else {
@@ -246,6 +266,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                 Phrasings::Blind => ", and at the end ".into(),
                 Phrasings::Unseen => ", and to wrap up, ".into(),
                 Phrasings::Sixth => "; as the last step, ".into(),
+                Phrasings::Seventh => "; to close out, ".into(),
             }
         } else {
             match ph {
@@ -260,6 +281,13 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     2 => ", as soon as that's finished, ".to_string(),
                     3 => format!(". Phase {}: ", j + 1),
                     _ => ", thereafter ".to_string(),
+                },
+                Phrasings::Seventh => match rng.random_range(0..5) {
+                    0 => "; upon completion, ".to_string(),
+                    1 => "; in turn, ".to_string(),
+                    2 => ", that squared away, ".to_string(),
+                    3 => format!(". Wave {}: ", j + 1),
+                    _ => "; eventually, ".to_string(),
                 },
             }
         };
@@ -306,6 +334,16 @@ fn line(w: &Words, u: &Utterance, act: Act, ph: Phrasings, rng: &mut Pcg64) -> S
             1 => format!("proposal: {body}"),
             2 => format!("could we try this - {body}?"),
             3 => format!("{body}, thoughts?"),
+            _ => body,
+        },
+        (Act::Reject, Phrasings::Seventh) => [format!("strike {body}"), format!("{body}? hard pass"), format!("rule out {body}"), format!("I'm against {body}")].choose(rng).expect("x").clone(),
+        (Act::Summary, Phrasings::Seventh) => [format!("bottom line: {body}"), format!("in a nutshell, {body}"), format!("tldr: {body}"), format!("boiling it all down: {body}")].choose(rng).expect("x").clone(),
+        (Act::Accept, Phrasings::Seventh) => [format!("seconded: {body}"), format!("absolutely, {body}"), format!("{body} - I'm on board"), format!("perfect, {body}")].choose(rng).expect("x").clone(),
+        (Act::Propose, Phrasings::Seventh) => match rng.random_range(0..7) {
+            0 => format!("floating this: {body}"),
+            1 => format!("pitch: {body}"),
+            2 => format!("tentatively, {body}"),
+            3 => format!("{body}, any objections?"),
             _ => body,
         },
         (Act::Propose, _) => {

@@ -325,6 +325,27 @@ impl Tagger {
                     items.push(Item { meaning: Meaning::Cue(Cue::Same), span: (start, start), words: (i, i) });
                 }
             }
+            // A list's step marker: "step 2", "phase one", or a numeral with ")" after it
+            // ("2) the medics to B"), or "." or ":" opening a clause.
+            let numbered = |j: usize| cues::step_number(&lowers[j]);
+            let marker = if cues::STEP_MARKERS.contains(&lowers[i].as_str()) && i + 1 < tokens.len() {
+                numbered(i + 1).map(|n| (n, 2))
+            } else if word.chars().all(|c| c.is_ascii_digit()) && i + 1 < tokens.len() {
+                let before = if i == 0 { "," } else { &line[tokens[i - 1].0 + tokens[i - 1].1.len()..start] };
+                let after = &line[start + word.len()..tokens[i + 1].0];
+                // "2)" is a list's wherever it stands; "2." and "2:" only opening a clause.
+                let opens = before.contains([',', ';', '.', ':', '?', '!']) && after.contains(['.', ':']);
+                (after.contains(')') || opens).then(|| numbered(i)).flatten().map(|n| (n, 1))
+            } else {
+                None
+            };
+            if let Some((n, k)) = marker {
+                let cue = if n <= 1 { Cue::First } else { Cue::Then };
+                let (last_start, last) = tokens[i + k - 1];
+                items.push(Item { meaning: Meaning::Cue(cue), span: (start, last_start + last.len()), words: (i, i + k) });
+                i += k;
+                continue;
+            }
             let mut found: Option<(usize, usize, bool)> = None; // (phrase, words, exact)
             for &(first, exact_first) in &candidates[i] {
                 for &pi in self.starting.get(&first).map(Vec::as_slice).unwrap_or(&[]) {
@@ -372,6 +393,22 @@ impl Tagger {
                         items.push(Item { meaning: Meaning::Unknown, span: (start, start + word.len()), words: (i, i + 1) });
                     }
                     i += 1;
+                }
+            }
+        }
+        // "Once that's done", "when this is finished": a connective that would put what
+        // follows before what came, said of what came itself — the next set.
+        for idx in 0..items.len() {
+            let subordinates = match items[idx].meaning {
+                Meaning::Cue(Cue::After) => true,
+                Meaning::Cue(Cue::Same) => lowers[items[idx].words.0] == "when",
+                _ => false,
+            };
+            let next = items[idx].words.1;
+            if subordinates && lowers.get(next).is_some_and(|w| ["that", "this", "it", "that's", "it's"].contains(&w.as_str())) {
+                items[idx].meaning = Meaning::Cue(Cue::Then);
+                if let Some(pronoun) = items.get_mut(idx + 1).filter(|o| o.words.0 == next && o.meaning == Meaning::Cue(Cue::Pronoun)) {
+                    pronoun.meaning = Meaning::Cue(Cue::Filler);
                 }
             }
         }

@@ -160,3 +160,26 @@ fn regressions_from_the_unseen_phrasings() {
     c("locking in: red robot to C", "[summary] ({ST(rr,C)})");
     c("copy, mechanic to D", "[accept] ({ST(mech,D)})");
 }
+
+/// What the `sixth` phrasings showed, scored blind: English's temporal connectives at large
+/// (not only one family's), a list's numbered steps, and a connective said of what came before.
+#[test]
+fn regressions_from_the_sixth_phrasings() {
+    let t = tagger("rescue");
+    let c = |line: &str, expected: &str| check(&t, line, expected);
+    c("red robot to A, thereafter blue robot to E", "[propose] ({ST(rr,A)}, {ST(br,E)})");
+    c("red robot to A, concurrently blue robot to E", "[propose] ({ST(rr,A), ST(br,E)})");
+    // Numbered steps, by word or numeral; step one opens the first set.
+    c("step one, red robot to A; step two, blue robot to E", "[propose] ({ST(rr,A)}, {ST(br,E)})");
+    c("phase 1: red robot to A. phase 2: blue robot to E and red medic to A", "[propose] ({ST(rr,A)}, {ST(br,E), ST(rm,A)})");
+    c("1) red robot to A 2) blue robot to E", "[propose] ({ST(rr,A)}, {ST(br,E)})");
+    // A numeral that is not a list's is nothing of the sort.
+    c("red robot to A and 2 medics", "[propose] ({ST(rr,A)})");
+    // "once that's done": the next set, though "once" alone puts what follows first.
+    c("red robot to A, once that's done, red medic to A", "[propose] ({ST(rr,A)}, {ST(rm,A)})");
+    c("red robot to A, as soon as that's finished, red medic to A", "[propose] ({ST(rr,A)}, {ST(rm,A)})");
+    c("red medic to A as soon as red robot has checked A", "[propose] ({ST(rr,A)}, {ST(rm,A)})");
+    c("veto on blue robot to E", "[reject] ({ST(br,E)})");
+    c("affirmative, mechanic to D", "[accept] ({ST(mech,D)})");
+    c("for the record: red robot to C", "[summary] ({ST(rr,C)})");
+}
