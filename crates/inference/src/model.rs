@@ -301,7 +301,8 @@ pub struct Model {
     flat: Flat,
     /// What enables what, for the schedule prior; `None` where it does not act.
     schedule: Option<Schedule>,
-    /// Each universe element's agent (its first argument), as an index into `agents`.
+    /// Each universe element's agent (its first argument), as an index into `agents`;
+    /// [`NO_AGENT`] for an action without arguments.
     agent_of: Vec<u16>,
     agents: Vec<String>,
 }
@@ -362,6 +363,9 @@ impl Schedule {
 /// The most agents [`overlaps_by_bits`] counts for.
 const OVERLAP_AGENTS: usize = 32;
 
+/// The agent of an action without arguments: no one's, so it overlaps nothing.
+const NO_AGENT: u16 = u16::MAX;
+
 /// Tasks beyond their agent's first in one step, for plans of at most 128 steps and
 /// [`OVERLAP_AGENTS`] agents: one bit per step per agent, on the stack, since the count is
 /// part of every likelihood.
@@ -369,7 +373,7 @@ fn overlaps_by_bits(agent_of: &[u16], steps: &[i16]) -> usize {
     let mut held = [0u128; OVERLAP_AGENTS];
     let mut overlaps = 0;
     for (x, &s) in steps.iter().enumerate() {
-        if s >= 0 {
+        if s >= 0 && agent_of[x] != NO_AGENT {
             let (mask, bit) = (&mut held[agent_of[x] as usize], 1u128 << s);
             overlaps += usize::from(*mask & bit != 0);
             *mask |= bit;
@@ -381,7 +385,7 @@ fn overlaps_by_bits(agent_of: &[u16], steps: &[i16]) -> usize {
 /// [`overlaps_by_bits`] for plans of any size.
 fn overlaps_by_sorting(agent_of: &[u16], steps: &[i16]) -> usize {
     let mut held: Vec<(u16, i16)> =
-        steps.iter().enumerate().filter(|&(_, &s)| s >= 0).map(|(x, &s)| (agent_of[x], s)).collect();
+        steps.iter().enumerate().filter(|&(x, &s)| s >= 0 && agent_of[x] != NO_AGENT).map(|(x, &s)| (agent_of[x], s)).collect();
     let tasks = held.len();
     held.sort_unstable();
     held.dedup();
@@ -528,6 +532,12 @@ impl Model {
         shape
     }
 
+    /// The agent of universe element `x` (its first argument), numbered in the order agents
+    /// first appear; `None` for an action without arguments.
+    pub fn agent_of(&self, x: usize) -> Option<usize> {
+        Some(self.agent_of[x]).filter(|&a| a != NO_AGENT).map(usize::from)
+    }
+
     /// The plan's tasks that overlap another task of their agent in one step.
     pub fn overlaps(&self, plan: &PlanState) -> usize {
         if self.agents.len() <= OVERLAP_AGENTS && plan.num_steps() <= 128 {
@@ -562,15 +572,14 @@ impl Model {
             return i;
         }
         let i = self.universe.len() as u32;
-        let agent = call.args().first().map_or("", String::as_str);
-        let a = match self.agents.iter().position(|x| x == agent) {
-            Some(a) => a,
+        let agent = call.args().first().map_or(NO_AGENT, |agent| match self.agents.iter().position(|a| a == agent) {
+            Some(a) => a as u16,
             None => {
-                self.agents.push(agent.to_owned());
-                self.agents.len() - 1
+                self.agents.push(agent.clone());
+                (self.agents.len() - 1) as u16
             }
-        };
-        self.agent_of.push(a as u16);
+        });
+        self.agent_of.push(agent);
         self.index.insert(call.clone(), i);
         self.universe.push(call);
         i

@@ -126,15 +126,15 @@ fn score(model: &Model, checker: &mut PlanChecker, buf: &mut LikelihoodBuf, plan
 /// The universe's elements grouped by the agent they name (an action's first argument), for the
 /// block shift; groups of one are left out (a relocation moves those already).
 pub fn agent_groups(model: &Model) -> Vec<Vec<usize>> {
-    let mut groups: Vec<(String, Vec<usize>)> = Vec::new();
-    for (x, call) in model.universe().iter().enumerate() {
-        let Some(agent) = call.args().first() else { continue };
-        match groups.iter_mut().find(|(a, _)| a == agent) {
-            Some((_, g)) => g.push(x),
-            None => groups.push((agent.clone(), vec![x])),
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    for x in 0..model.universe_len() {
+        let Some(a) = model.agent_of(x) else { continue };
+        if a >= groups.len() {
+            groups.resize_with(a + 1, Vec::new);
         }
+        groups[a].push(x);
     }
-    groups.into_iter().map(|(_, g)| g).filter(|g| g.len() > 1).collect()
+    groups.into_iter().filter(|g| g.len() > 1).collect()
 }
 
 /// Every plan one move away from `plan` (some may repeat; `plan` itself is not among them).

@@ -268,6 +268,13 @@ const FILLERS: &[&str] = &[
     "phase", "phases", "stage", "stages", "round", "part", "asap", "quickly", "immediately", "promptly",
 ];
 
+/// Whether a connective (`cue`, whose first word is `first`) followed by the word `next` is
+/// said of what came before it ("once that's done", "when this is finished"): then it opens
+/// the next set, though "once" or "when" alone would put what follows first or beside.
+pub fn said_of_what_came(cue: Cue, first: &str, next: &str) -> bool {
+    (cue == Cue::After || (cue == Cue::Same && first == "when")) && ["that", "this", "it", "that's", "it's"].contains(&next)
+}
+
 /// Words that, with a number after them, mark a step of a list ("step 2", "phase one").
 pub const STEP_MARKERS: &[&str] = &["step", "phase", "stage", "round", "part"];
 

@@ -319,11 +319,9 @@ impl Tagger {
             let (start, word) = tokens[i];
             // Sentence punctuation between two words ends a clause, as "while" does (and a
             // slash: "the red robot to B / the blue one to G").
-            if i > 0 {
-                let gap = &line[tokens[i - 1].0 + tokens[i - 1].1.len()..start];
-                if gap.contains(['?', ';', '.', '!', ':', '/']) && !items.is_empty() {
-                    items.push(Item { meaning: Meaning::Cue(Cue::Same), span: (start, start), words: (i, i) });
-                }
+            let gap = if i > 0 { &line[tokens[i - 1].0 + tokens[i - 1].1.len()..start] } else { "" };
+            if gap.contains(['?', ';', '.', '!', ':', '/']) && !items.is_empty() {
+                items.push(Item { meaning: Meaning::Cue(Cue::Same), span: (start, start), words: (i, i) });
             }
             // A list's step marker: "step 2", "phase one", or a numeral with ")" after it
             // ("2) the medics to B"), or "." or ":" opening a clause.
@@ -331,10 +329,9 @@ impl Tagger {
             let marker = if cues::STEP_MARKERS.contains(&lowers[i].as_str()) && i + 1 < tokens.len() {
                 numbered(i + 1).map(|n| (n, 2))
             } else if word.chars().all(|c| c.is_ascii_digit()) && i + 1 < tokens.len() {
-                let before = if i == 0 { "," } else { &line[tokens[i - 1].0 + tokens[i - 1].1.len()..start] };
                 let after = &line[start + word.len()..tokens[i + 1].0];
                 // "2)" is a list's wherever it stands; "2." and "2:" only opening a clause.
-                let opens = before.contains([',', ';', '.', ':', '?', '!']) && after.contains(['.', ':']);
+                let opens = (i == 0 || gap.contains([',', ';', '.', ':', '?', '!'])) && after.contains(['.', ':']);
                 (after.contains(')') || opens).then(|| numbered(i)).flatten().map(|n| (n, 1))
             } else {
                 None
@@ -399,13 +396,9 @@ impl Tagger {
         // "Once that's done", "when this is finished": a connective that would put what
         // follows before what came, said of what came itself — the next set.
         for idx in 0..items.len() {
-            let subordinates = match items[idx].meaning {
-                Meaning::Cue(Cue::After) => true,
-                Meaning::Cue(Cue::Same) => lowers[items[idx].words.0] == "when",
-                _ => false,
-            };
+            let Meaning::Cue(cue) = items[idx].meaning else { continue };
             let next = items[idx].words.1;
-            if subordinates && lowers.get(next).is_some_and(|w| ["that", "this", "it", "that's", "it's"].contains(&w.as_str())) {
+            if lowers.get(next).is_some_and(|w| cues::said_of_what_came(cue, &lowers[items[idx].words.0], w)) {
                 items[idx].meaning = Meaning::Cue(Cue::Then);
                 if let Some(pronoun) = items.get_mut(idx + 1).filter(|o| o.words.0 == next && o.meaning == Meaning::Cue(Cue::Pronoun)) {
                     pronoun.meaning = Meaning::Cue(Cue::Filler);
