@@ -85,6 +85,21 @@ pub const ALL: &[(&str, Cue)] = &[
     ("fourthly", Cue::Then),
     ("fifth", Cue::Then),
     ("sixth", Cue::Then),
+    // Added after the `seventh` phrasings were scored blind, with their kin in English at
+    // large: a set's completion said outright, and "in turn".
+    ("in turn", Cue::Then),
+    ("upon completion", Cue::Then),
+    ("on completion", Cue::Then),
+    ("after completion", Cue::Then),
+    ("once complete", Cue::Then),
+    ("when complete", Cue::Then),
+    ("that squared away", Cue::Then),
+    ("with that squared away", Cue::Then),
+    ("that done", Cue::Then),
+    ("with that done", Cue::Then),
+    ("that finished", Cue::Then),
+    ("to close out", Cue::Then),
+    ("to conclude", Cue::Then),
     ("after", Cue::After),
     ("once", Cue::After),
     ("as soon as", Cue::After),
@@ -115,6 +130,9 @@ pub const ALL: &[(&str, Cue)] = &[
     ("side by side", Cue::Same),
     ("in parallel with", Cue::Same),
     ("parallel to", Cue::Same),
+    ("in sync", Cue::Same),
+    ("in step", Cue::Same),
+    ("in lockstep", Cue::Same),
     ("and", Cue::And),
     ("for", Cue::For),
     ("ok so", Cue::Filler),
@@ -139,6 +157,13 @@ pub const ALL: &[(&str, Cue)] = &[
     ("first up", Cue::First),
     ("up first", Cue::First),
     ("to open", Cue::First),
+    ("before anything else", Cue::First),
+    ("top priority", Cue::First),
+    ("first priority", Cue::First),
+    ("opening move", Cue::First),
+    ("first thing", Cue::First),
+    ("first things first", Cue::First),
+    ("to lead off", Cue::First),
     // A place handed to the agent that follows ("room C goes to the red robot"), like "for".
     ("goes to", Cue::For),
     ("go to", Cue::For),
@@ -178,6 +203,11 @@ pub const ALL: &[(&str, Cue)] = &[
     ("rule out", Cue::Not),
     ("wrong", Cue::Not),
     ("bad idea", Cue::Not),
+    ("strike", Cue::Not),
+    ("hard pass", Cue::Not),
+    ("against", Cue::Not),
+    ("not happening", Cue::Not),
+    ("nix", Cue::Not),
     ("yes", Cue::Accept),
     ("yeah", Cue::Accept),
     ("yep", Cue::Accept),
@@ -213,6 +243,10 @@ pub const ALL: &[(&str, Cue)] = &[
     ("fair enough", Cue::Accept),
     ("understood", Cue::Accept),
     ("wilco", Cue::Accept),
+    ("seconded", Cue::Accept),
+    ("on board", Cue::Accept),
+    ("count me in", Cue::Accept),
+    ("love it", Cue::Accept),
     ("so the plan is", Cue::Summary),
     ("the plan is", Cue::Summary),
     ("final plan", Cue::Summary),
@@ -246,6 +280,13 @@ pub const ALL: &[(&str, Cue)] = &[
     ("here's the plan", Cue::Summary),
     ("putting it together", Cue::Summary),
     ("putting it all together", Cue::Summary),
+    ("in a nutshell", Cue::Summary),
+    ("tldr", Cue::Summary),
+    ("tl;dr", Cue::Summary),
+    ("boiling it all down", Cue::Summary),
+    ("boiling it down", Cue::Summary),
+    ("long story short", Cue::Summary),
+    ("the upshot", Cue::Summary),
 ];
 
 /// Words that carry nothing for a plan: articles, prepositions, auxiliaries, hedges, chat
@@ -266,6 +307,8 @@ const FILLERS: &[&str] = &[
     "i'd", "i'll", "i'm", "we'd", "we'll", "we're", "you'll", "you're", "they'll", "it'll", "there's", "here's",
     "what's", "ask", "idea",
     "phase", "phases", "stage", "stages", "round", "part", "asap", "quickly", "immediately", "promptly",
+    "wave", "waves", "pronto", "any", "objections", "objection", "thoughts", "tentatively", "pitch", "floating",
+    "suggestion", "proposal", "option", "priority",
 ];
 
 /// Whether a connective (`cue`, whose first word is `first`) followed by the word `next` is
@@ -276,7 +319,7 @@ pub fn said_of_what_came(cue: Cue, first: &str, next: &str) -> bool {
 }
 
 /// Words that, with a number after them, mark a step of a list ("step 2", "phase one").
-pub const STEP_MARKERS: &[&str] = &["step", "phase", "stage", "round", "part"];
+pub const STEP_MARKERS: &[&str] = &["step", "phase", "stage", "round", "part", "wave", "leg"];
 
 /// A number word or numeral: which step of a list it names ("one", "2", "first" → 1).
 pub fn step_number(lower: &str) -> Option<u32> {
@@ -331,6 +374,11 @@ pub fn may_be_misspelt(word: &str, of: &str) -> bool {
 /// Words after which an unknown word is read as describing what follows ("the purple robot").
 pub fn is_determiner(lower: &str) -> bool {
     ["the", "a", "an", "some", "any", "this", "that", "our", "my", "your", "their", "one"].contains(&lower)
+}
+
+/// The owner a possessive names ("blue's", "medics's", "crew’s" → "blue", "medics", "crew").
+pub fn possessor(word: &str) -> Option<&str> {
+    word.strip_suffix("'s").or_else(|| word.strip_suffix("\u{2019}s")).or_else(|| word.strip_suffix("'S")).filter(|w| !w.is_empty())
 }
 
 pub fn is_pronoun(lower: &str) -> bool {

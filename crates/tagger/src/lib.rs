@@ -18,7 +18,7 @@
 //!    ("A", "RR") match only in capitals, so the article "a" is never room A;
 //! 2. the matches are read left to right: an agent (or a list of them joined by "and") is the
 //!    subject of the places that follow it, places said before any agent wait for one ("B and C
-//!    for the red robot"), "then" and its kin open the next set, "after" puts what follows
+//!    for the red robot", "room C is the blue one's responsibility": a possessive is its owner), "then" and its kin open the next set, "after" puts what follows
 //!    before what came, "meanwhile" and "and" stay in the same set; the task is the one the
 //!    last task word names, or the only predicate of the mission that fits the agent and place;
 //! 3. the line's act is a summary, a rejection or an acceptance when a cue says so, else a
@@ -287,7 +287,8 @@ impl Tagger {
                 continue;
             }
             for &id in self.fuzzy_by_len.get(&m).map(Vec::as_slice).unwrap_or(&[]) {
-                if cues::may_be_misspelt(lower, &self.words[id].lower) && strsim::osa_distance(lower, &self.words[id].lower) <= allowed {
+                let of = &self.words[id].lower;
+                if cues::may_be_misspelt(lower, of) && strsim::osa_distance(lower, of) <= allowed && !(n < 6 && replaces_a_letter(lower, of)) {
                     out.push((id, false));
                 }
             }
@@ -307,9 +308,20 @@ impl Tagger {
         if tokens.is_empty() {
             return Err(Untagged::Empty);
         }
+        // What stands between a word and the one before it.
+        let gap_before = |i: usize| if i > 0 { &line[tokens[i - 1].0 + tokens[i - 1].1.len()..tokens[i].0] } else { "" };
         // 1. Words to phrases.
         let lowers: Vec<String> = tokens.iter().map(|(_, w)| w.to_lowercase()).collect();
-        let candidates: Vec<Vec<(usize, bool)>> = tokens.iter().zip(&lowers).map(|((_, w), lower)| self.word_matches(w, lower)).collect();
+        // A possessive is its owner ("the blue one's", "medics's"): English, not the mission's.
+        let candidates: Vec<Vec<(usize, bool)>> = tokens
+            .iter()
+            .zip(&lowers)
+            .map(|((_, w), lower)| {
+                // The owner first: "robots" is one edit from "robot's".
+                let owner = cues::possessor(w).map(|o| self.word_matches(o, &o.to_lowercase())).filter(|m| !m.is_empty());
+                owner.unwrap_or_else(|| self.word_matches(w, lower))
+            })
+            .collect();
         let mut items: Vec<Item> = Vec::new();
         let mut unknown: Vec<String> = Vec::new();
         let mut notes: Vec<String> = Vec::new();
@@ -319,7 +331,7 @@ impl Tagger {
             let (start, word) = tokens[i];
             // Sentence punctuation between two words ends a clause, as "while" does (and a
             // slash: "the red robot to B / the blue one to G").
-            let gap = if i > 0 { &line[tokens[i - 1].0 + tokens[i - 1].1.len()..start] } else { "" };
+            let gap = gap_before(i);
             if gap.contains(['?', ';', '.', '!', ':', '/']) && !items.is_empty() {
                 items.push(Item { meaning: Meaning::Cue(Cue::Same), span: (start, start), words: (i, i) });
             }
@@ -369,9 +381,11 @@ impl Tagger {
                 Some((pi, k, exact)) => {
                     let (last_start, last) = tokens[i + k - 1];
                     let meaning = self.phrases[pi].meaning.clone();
+                    // Counted in words, so a line's share understood does not depend on how
+                    // its phrases group ("room B" is two words, as "toward" is one).
                     if !matches!(meaning, Meaning::Cue(Cue::Filler)) {
-                        content += 1;
-                        understood += 1;
+                        content += k;
+                        understood += k;
                     }
                     if !exact {
                         corrections += 1;
@@ -414,14 +428,19 @@ impl Tagger {
             // guessed, and the places said of it wait for no one else. Before it, the word is
             // a modifier only after a determiner ("the purple robot"); at a clause's start it
             // is a verb the cues do not know ("put the red robot on B", "put mech crew on H").
+            // After it, the word is a verb ("the blue crew owns B", "rush BR toward D",
+            // "robots owns H"): English puts a noun's modifiers before it.
             let unknown_at = |j: Option<usize>, touching: &dyn Fn(&Item) -> bool| {
                 j.and_then(|j| items.get(j)).filter(|o| o.meaning == Meaning::Unknown && touching(o)).map(|o| o.span)
             };
             if matches!(item.meaning, Meaning::Agent(_)) {
-                let modifies = |o: &Item| o.words.1 == item.words.0 && o.words.0 > 0 && cues::is_determiner(&lowers[o.words.0 - 1]);
-                let before = unknown_at(idx.checked_sub(1), &modifies);
-                let after = unknown_at(Some(idx + 1), &|o| o.words.0 == item.words.1);
-                if let Some((from, to)) = before.map(|b| (b.0, item.span.1)).or(after.map(|a| (item.span.0, a.1))) {
+                // The determiner in the same clause: "floating this: rush BR" is no "this rush".
+                let modifies = |o: &Item| {
+                    let w = o.words.0;
+                    o.words.1 == item.words.0 && w > 0 && cues::is_determiner(&lowers[w - 1]) && !gap_before(w).contains(|c: char| c.is_ascii_punctuation())
+                };
+                if let Some((from, _)) = unknown_at(idx.checked_sub(1), &modifies) {
+                    let to = item.span.1;
                     notes.push(format!("\"{}\" is not one of the mission's agents", &line[from..to]));
                     reader.agents.clear();
                     reader.doubtful = true;
@@ -448,10 +467,15 @@ impl Tagger {
                             reader.next_set();
                         }
                     }
+                    if !joins {
+                        reader.placed = false;
+                    }
                     reader.agents.push((a.clone(), item.span));
                     // Places said before it are its own when nothing came before them ("room D
                     // and room H for the blue one") or when it is introduced by "for"; places
-                    // after another subject's clause ("…, then C") stay that subject's.
+                    // after another subject's clause ("…, then C") stay that subject's, unless
+                    // it takes no place of its own before its clause ends ("…; room C is the
+                    // blue one's responsibility").
                     // So are those of a clause that opened with its task word, when the agent
                     // comes right after them ("search E and F, the blue medic").
                     let claims_all = matches!(previous, Some(Meaning::Cue(Cue::For)))
@@ -478,6 +502,7 @@ impl Tagger {
                         reader.current();
                         reader.waiting.push((x.clone(), item.span, reader.cursor, reader.stale.clone()));
                     } else {
+                        reader.placed = true;
                         reader.emit_for(self, x, item.span, &mut notes, false);
                     }
                 }
@@ -547,6 +572,19 @@ impl Tagger {
     }
 }
 
+/// Whether two words of one length differ otherwise than by letters swapped. A short word one
+/// letter off is as often another word ("best" and "west", "fax" and "fix"), so a short word's
+/// misspelling is read only as a letter dropped, doubled or swapped.
+fn replaces_a_letter(word: &str, of: &str) -> bool {
+    let (mut a, mut b): (Vec<char>, Vec<char>) = (word.chars().collect(), of.chars().collect());
+    if a.len() != b.len() {
+        return false;
+    }
+    a.sort_unstable();
+    b.sort_unstable();
+    a != b
+}
+
 /// The state of reading one line's matches.
 #[derive(Default)]
 struct Reader {
@@ -569,6 +607,8 @@ struct Reader {
     closed: bool,
     /// The clause opened with a task word, before any agent.
     verb_first: bool,
+    /// The current agent has a place said after it.
+    placed: bool,
     reject: bool,
     instead: bool,
     accept: bool,
@@ -587,8 +627,9 @@ impl Reader {
     }
 
     /// A clause ends ("then", "while", "after"): the places waiting with a subject before them
-    /// and no agent since go to that subject; the current subject becomes the one places that
-    /// follow fall back to.
+    /// go to the clause's own agent when it took no place after it ("…; room C is the blue
+    /// one's responsibility"), else to that subject ("…, then C"); the current subject becomes
+    /// the one places that follow fall back to.
     fn separate(&mut self, tagger: &Tagger, notes: &mut Vec<String>) {
         self.doubtful = false;
         self.closed = false;
@@ -596,8 +637,9 @@ impl Reader {
         let (fall_back, keep): (Vec<_>, Vec<_>) = std::mem::take(&mut self.waiting).into_iter().partition(|w| !w.3.is_empty());
         self.waiting = keep;
         let (agents, cursor) = (std::mem::take(&mut self.agents), self.cursor);
+        let owns_them = !agents.is_empty() && !self.placed;
         for (place, span, set, subject) in fall_back {
-            self.agents = subject;
+            self.agents = if owns_them { agents.clone() } else { subject };
             self.cursor = set;
             self.emit_for(tagger, &place, span, notes, false);
         }

@@ -183,3 +183,29 @@ fn regressions_from_the_sixth_phrasings() {
     c("affirmative, mechanic to D", "[accept] ({ST(mech,D)})");
     c("for the record: red robot to C", "[summary] ({ST(rr,C)})");
 }
+
+#[test]
+fn regressions_from_the_seventh_phrasings() {
+    let t = tagger("rescue");
+    let c = |line: &str, expected: &str| check(&t, line, expected);
+    // A possessive is its owner, and a place before an agent that takes none after it is
+    // that agent's, though another clause came before.
+    c("room C is blue medics's responsibility", "[propose] ({ST(bm,C)})");
+    c("G is a robot's responsibility", "[propose] ({ST(r,G)})");
+    c("blue medical team owns room B; in the meantime, room C and room H is red crew's responsibility", "[propose] ({ST(bm,B), ST(rm,C), ST(rm,H)})");
+    // …but a place after the last clause stays its subject's when the next agent has its own.
+    c("red robot to A, then C and the blue one to D", "[propose] ({ST(rr,A)}, {ST(br,D), ST(rr,C)})");
+    // A word not understood after an agent is a verb, not another agent.
+    c("rush BR toward D; in turn, red crew owns room B", "[propose] ({ST(br,D)}, {ST(rm,B)})");
+    c("robots owns room H", "[propose] ({ST(r,H)})");
+    // A determiner across punctuation does not make the next word a modifier.
+    c("floating this: rush blue robot toward room G. Wave 2: station robot blue at F", "[propose] ({ST(br,G)}, {ST(br,F)})");
+    c("I'm against station blue bot at room A", "[reject] ({ST(br,A)})");
+    c("tldr: before anything else, rush red toward room C; upon completion, red robot is our pick to inspecting G", "[summary] ({ST(rr,C)}, {ST(rr,G)})");
+    c("seconded: red bot @ room C, pronto", "[accept] ({ST(rr,C)})");
+    // A line mostly of words not understood is still read for what it does say.
+    c("BR is our pick to check room D. Wave 2: room H is robot blue's responsibility; upon completion, rush blue bot tooward A, any objections?", "[propose] ({ST(br,D)}, {ST(br,H)}, {ST(br,A)})");
+    let flood = tagger("flood");
+    // A short word one letter from a place is not that place: "best" is not "west".
+    check(&flood, "b1 is best placed to look over the school", "[propose] ({SC(b1,K)})");
+}
