@@ -10,16 +10,20 @@
 //! hold, summaries for walkthroughs late in the session, acceptances for some single
 //! mentions of what it does hold.
 //!
-//! The phrasings come in seven families ([`Phrasings`]): `Dev`, the constructions a tagger may
-//! be written against, and six written apart from it (other clause shapes, other ordering and
+//! The phrasings come in eight families ([`Phrasings`]): `Dev`, the constructions a tagger may
+//! be written against, and seven written apart from it (other clause shapes, other ordering and
 //! act words, places before agents, unknown verbs). `Heldout`, `Fresh`, `Blind`, `Unseen`
-//! (arrows and roster shorthand, verb-first calls to an agent, places handed to an agent) and
+//! (arrows and roster shorthand, verb-first calls to an agent, places handed to an agent),
 //! `Sixth` (places that fall to an agent, dispatches, "is to" and "ought to" orders, numbered
-//! phases, "subsequently" and "in tandem") were each scored blind before the tagger was
-//! corrected on what they showed, so the tagger has now been corrected on all five; only the
-//! latest, `Seventh` (written without reading the tagger after it was corrected on `Sixth`:
-//! agents stationed at, rushed toward or owning a place, "@" shorthand, "must", "has to" and
-//! "tell ... to" orders, volunteers, numbered waves, "in turn" and "side by side", and its own
+//! phases, "subsequently" and "in tandem") and `Seventh` (agents stationed at, rushed toward or
+//! owning a place, "@" shorthand, "must", "has to" and "tell ... to" orders, volunteers,
+//! numbered waves, "in turn" and "side by side") were each scored blind before the tagger was
+//! corrected on what they showed, so the tagger has now been corrected on all six; only the
+//! latest, `Eighth` (written without reading the tagger after it was corrected on `Seventh`:
+//! places handled by an agent in the passive, radio-style calls by name to proceed, places
+//! handed over as "yours", "'s got" with the task in brackets, dashed roster lines, "over at"
+//! and "on ... duty" shorthand, "we'll want", numbered rounds, "during which", "likewise" and
+//! "//" between simultaneous clauses, "and only then" and full stops between sets, and its own
 //! act words), is still held out.
 
 use mission::Mission;
@@ -47,9 +51,12 @@ pub enum Phrasings {
     /// A sixth family, written without reading the tagger while it was being corrected on
     /// `Unseen`; scored blind once, the tagger has since been corrected on it too.
     Sixth,
-    /// A seventh family, written without reading the tagger after it was corrected on `Sixth`:
-    /// the only one held out now.
+    /// A seventh family, written without reading the tagger after it was corrected on `Sixth`;
+    /// scored blind once, the tagger has since been corrected on it too.
     Seventh,
+    /// An eighth family, written without reading the tagger after it was corrected on
+    /// `Seventh`: the only one held out now.
+    Eighth,
 }
 
 /// One chat line and its gold tags.
@@ -201,6 +208,20 @@ fn clause(w: &Words, agent: &str, abbreviation: &str, places: &[String], ph: Phr
             4 => format!("{who} volunteers to {verb} {list}"),
             _ => format!("{who} is our pick to {verb} {list}"),
         },
+        Phrasings::Eighth => match rng.random_range(0..6) {
+            0 if one_task => format!("{list} handled by {who}"),
+            0 => format!("{list} to be {verb} by {who}"),
+            1 if one_task => format!("{who}, proceed to {list}"),
+            1 => format!("{who}, proceed and {verb} {list}"),
+            2 if one_task => format!("{list} is yours, {who}"),
+            2 => format!("{list} is yours to {verb}, {who}"),
+            3 if one_task => format!("{who}'s got {list}"),
+            3 => format!("{who}'s got {list} ({verb})"),
+            4 if one_task => format!("{who} over at {list}"),
+            4 => format!("{who} - {list} - {verb}"),
+            _ if one_task => format!("we'll want {who} in {list}"),
+            _ => format!("{who} on {verb} duty at {list}"),
+        },
     }
 }
 
@@ -244,6 +265,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
             Phrasings::Unseen => [" / ", " and also ", "; same time, ", ", with "].choose(rng).expect("joiners"),
             Phrasings::Sixth => ["; in tandem, ", ", concurrently ", " + ", " and, at the same moment, "].choose(rng).expect("joiners"),
             Phrasings::Seventh => [", as well as ", "; side by side, ", "; in sync, ", "; in the meantime, "].choose(rng).expect("joiners"),
+            Phrasings::Eighth => [", during which ", ". Likewise, ", " // ", "; together with that, "].choose(rng).expect("joiners"),
         };
         let set_text = clauses.join(joiner);
         previous_places = set.iter().map(|p| p.args()[1].clone()).collect();
@@ -253,6 +275,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     Phrasings::Unseen => ["to start, ", "first off, ", "to begin, "].choose(rng).expect("openers").to_string(),
                     Phrasings::Sixth => ["phase 1: ", "step one, ", "initially ", "to kick things off, "].choose(rng).expect("openers").to_string(),
                     Phrasings::Seventh => ["before anything else, ", "top priority: ", "opening move: ", "wave 1: "].choose(rng).expect("openers").to_string(),
+                    Phrasings::Eighth => ["for starters, ", "out of the gate, ", "leading off, ", "at the outset, "].choose(rng).expect("openers").to_string(),
                     _ => "first ".to_string(),
                 }
             } else {
@@ -267,6 +290,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                 Phrasings::Unseen => ", and to wrap up, ".into(),
                 Phrasings::Sixth => "; as the last step, ".into(),
                 Phrasings::Seventh => "; to close out, ".into(),
+                Phrasings::Eighth => "; to cap it off, ".into(),
             }
         } else {
             match ph {
@@ -288,6 +312,13 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     2 => ", that squared away, ".to_string(),
                     3 => format!(". Wave {}: ", j + 1),
                     _ => "; eventually, ".to_string(),
+                },
+                Phrasings::Eighth => match rng.random_range(0..5) {
+                    0 => ". From there, ".to_string(),
+                    1 => "; with that out of the way, ".to_string(),
+                    2 => ", and only then ".to_string(),
+                    3 => format!("; round {} - ", j + 1),
+                    _ => ". Down the line, ".to_string(),
                 },
             }
         };
@@ -344,6 +375,17 @@ fn line(w: &Words, u: &Utterance, act: Act, ph: Phrasings, rng: &mut Pcg64) -> S
             1 => format!("pitch: {body}"),
             2 => format!("tentatively, {body}"),
             3 => format!("{body}, any objections?"),
+            _ => body,
+        },
+        (Act::Reject, Phrasings::Eighth) => [format!("belay {body}"), format!("hold off on {body}"), format!("{body} is a non-starter"), format!("{body}? nix that")].choose(rng).expect("x").clone(),
+        (Act::Summary, Phrasings::Eighth) => [format!("readback: {body}"), format!("running order: {body}"), format!("as it stands, {body}"), format!("{body} - that's the lot")].choose(rng).expect("x").clone(),
+        (Act::Accept, Phrasings::Eighth) => [format!("wilco, {body}"), format!("+1, {body}"), format!("{body} - no complaints here"), format!("sold: {body}")].choose(rng).expect("x").clone(),
+        (Act::Propose, Phrasings::Eighth) => match rng.random_range(0..8) {
+            0 => format!("spitballing: {body}"),
+            1 => format!("{body} (open to alternatives)"),
+            2 => format!("straw man - {body}"),
+            3 => format!("{body} - does that track?"),
+            4 => format!("off the top of my head, {body}"),
             _ => body,
         },
         (Act::Propose, _) => {
