@@ -317,9 +317,11 @@ impl Tagger {
             .iter()
             .zip(&lowers)
             .map(|((_, w), lower)| {
-                // The owner first: "robots" is one edit from "robot's".
-                let owner = cues::possessor(w).map(|o| self.word_matches(o, &o.to_lowercase())).filter(|m| !m.is_empty());
-                owner.unwrap_or_else(|| self.word_matches(w, lower))
+                // Both, the owner first ("robots" is one edit from "robot's"; "that's" is a
+                // word of its own), and the longest phrase decides.
+                let mut found = cues::possessor(w).map(|o| self.word_matches(o, &o.to_lowercase())).unwrap_or_default();
+                found.extend(self.word_matches(w, lower));
+                found
             })
             .collect();
         let mut items: Vec<Item> = Vec::new();
@@ -434,10 +436,12 @@ impl Tagger {
                 j.and_then(|j| items.get(j)).filter(|o| o.meaning == Meaning::Unknown && touching(o)).map(|o| o.span)
             };
             if matches!(item.meaning, Meaning::Agent(_)) {
-                // The determiner in the same clause: "floating this: rush BR" is no "this rush".
+                // All three in one phrase: "floating this: rush BR" is no "this rush", and "out
+                // of the gate, blue bot" no "gate blue bot".
+                let unbroken = |w: usize| !gap_before(w).contains(|c: char| c.is_ascii_punctuation());
                 let modifies = |o: &Item| {
                     let w = o.words.0;
-                    o.words.1 == item.words.0 && w > 0 && cues::is_determiner(&lowers[w - 1]) && !gap_before(w).contains(|c: char| c.is_ascii_punctuation())
+                    o.words.1 == item.words.0 && w > 0 && cues::is_determiner(&lowers[w - 1]) && unbroken(w) && unbroken(item.words.0)
                 };
                 if let Some((from, _)) = unknown_at(idx.checked_sub(1), &modifies) {
                     let to = item.span.1;
@@ -461,6 +465,9 @@ impl Tagger {
                     reader.doubtful = false;
                     reader.closed = false;
                     if !joins {
+                        // A new subject: the last one's clause is over.
+                        reader.finish_pending(self, &mut notes);
+                        reader.clause_start = item.span.0;
                         reader.agents.clear();
                         if reader.then_after_clause && reader.sets.get(reader.cursor).is_some_and(|s| !s.is_empty()) {
                             reader.then_after_clause = false;
@@ -484,6 +491,9 @@ impl Tagger {
                     let (mine, theirs): (Vec<_>, Vec<_>) = std::mem::take(&mut reader.waiting).into_iter().partition(|w| claims_all || w.3.is_empty());
                     reader.waiting = theirs;
                     reader.closed = !mine.is_empty();
+                    if let Some(first) = mine.iter().map(|w| w.1.0).min() {
+                        reader.clause_start = reader.clause_start.min(first);
+                    }
                     // Emitted when its clause ends, so that a task word after the agent counts
                     // ("the mill for the first boat to scout").
                     reader.claimed = mine.into_iter().map(|(place, span, set, _)| (place, span, set)).collect();
@@ -509,15 +519,17 @@ impl Tagger {
                 Meaning::Task(p) => {
                     reader.verb_first = reader.agents.is_empty();
                     reader.task = Some(p.clone());
+                    reader.task_at = Some(item.span.0);
+                    reader.resolve_pending(self, p);
                     reader.emit_claimed(self, &mut notes);
                 }
                 Meaning::Cue(cue) => match cue {
                     Cue::Then => {
-                        reader.separate(self, &mut notes);
+                        reader.separate(self, &mut notes, item.span.0);
                         reader.next_set();
                     }
                     Cue::After => {
-                        reader.separate(self, &mut notes);
+                        reader.separate(self, &mut notes, item.span.0);
                         reader.earlier_set();
                     }
                     Cue::Not => reader.reject = true,
@@ -532,13 +544,13 @@ impl Tagger {
                             notes.push(format!("\"{word}\" is not resolved"));
                         }
                     }
-                    Cue::Same => reader.separate(self, &mut notes),
+                    Cue::Same => reader.separate(self, &mut notes, item.span.0),
                     Cue::And | Cue::For | Cue::First | Cue::Filler => {}
                 },
             }
         }
         reader.emit_claimed(self, &mut notes);
-        reader.separate(self, &mut notes);
+        reader.separate(self, &mut notes, line.len());
         for (place, _, _, _) in &reader.waiting {
             notes.push(format!("no agent for {place}"));
         }
@@ -585,6 +597,14 @@ fn replaces_a_letter(word: &str, of: &str) -> bool {
     a != b
 }
 
+/// An agent at a place whose task is not known yet.
+struct Pending {
+    agent: (String, (usize, usize)),
+    place: (String, (usize, usize)),
+    set: usize,
+    place_first: bool,
+}
+
 /// The state of reading one line's matches.
 #[derive(Default)]
 struct Reader {
@@ -598,7 +618,15 @@ struct Reader {
     stale: Vec<(String, (usize, usize))>,
     /// Places the current agent took from before it, not yet emitted.
     claimed: Vec<(String, (usize, usize), usize)>,
+    /// The last task word, and where it was said.
     task: Option<String>,
+    task_at: Option<usize>,
+    /// Where the current clause began (a byte of the line): a task word said since is the
+    /// clause's own.
+    clause_start: usize,
+    /// Predicates whose task the mission leaves open and their clause has not said yet: a task
+    /// word may come after the place ("b1's got the mill (scout)", "boat 2 - north - pump").
+    pending: Vec<Pending>,
     /// "after …" opened the line: the clause it introduces comes first, the next one after it.
     then_after_clause: bool,
     /// The last agent was not understood: its places are nobody else's.
@@ -630,7 +658,7 @@ impl Reader {
     /// go to the clause's own agent when it took no place after it ("…; room C is the blue
     /// one's responsibility"), else to that subject ("…, then C"); the current subject becomes
     /// the one places that follow fall back to.
-    fn separate(&mut self, tagger: &Tagger, notes: &mut Vec<String>) {
+    fn separate(&mut self, tagger: &Tagger, notes: &mut Vec<String>, next_clause: usize) {
         self.doubtful = false;
         self.closed = false;
         self.verb_first = false;
@@ -645,8 +673,50 @@ impl Reader {
         }
         self.agents = agents;
         self.cursor = cursor;
+        self.finish_pending(tagger, notes);
+        self.clause_start = next_clause;
         if !self.agents.is_empty() {
             self.stale = std::mem::take(&mut self.agents);
+        }
+    }
+
+    /// A task word: the predicates of its clause waiting for one that it fits take it.
+    fn resolve_pending(&mut self, tagger: &Tagger, task: &str) {
+        let (fit, rest): (Vec<_>, Vec<_>) = std::mem::take(&mut self.pending).into_iter().partition(|p| tagger.fits[&(p.agent.0.clone(), p.place.0.clone())].iter().any(|t| t == task));
+        self.pending = rest;
+        for p in fit {
+            self.put(task, p);
+        }
+    }
+
+    /// The clause is over: what still waits for a task takes the last one said, if it fits.
+    fn finish_pending(&mut self, tagger: &Tagger, notes: &mut Vec<String>) {
+        for p in std::mem::take(&mut self.pending) {
+            let options = &tagger.fits[&(p.agent.0.clone(), p.place.0.clone())];
+            match &self.task {
+                Some(t) if options.contains(t) => {
+                    let t = t.clone();
+                    self.put(&t, p);
+                }
+                _ => {
+                    let mut names: Vec<&str> = tagger.predicates.iter().filter(|q| options.contains(q)).map(String::as_str).collect();
+                    names.dedup();
+                    notes.push(format!("{} at {} could be {} and no task word says which", p.agent.0, p.place.0, names.join(" or ")));
+                }
+            }
+        }
+    }
+
+    fn put(&mut self, task: &str, p: Pending) {
+        let ((agent, agent_span), (place, span)) = (p.agent, p.place);
+        let predicate = Predicate::new(task, [agent.as_str(), place.as_str()]).expect("vocabulary names are notation names");
+        let whole = if p.place_first { (span.0, agent_span.1) } else { (agent_span.0.min(span.0), span.1.max(agent_span.1)) };
+        if self.sets.is_empty() {
+            self.sets.push(Vec::new());
+        }
+        let set = &mut self.sets[p.set];
+        if !set.iter().any(|(q, _)| *q == predicate) {
+            set.push((predicate, whole));
         }
     }
 
@@ -677,7 +747,8 @@ impl Reader {
         }
     }
 
-    /// Each current agent at `place`.
+    /// Each current agent at `place`, with the task its clause has said, or the only one that
+    /// fits; else it waits for the clause's task word.
     fn emit_for(&mut self, tagger: &Tagger, place: &str, span: (usize, usize), notes: &mut Vec<String>, place_first: bool) {
         let agents = self.agents.clone();
         for (agent, agent_span) in agents {
@@ -685,22 +756,19 @@ impl Reader {
                 notes.push(format!("no task of the mission takes {agent} to {place}"));
                 continue;
             };
-            let chosen = match &self.task {
-                Some(t) if options.contains(t) => Some(t.clone()),
-                _ if options.len() == 1 => Some(options[0].clone()),
-                _ => None,
-            };
-            let Some(name) = chosen else {
-                let mut names: Vec<&str> = tagger.predicates.iter().filter(|p| options.contains(p)).map(String::as_str).collect();
-                names.dedup();
-                notes.push(format!("{agent} at {place} could be {} and no task word says which", names.join(" or ")));
-                continue;
-            };
-            let predicate = Predicate::new(name, [agent.as_str(), place]).expect("vocabulary names are notation names");
-            let whole = if place_first { (span.0, agent_span.1) } else { (agent_span.0.min(span.0), span.1.max(agent_span.1)) };
-            let set = self.current();
-            if !set.iter().any(|(p, _)| *p == predicate) {
-                set.push((predicate, whole));
+            let said_here = self.task_at.is_some_and(|at| at >= self.clause_start);
+            self.current();
+            let p = Pending { agent: (agent, agent_span), place: (place.to_string(), span), set: self.cursor, place_first };
+            match &self.task {
+                _ if options.len() == 1 => {
+                    let only = options[0].clone();
+                    self.put(&only, p);
+                }
+                Some(t) if said_here && options.contains(t) => {
+                    let t = t.clone();
+                    self.put(&t, p);
+                }
+                _ => self.pending.push(p),
             }
         }
     }

@@ -209,3 +209,23 @@ fn regressions_from_the_seventh_phrasings() {
     // A short word one letter from a place is not that place: "best" is not "west".
     check(&flood, "b1 is best placed to look over the school", "[propose] ({SC(b1,K)})");
 }
+
+#[test]
+fn regressions_from_the_eighth_phrasings() {
+    let t = tagger("rescue");
+    let c = |line: &str, expected: &str| check(&t, line, expected);
+    c("room F is yours, red bot; with that out of the way, room E is yours, mechanic crew", "[propose] ({ST(rr,F)}, {ST(mech,E)})");
+    // An unknown word before an agent across a comma is no modifier of it.
+    c("out of the gate, blue bot, proceed to room D and room H", "[propose] ({ST(br,D), ST(br,H)})");
+    c("we'll want robot blue in room H, during which room B and room C is yours, the red one", "[propose] ({ST(br,H), ST(rr,B), ST(rr,C)})");
+    c("belay engineer's got room H", "[reject] ({ST(mech,H)})");
+    c("RR over at room C. From there, room G handled by red robot - that's the lot", "[summary] ({ST(rr,C)}, {ST(rr,G)})");
+    let flood = tagger("flood");
+    let c = |line: &str, expected: &str| check(&flood, line, expected);
+    // A task word after the place is its clause's, and only its clause's.
+    c("boat 1's got mill (scout); round 2 - boat 2's got old mill (pumping)", "[propose] ({SC(b1,M)}, {PU(b2,M)})");
+    c("B1 - the school and south side - scouted", "[propose] ({SC(b1,K), SC(b1,S)})");
+    c("west zone is yours to pump, boat 1", "[propose] ({PU(b1,W)})");
+    // A clause without a task word of its own takes the last one said.
+    c("b1 scouts the mill, b2 the school", "[propose] ({SC(b1,M), SC(b2,K)})");
+}
