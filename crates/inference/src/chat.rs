@@ -10,21 +10,25 @@
 //! hold, summaries for walkthroughs late in the session, acceptances for some single
 //! mentions of what it does hold.
 //!
-//! The phrasings come in eight families ([`Phrasings`]): `Dev`, the constructions a tagger may
-//! be written against, and seven written apart from it (other clause shapes, other ordering and
+//! The phrasings come in nine families ([`Phrasings`]): `Dev`, the constructions a tagger may
+//! be written against, and eight written apart from it (other clause shapes, other ordering and
 //! act words, places before agents, unknown verbs). `Heldout`, `Fresh`, `Blind`, `Unseen`
 //! (arrows and roster shorthand, verb-first calls to an agent, places handed to an agent),
 //! `Sixth` (places that fall to an agent, dispatches, "is to" and "ought to" orders, numbered
-//! phases, "subsequently" and "in tandem") and `Seventh` (agents stationed at, rushed toward or
+//! phases, "subsequently" and "in tandem"), `Seventh` (agents stationed at, rushed toward or
 //! owning a place, "@" shorthand, "must", "has to" and "tell ... to" orders, volunteers,
-//! numbered waves, "in turn" and "side by side") were each scored blind before the tagger was
-//! corrected on what they showed, so the tagger has now been corrected on all six; only the
-//! latest, `Eighth` (written without reading the tagger after it was corrected on `Seventh`:
-//! places handled by an agent in the passive, radio-style calls by name to proceed, places
-//! handed over as "yours", "'s got" with the task in brackets, dashed roster lines, "over at"
-//! and "on ... duty" shorthand, "we'll want", numbered rounds, "during which", "likewise" and
-//! "//" between simultaneous clauses, "and only then" and full stops between sets, and its own
-//! act words), is still held out.
+//! numbered waves, "in turn" and "side by side") and `Eighth` (places handled by an agent in
+//! the passive, radio-style calls by name to proceed, places handed over as "yours", "'s got"
+//! with the task in brackets, dashed roster lines, "over at" and "on ... duty" shorthand, "we'll
+//! want", numbered rounds, "during which", "likewise" and "//" between simultaneous clauses,
+//! "and only then" and full stops between sets) were each scored blind before the tagger was
+//! corrected on what they showed, so the tagger has now been corrected on all seven; only the
+//! latest, `Ninth` (written without reading the tagger after it was corrected on `Eighth`:
+//! places named first with the agent in a relative clause, "... is what X is doing" and "... is
+//! where X belongs", radio calls that end "how copy", agents "pencilled in", a non-native "we
+//! use X for", "=" shorthand, "|", "in step" and "all the while" between simultaneous clauses,
+//! "whereupon", "hard on its heels" and numbered stages between sets, and its own act words),
+//! is still held out.
 
 use mission::Mission;
 use protocol::{Act, Predicate, Utterance};
@@ -55,8 +59,11 @@ pub enum Phrasings {
     /// scored blind once, the tagger has since been corrected on it too.
     Seventh,
     /// An eighth family, written without reading the tagger after it was corrected on
-    /// `Seventh`: the only one held out now.
+    /// `Seventh`; scored blind once, the tagger has since been corrected on it too.
     Eighth,
+    /// A ninth family, written without reading the tagger after it was corrected on `Eighth`:
+    /// the only one held out now.
+    Ninth,
 }
 
 /// One chat line and its gold tags.
@@ -222,6 +229,20 @@ fn clause(w: &Words, agent: &str, abbreviation: &str, places: &[String], ph: Phr
             _ if one_task => format!("we'll want {who} in {list}"),
             _ => format!("{who} on {verb} duty at {list}"),
         },
+        Phrasings::Ninth => match rng.random_range(0..6) {
+            0 if one_task => format!("{list}, which {who} is gonna be working"),
+            0 => format!("{list}, which {who} is gonna {verb}"),
+            1 if one_task => format!("{list} is where {who} belongs"),
+            1 => format!("{verb} {list} is what {who} is doing"),
+            2 if one_task => format!("{who}, push to {list}, how copy"),
+            2 => format!("{who}, {verb} {list}, how copy"),
+            3 if one_task => format!("{who} pencilled in for {list}"),
+            3 => format!("{who} is pencilled in to {verb} {list}"),
+            4 if one_task => format!("we use {who} in {list}"),
+            4 => format!("we use {who} for {verb} {list}"),
+            _ if one_task => format!("{list} = {who}"),
+            _ => format!("{who} = {verb} {list}"),
+        },
     }
 }
 
@@ -266,6 +287,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
             Phrasings::Sixth => ["; in tandem, ", ", concurrently ", " + ", " and, at the same moment, "].choose(rng).expect("joiners"),
             Phrasings::Seventh => [", as well as ", "; side by side, ", "; in sync, ", "; in the meantime, "].choose(rng).expect("joiners"),
             Phrasings::Eighth => [", during which ", ". Likewise, ", " // ", "; together with that, "].choose(rng).expect("joiners"),
+            Phrasings::Ninth => [" | ", "; all the while, ", "; in step, ", " and, as that gets underway, "].choose(rng).expect("joiners"),
         };
         let set_text = clauses.join(joiner);
         previous_places = set.iter().map(|p| p.args()[1].clone()).collect();
@@ -276,6 +298,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     Phrasings::Sixth => ["phase 1: ", "step one, ", "initially ", "to kick things off, "].choose(rng).expect("openers").to_string(),
                     Phrasings::Seventh => ["before anything else, ", "top priority: ", "opening move: ", "wave 1: "].choose(rng).expect("openers").to_string(),
                     Phrasings::Eighth => ["for starters, ", "out of the gate, ", "leading off, ", "at the outset, "].choose(rng).expect("openers").to_string(),
+                    Phrasings::Ninth => ["from the off, ", "right off the bat, ", "to get the ball rolling, ", "straight away, "].choose(rng).expect("openers").to_string(),
                     _ => "first ".to_string(),
                 }
             } else {
@@ -291,6 +314,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                 Phrasings::Sixth => "; as the last step, ".into(),
                 Phrasings::Seventh => "; to close out, ".into(),
                 Phrasings::Eighth => "; to cap it off, ".into(),
+                Phrasings::Ninth => "; bringing up the rear, ".into(),
             }
         } else {
             match ph {
@@ -319,6 +343,13 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     2 => ", and only then ".to_string(),
                     3 => format!("; round {} - ", j + 1),
                     _ => ". Down the line, ".to_string(),
+                },
+                Phrasings::Ninth => match rng.random_range(0..5) {
+                    0 => "; in the wake of that, ".to_string(),
+                    1 => ", whereupon ".to_string(),
+                    2 => "; hard on its heels, ".to_string(),
+                    3 => format!(" >> stage {}: ", j + 1),
+                    _ => "; the moment that's sorted, ".to_string(),
                 },
             }
         };
@@ -386,6 +417,17 @@ fn line(w: &Words, u: &Utterance, act: Act, ph: Phrasings, rng: &mut Pcg64) -> S
             2 => format!("straw man - {body}"),
             3 => format!("{body} - does that track?"),
             4 => format!("off the top of my head, {body}"),
+            _ => body,
+        },
+        (Act::Reject, Phrasings::Ninth) => [format!("bin {body}"), format!("{body} - knock that on the head"), format!("{body} is a bad shout"), format!("axe {body}")].choose(rng).expect("x").clone(),
+        (Act::Summary, Phrasings::Ninth) => [format!("the upshot: {body}"), format!("taken together, {body}"), format!("{body} - that's the whole picture"), format!("sitrep: {body}")].choose(rng).expect("x").clone(),
+        (Act::Accept, Phrasings::Ninth) => [format!("lovely, {body}"), format!("10-4, {body}"), format!("{body} - go for it"), format!("spot on: {body}")].choose(rng).expect("x").clone(),
+        (Act::Propose, Phrasings::Ninth) => match rng.random_range(0..8) {
+            0 => format!("thinking out loud: {body}"),
+            1 => format!("my two cents - {body}"),
+            2 => format!("{body} - happy to be overruled"),
+            3 => format!("just a thought, but {body}"),
+            4 => format!("{body} - views?"),
             _ => body,
         },
         (Act::Propose, _) => {
