@@ -110,6 +110,17 @@ pub const ALL: &[(&str, Cue)] = &[
     ("to cap it off", Cue::Then),
     ("to cap it all off", Cue::Then),
     ("to top it off", Cue::Then),
+    // …and after the `ninth`.
+    ("in the wake of that", Cue::Then),
+    ("in the wake of this", Cue::Then),
+    ("whereupon", Cue::Then),
+    ("hard on its heels", Cue::Then),
+    ("on its heels", Cue::Then),
+    ("the moment that's sorted", Cue::Then),
+    ("the moment that's done", Cue::Then),
+    ("once that's sorted", Cue::Then),
+    ("when that's sorted", Cue::Then),
+    ("bringing up the rear", Cue::Then),
     ("after", Cue::After),
     ("once", Cue::After),
     ("as soon as", Cue::After),
@@ -148,6 +159,9 @@ pub const ALL: &[(&str, Cue)] = &[
     ("during that", Cue::Same),
     ("together with that", Cue::Same),
     ("along with that", Cue::Same),
+    ("all the while", Cue::Same),
+    ("as that gets underway", Cue::Same),
+    ("as that gets going", Cue::Same),
     ("and", Cue::And),
     ("for", Cue::For),
     ("ok so", Cue::Filler),
@@ -183,6 +197,11 @@ pub const ALL: &[(&str, Cue)] = &[
     ("out of the gate", Cue::First),
     ("at the outset", Cue::First),
     ("at the start", Cue::First),
+    ("from the off", Cue::First),
+    ("right off the bat", Cue::First),
+    ("off the bat", Cue::First),
+    ("to get the ball rolling", Cue::First),
+    ("straight away", Cue::First),
     // A place handed to the agent that follows ("room C goes to the red robot"), like "for".
     ("goes to", Cue::For),
     ("go to", Cue::For),
@@ -233,6 +252,10 @@ pub const ALL: &[(&str, Cue)] = &[
     ("hold off", Cue::Not),
     ("non starter", Cue::Not),
     ("nonstarter", Cue::Not),
+    ("bin", Cue::Not),
+    ("knock that on the head", Cue::Not),
+    ("bad shout", Cue::Not),
+    ("axe", Cue::Not),
     ("yes", Cue::Accept),
     ("yeah", Cue::Accept),
     ("yep", Cue::Accept),
@@ -249,6 +272,10 @@ pub const ALL: &[(&str, Cue)] = &[
     ("deal", Cue::Accept),
     ("works for me", Cue::Accept),
     ("copy", Cue::Accept),
+    ("copy that", Cue::Accept),
+    // Radio's question, not its answer.
+    ("how copy", Cue::Filler),
+    ("do you copy", Cue::Filler),
     ("roger", Cue::Accept),
     ("aye", Cue::Accept),
     ("affirmative", Cue::Accept),
@@ -274,6 +301,10 @@ pub const ALL: &[(&str, Cue)] = &[
     ("love it", Cue::Accept),
     ("sold", Cue::Accept),
     ("no complaints", Cue::Accept),
+    ("lovely", Cue::Accept),
+    ("go for it", Cue::Accept),
+    ("spot on", Cue::Accept),
+    ("10 4", Cue::Accept),
     ("so the plan is", Cue::Summary),
     ("the plan is", Cue::Summary),
     ("final plan", Cue::Summary),
@@ -320,6 +351,9 @@ pub const ALL: &[(&str, Cue)] = &[
     ("as it stands", Cue::Summary),
     ("as things stand", Cue::Summary),
     ("that's the lot", Cue::Summary),
+    ("taken together", Cue::Summary),
+    ("the whole picture", Cue::Summary),
+    ("sitrep", Cue::Summary),
 ];
 
 /// Words that carry nothing for a plan: articles, prepositions, auxiliaries, hedges, chat
@@ -342,7 +376,8 @@ const FILLERS: &[&str] = &[
     "phase", "phases", "stage", "stages", "round", "part", "asap", "quickly", "immediately", "promptly",
     "wave", "waves", "pronto", "any", "objections", "objection", "thoughts", "tentatively", "pitch", "floating",
     "suggestion", "proposal", "option", "priority", "spitballing", "straw", "man", "alternatives", "open", "track",
-    "proceed", "yours", "got", "duty",
+    "proceed", "yours", "got", "duty", "thinking", "loud", "cents", "overruled", "thought", "views", "gonna", "where",
+    "belongs", "doing", "pencilled", "penciled",
 ];
 
 /// Whether a connective (`cue`, whose first word is `first`) followed by the word `next` is
@@ -354,6 +389,13 @@ pub fn said_of_what_came(cue: Cue, first: &str, next: &str) -> bool {
 
 /// Words that, with a number after them, mark a step of a list ("step 2", "phase one").
 pub const STEP_MARKERS: &[&str] = &["step", "phase", "stage", "round", "part", "wave", "leg"];
+
+/// A step marker, or one misspelt by a letter ("stae 2", "pahse 3") when it is long enough not
+/// to be another word.
+pub fn is_step_marker(lower: &str) -> bool {
+    STEP_MARKERS.contains(&lower)
+        || (lower.chars().count() >= 4 && STEP_MARKERS.iter().any(|m| m.chars().count() >= 5 && may_be_misspelt(lower, m) && strsim::osa_distance(lower, m) <= 1))
+}
 
 /// A number word or numeral: which step of a list it names ("one", "2", "first" → 1).
 pub fn step_number(lower: &str) -> Option<u32> {

@@ -332,15 +332,15 @@ impl Tagger {
         while i < tokens.len() {
             let (start, word) = tokens[i];
             // Sentence punctuation between two words ends a clause, as "while" does (and a
-            // slash: "the red robot to B / the blue one to G").
+            // slash or a bar: "the red robot to B / the blue one to G").
             let gap = gap_before(i);
-            if gap.contains(['?', ';', '.', '!', ':', '/']) && !items.is_empty() {
+            if gap.contains(['?', ';', '.', '!', ':', '/', '|']) && !items.is_empty() {
                 items.push(Item { meaning: Meaning::Cue(Cue::Same), span: (start, start), words: (i, i) });
             }
             // A list's step marker: "step 2", "phase one", or a numeral with ")" after it
             // ("2) the medics to B"), or "." or ":" opening a clause.
             let numbered = |j: usize| cues::step_number(&lowers[j]);
-            let marker = if cues::STEP_MARKERS.contains(&lowers[i].as_str()) && i + 1 < tokens.len() {
+            let marker = if cues::is_step_marker(&lowers[i]) && i + 1 < tokens.len() {
                 numbered(i + 1).map(|n| (n, 2))
             } else if word.chars().all(|c| c.is_ascii_digit()) && i + 1 < tokens.len() {
                 let after = &line[start + word.len()..tokens[i + 1].0];
@@ -366,8 +366,10 @@ impl Tagger {
                         continue;
                     }
                     let mut exact = exact_first;
+                    // A phrase's words stand together: "A = robot red" holds no "a robot".
                     let fits = (1..k).all(|j| {
-                        candidates[i + j].iter().find(|&&(w, _)| w == p.words[j]).map(|&(_, e)| exact &= e).is_some()
+                        gap_before(i + j).chars().all(|c| c.is_whitespace() || c == '-')
+                            && candidates[i + j].iter().find(|&&(w, _)| w == p.words[j]).map(|&(_, e)| exact &= e).is_some()
                     });
                     if fits {
                         found = Some((pi, k, exact));
@@ -469,6 +471,13 @@ impl Tagger {
                         reader.finish_pending(self, &mut notes);
                         reader.clause_start = item.span.0;
                         reader.agents.clear();
+                        // An agent does one thing at a time: the same agent again in the set,
+                        // with no word saying it is the same time ("and", "meanwhile"), is the
+                        // next step ("red robot to B; red robot to C"), whatever unknown words
+                        // joined the two.
+                        if !reader.said_same && reader.sets.get(reader.cursor).is_some_and(|s| s.iter().any(|(p, _)| p.args()[0] == *a)) {
+                            reader.next_set();
+                        }
                         if reader.then_after_clause && reader.sets.get(reader.cursor).is_some_and(|s| !s.is_empty()) {
                             reader.then_after_clause = false;
                             reader.next_set();
@@ -491,6 +500,7 @@ impl Tagger {
                     let (mine, theirs): (Vec<_>, Vec<_>) = std::mem::take(&mut reader.waiting).into_iter().partition(|w| claims_all || w.3.is_empty());
                     reader.waiting = theirs;
                     reader.closed = !mine.is_empty();
+                    reader.said_same = false;
                     if let Some(first) = mine.iter().map(|w| w.1.0).min() {
                         reader.clause_start = reader.clause_start.min(first);
                     }
@@ -544,8 +554,13 @@ impl Tagger {
                             notes.push(format!("\"{word}\" is not resolved"));
                         }
                     }
-                    Cue::Same => reader.separate(self, &mut notes, item.span.0),
-                    Cue::And | Cue::For | Cue::First | Cue::Filler => {}
+                    Cue::Same => {
+                        reader.separate(self, &mut notes, item.span.0);
+                        // A word said it, not punctuation alone (an empty span).
+                        reader.said_same |= item.span.0 < item.span.1;
+                    }
+                    Cue::And => reader.said_same = true,
+                    Cue::For | Cue::First | Cue::Filler => {}
                 },
             }
         }
@@ -637,6 +652,9 @@ struct Reader {
     verb_first: bool,
     /// The current agent has a place said after it.
     placed: bool,
+    /// A word since the last subject said that what follows is at the same time ("and",
+    /// "meanwhile"), not punctuation alone.
+    said_same: bool,
     reject: bool,
     instead: bool,
     accept: bool,

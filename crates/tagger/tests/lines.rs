@@ -229,3 +229,20 @@ fn regressions_from_the_eighth_phrasings() {
     // A clause without a task word of its own takes the last one said.
     c("b1 scouts the mill, b2 the school", "[propose] ({SC(b1,M), SC(b2,K)})");
 }
+
+#[test]
+fn regressions_from_the_ninth_phrasings() {
+    let t = tagger("rescue");
+    let c = |line: &str, expected: &str| check(&t, line, expected);
+    c("red bot, push to room F, how copy", "[propose] ({ST(rr,F)})");
+    c("room C = blue bot, whereupon room E is where mechanic crew belongs", "[propose] ({ST(br,C)}, {ST(mech,E)})");
+    // A phrase does not reach across punctuation: "A = robot red" is room A and the red robot.
+    c("A = robot red | room B is where blue belongs", "[propose] ({ST(rr,A), ST(br,B)})");
+    c("we use mechanic in room G >> sage 2: room E = mechanic", "[propose] ({ST(mech,G)}, {ST(mech,E)})");
+    // One agent twice in a set, with nothing said to make it the same time, is two steps.
+    c("red robot to B; red robot to C", "[propose] ({ST(rr,B)}, {ST(rr,C)})");
+    c("red robot to B, meanwhile red robot to C", "[propose] ({ST(rr,B), ST(rr,C)})");
+    c("red robot to B and C", "[propose] ({ST(rr,B), ST(rr,C)})");
+    c("bin the red robot to B", "[reject] ({ST(rr,B)})");
+    c("sitrep: red robot to C, blue robot to D", "[summary] ({ST(rr,C), ST(br,D)})");
+}
