@@ -10,8 +10,8 @@
 //! hold, summaries for walkthroughs late in the session, acceptances for some single
 //! mentions of what it does hold.
 //!
-//! The phrasings come in nine families ([`Phrasings`]): `Dev`, the constructions a tagger may
-//! be written against, and eight written apart from it (other clause shapes, other ordering and
+//! The phrasings come in ten families ([`Phrasings`]): `Dev`, the constructions a tagger may
+//! be written against, and nine written apart from it (other clause shapes, other ordering and
 //! act words, places before agents, unknown verbs). `Heldout`, `Fresh`, `Blind`, `Unseen`
 //! (arrows and roster shorthand, verb-first calls to an agent, places handed to an agent),
 //! `Sixth` (places that fall to an agent, dispatches, "is to" and "ought to" orders, numbered
@@ -21,14 +21,17 @@
 //! the passive, radio-style calls by name to proceed, places handed over as "yours", "'s got"
 //! with the task in brackets, dashed roster lines, "over at" and "on ... duty" shorthand, "we'll
 //! want", numbered rounds, "during which", "likewise" and "//" between simultaneous clauses,
-//! "and only then" and full stops between sets) were each scored blind before the tagger was
-//! corrected on what they showed, so the tagger has now been corrected on all seven; only the
-//! latest, `Ninth` (written without reading the tagger after it was corrected on `Eighth`:
-//! places named first with the agent in a relative clause, "... is what X is doing" and "... is
-//! where X belongs", radio calls that end "how copy", agents "pencilled in", a non-native "we
-//! use X for", "=" shorthand, "|", "in step" and "all the while" between simultaneous clauses,
-//! "whereupon", "hard on its heels" and numbered stages between sets, and its own act words),
-//! is still held out.
+//! "and only then" and full stops between sets) and `Ninth` (places named first with the agent
+//! in a relative clause, "... is what X is doing" and "... is where X belongs", radio calls that
+//! end "how copy", agents "pencilled in", a non-native "we use X for", "=" shorthand, "|", "in
+//! step" and "all the while" between simultaneous clauses, "whereupon", "hard on its heels" and
+//! numbered stages between sets) were each scored blind before the tagger was corrected on what
+//! they showed, so the tagger has now been corrected on all eight; only the latest, `Tenth`
+//! (written without reading the tagger after it was corrected on `Ninth`: questions whether an
+//! agent is free, "make sure" orders, places "left to" an agent, agents "needed" at a place or
+//! who "ideally would" go, "can you" calls to an agent, "as" and "on top of that" between
+//! simultaneous clauses, "by the time they are through", "after they finish", "further on" and
+//! numbered shifts between sets, and its own act words), is still held out.
 
 use mission::Mission;
 use protocol::{Act, Predicate, Utterance};
@@ -61,9 +64,12 @@ pub enum Phrasings {
     /// An eighth family, written without reading the tagger after it was corrected on
     /// `Seventh`; scored blind once, the tagger has since been corrected on it too.
     Eighth,
-    /// A ninth family, written without reading the tagger after it was corrected on `Eighth`:
-    /// the only one held out now.
+    /// A ninth family, written without reading the tagger after it was corrected on `Eighth`;
+    /// scored blind once, the tagger has since been corrected on it too.
     Ninth,
+    /// A tenth family, written without reading the tagger after it was corrected on `Ninth`:
+    /// the only one held out now.
+    Tenth,
 }
 
 /// One chat line and its gold tags.
@@ -243,6 +249,20 @@ fn clause(w: &Words, agent: &str, abbreviation: &str, places: &[String], ph: Phr
             _ if one_task => format!("{list} = {who}"),
             _ => format!("{who} = {verb} {list}"),
         },
+        Phrasings::Tenth => match rng.random_range(0..6) {
+            0 if one_task => format!("is {who} free for {list}?"),
+            0 => format!("is {who} free to {verb} {list}?"),
+            1 if one_task => format!("make sure {who} gets to {list}"),
+            1 => format!("make sure {who} {verb} {list}"),
+            2 if one_task => format!("{list} is left to {who}"),
+            2 => format!("{list} is left for {who} to {verb}"),
+            3 if one_task => format!("ideally {who} would be in {list}"),
+            3 => format!("ideally {who} would {verb} {list}"),
+            4 if one_task => format!("{who} is needed at {list}"),
+            4 => format!("{who} is needed to {verb} {list}"),
+            _ if one_task => format!("{who}, can you make your way to {list}?"),
+            _ => format!("{who}, can you {verb} {list}?"),
+        },
     }
 }
 
@@ -288,6 +308,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
             Phrasings::Seventh => [", as well as ", "; side by side, ", "; in sync, ", "; in the meantime, "].choose(rng).expect("joiners"),
             Phrasings::Eighth => [", during which ", ". Likewise, ", " // ", "; together with that, "].choose(rng).expect("joiners"),
             Phrasings::Ninth => [" | ", "; all the while, ", "; in step, ", " and, as that gets underway, "].choose(rng).expect("joiners"),
+            Phrasings::Tenth => [" as ", "; in the same window, ", "; on top of that, ", " and, both at once, "].choose(rng).expect("joiners"),
         };
         let set_text = clauses.join(joiner);
         previous_places = set.iter().map(|p| p.args()[1].clone()).collect();
@@ -299,6 +320,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     Phrasings::Seventh => ["before anything else, ", "top priority: ", "opening move: ", "wave 1: "].choose(rng).expect("openers").to_string(),
                     Phrasings::Eighth => ["for starters, ", "out of the gate, ", "leading off, ", "at the outset, "].choose(rng).expect("openers").to_string(),
                     Phrasings::Ninth => ["from the off, ", "right off the bat, ", "to get the ball rolling, ", "straight away, "].choose(rng).expect("openers").to_string(),
+                    Phrasings::Tenth => ["up front, ", "early on, ", "right away, ", "at the very start, "].choose(rng).expect("openers").to_string(),
                     _ => "first ".to_string(),
                 }
             } else {
@@ -315,6 +337,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                 Phrasings::Seventh => "; to close out, ".into(),
                 Phrasings::Eighth => "; to cap it off, ".into(),
                 Phrasings::Ninth => "; bringing up the rear, ".into(),
+                Phrasings::Tenth => "; once everything else is over, ".into(),
             }
         } else {
             match ph {
@@ -350,6 +373,13 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     2 => "; hard on its heels, ".to_string(),
                     3 => format!(" >> stage {}: ", j + 1),
                     _ => "; the moment that's sorted, ".to_string(),
+                },
+                Phrasings::Tenth => match rng.random_range(0..5) {
+                    0 => "; by the time they are through, ".to_string(),
+                    1 => "; after they finish, ".to_string(),
+                    2 => ". When that part is over, ".to_string(),
+                    3 => format!(", shift #{}: ", j + 1),
+                    _ => "; further on, ".to_string(),
                 },
             }
         };
@@ -428,6 +458,17 @@ fn line(w: &Words, u: &Utterance, act: Act, ph: Phrasings, rng: &mut Pcg64) -> S
             2 => format!("{body} - happy to be overruled"),
             3 => format!("just a thought, but {body}"),
             4 => format!("{body} - views?"),
+            _ => body,
+        },
+        (Act::Reject, Phrasings::Tenth) => [format!("skip {body}"), format!("{body} - too risky"), format!("I disagree with {body}"), format!("{body} is a mistake")].choose(rng).expect("x").clone(),
+        (Act::Summary, Phrasings::Tenth) => [format!("overview: {body}"), format!("going over everything again: {body}"), format!("{body} - that is everything"), format!("the agreed version: {body}")].choose(rng).expect("x").clone(),
+        (Act::Accept, Phrasings::Tenth) => [format!("fair enough, {body}"), format!("I like {body}"), format!("{body}, definitely"), format!("deal, {body}")].choose(rng).expect("x").clone(),
+        (Act::Propose, Phrasings::Tenth) => match rng.random_range(0..8) {
+            0 => format!("option: {body}"),
+            1 => format!("I reckon {body}"),
+            2 => format!("{body} - would that do?"),
+            3 => format!("my vote: {body}"),
+            4 => format!("personally, {body}"),
             _ => body,
         },
         (Act::Propose, _) => {
