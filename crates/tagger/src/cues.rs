@@ -411,12 +411,12 @@ const PRONOUNS: &[&str] = &["it", "there", "that", "this", "them", "those", "the
 
 /// The fillers as a set, and those of four letters or more by length (for misspellings).
 struct FillerIndex {
-    all: std::collections::HashSet<&'static str>,
-    by_len: std::collections::HashMap<usize, Vec<&'static str>>,
+    all: rustc_hash::FxHashSet<&'static str>,
+    by_len: rustc_hash::FxHashMap<usize, Vec<&'static str>>,
 }
 
 static FILLER_INDEX: std::sync::LazyLock<FillerIndex> = std::sync::LazyLock::new(|| {
-    let mut by_len: std::collections::HashMap<usize, Vec<&'static str>> = std::collections::HashMap::new();
+    let mut by_len: rustc_hash::FxHashMap<usize, Vec<&'static str>> = rustc_hash::FxHashMap::default();
     for f in FILLERS.iter().filter(|f| f.chars().count() >= 4) {
         by_len.entry(f.chars().count()).or_default().push(f);
     }

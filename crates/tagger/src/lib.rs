@@ -29,7 +29,7 @@
 //! nothing unknown is ever guessed into a predicate. Pronouns ("it", "there", "that room")
 //! are not resolved: what they stand for is left out, and said so.
 
-use std::collections::HashMap;
+use rustc_hash::{FxHashMap as HashMap, FxHashSet};
 
 use mission::Mission;
 use protocol::{Act, Predicate, Utterance};
@@ -105,15 +105,19 @@ pub enum TaggerError {
     Arity { mission: String, predicate: String, arity: usize },
 }
 
+/// An object, wildcard or predicate name of the mission, shared between the vocabulary and
+/// every line read (cloned per match, so not a `String`).
+type Name = std::sync::Arc<str>;
+
 /// What a vocabulary phrase means.
 #[derive(Debug, Clone, PartialEq)]
 enum Meaning {
     /// An object alias or a wildcard that can be a predicate's first argument (an agent)…
-    Agent(String),
+    Agent(Name),
     /// …or only its second (a place).
-    Place(String),
+    Place(Name),
     /// A predicate abbreviation (a task word).
-    Task(String),
+    Task(Name),
     Cue(Cue),
     /// A word not understood.
     Unknown,
@@ -139,7 +143,10 @@ struct Word {
 #[derive(Debug, Clone)]
 pub struct Tagger {
     words: Vec<Word>,
+    /// Words by their lowercase form, and those written in capitals in the vocabulary ("A",
+    /// "RR") by that form.
     by_lower: HashMap<String, usize>,
+    by_caps: HashMap<String, usize>,
     /// Phrases, longest (in words) first.
     phrases: Vec<Phrase>,
     /// Phrases by their first word.
@@ -150,7 +157,7 @@ pub struct Tagger {
     fuzzy_by_len: HashMap<usize, Vec<usize>>,
     /// The predicate abbreviations an `(agent, place)` pair resolves under, for the pairs that
     /// resolve under any.
-    fits: HashMap<(String, String), Vec<String>>,
+    fits: HashMap<Name, HashMap<Name, Vec<Name>>>,
     /// The predicate abbreviations, in the mission's order.
     predicates: Vec<String>,
 }
@@ -175,30 +182,31 @@ impl Tagger {
         // Which names can be an agent (first argument) and which a place (second), by what the
         // mission resolves.
         let names: Vec<&str> = vocabulary.objects.iter().chain(&vocabulary.wildcards).map(|(n, _)| n.as_str()).collect();
-        let mut fits: HashMap<(String, String), Vec<String>> = HashMap::new();
+        let mut fits: HashMap<Name, HashMap<Name, Vec<Name>>> = HashMap::default();
         for p in &predicates {
             for &a in &names {
                 for &x in &names {
                     let Ok(pred) = Predicate::new(p.clone(), [a, x]) else { continue };
                     if mission.resolve(&pred).is_ok() {
-                        fits.entry((a.to_string(), x.to_string())).or_default().push(p.clone());
+                        fits.entry(a.into()).or_default().entry(x.into()).or_default().push(p.as_str().into());
                     }
                 }
             }
         }
-        let agents: std::collections::HashSet<&str> = fits.keys().map(|(a, _)| a.as_str()).collect();
+        let agents: FxHashSet<&str> = fits.keys().map(|a| &**a).collect();
         let mut t = Tagger {
             words: Vec::new(),
-            by_lower: HashMap::new(),
+            by_lower: HashMap::default(),
+            by_caps: HashMap::default(),
             phrases: Vec::new(),
-            starting: HashMap::new(),
-            joined: HashMap::new(),
-            fuzzy_by_len: HashMap::new(),
-            fits: HashMap::new(),
+            starting: HashMap::default(),
+            joined: HashMap::default(),
+            fuzzy_by_len: HashMap::default(),
+            fits: HashMap::default(),
             predicates,
         };
         for (name, phrases) in vocabulary.objects.iter().chain(&vocabulary.wildcards) {
-            let meaning = if agents.contains(name.as_str()) { Meaning::Agent(name.clone()) } else { Meaning::Place(name.clone()) };
+            let meaning = if agents.contains(name.as_str()) { Meaning::Agent(name.as_str().into()) } else { Meaning::Place(name.as_str().into()) };
             t.add(name, meaning.clone(), VOCABULARY_FUZZY_LEN);
             for ph in phrases {
                 t.add(ph, meaning.clone(), VOCABULARY_FUZZY_LEN);
@@ -206,7 +214,7 @@ impl Tagger {
         }
         for (name, phrases) in &vocabulary.predicates {
             for ph in phrases {
-                t.add(ph, Meaning::Task(name.clone()), VOCABULARY_FUZZY_LEN);
+                t.add(ph, Meaning::Task(name.as_str().into()), VOCABULARY_FUZZY_LEN);
             }
         }
         for (text, cue) in cues::ALL {
@@ -230,6 +238,12 @@ impl Tagger {
         Ok(t)
     }
 
+    /// The predicate abbreviations `agent` at `place` resolves under (none: no task of the
+    /// mission takes it there).
+    fn options(&self, agent: &str, place: &str) -> &[Name] {
+        self.fits.get(agent).and_then(|m| m.get(place)).map(Vec::as_slice).unwrap_or(&[])
+    }
+
     fn text_of(&self, p: &Phrase) -> String {
         p.words.iter().map(|&w| self.words[w].lower.as_str()).collect::<Vec<_>>().join(" ")
     }
@@ -242,18 +256,21 @@ impl Tagger {
                 let caps = (w.chars().any(char::is_alphabetic) && w.chars().all(|c| !c.is_lowercase()) && w.chars().count() <= 3)
                     .then(|| w.to_string());
                 let lower = w.to_lowercase();
-                let key = match &caps {
-                    Some(c) => format!("\u{1}{c}"),
-                    None => lower.clone(),
-                };
                 let long_enough = lower.chars().count() >= fuzzy_len;
-                if let Some(&id) = self.by_lower.get(&key) {
+                let known = match &caps {
+                    Some(c) => self.by_caps.get(c),
+                    None => self.by_lower.get(&lower),
+                };
+                if let Some(&id) = known {
                     self.words[id].fuzzy &= long_enough;
                     return id;
                 }
                 let id = self.words.len();
+                match &caps {
+                    Some(c) => self.by_caps.insert(c.clone(), id),
+                    None => self.by_lower.insert(lower.clone(), id),
+                };
                 self.words.push(Word { lower, caps, fuzzy: long_enough });
-                self.by_lower.insert(key, id);
                 id
             })
             .collect();
@@ -264,12 +281,10 @@ impl Tagger {
     }
 
     /// The vocabulary words a line's word (`lower`: lowercased) can be, each with whether it
-    /// matched exactly (else it is one or two edits away).
-    fn word_matches(&self, word: &str, lower: &str) -> Vec<(usize, bool)> {
-        let mut out = Vec::new();
-        if word.chars().count() <= 3
-            && let Some(&id) = self.by_lower.get(&format!("\u{1}{word}"))
-        {
+    /// matched exactly (else it is one or two edits away), added to `out`.
+    fn word_matches(&self, word: &str, lower: &str, out: &mut Vec<(usize, bool)>) {
+        let before = out.len();
+        if let Some(&id) = self.by_caps.get(word) {
             out.push((id, true));
         }
         if let Some(&id) = self.by_lower.get(lower)
@@ -277,8 +292,8 @@ impl Tagger {
         {
             out.push((id, true));
         }
-        if !out.is_empty() || cues::is_filler(lower) || lower.chars().count() < 3 {
-            return out;
+        if out.len() > before || cues::is_filler(lower) || lower.chars().count() < 3 {
+            return;
         }
         let n = lower.chars().count();
         for m in n.saturating_sub(2)..=n + 2 {
@@ -293,7 +308,6 @@ impl Tagger {
                 }
             }
         }
-        out
     }
 
     /// Tags one chat line.
@@ -313,17 +327,19 @@ impl Tagger {
         // 1. Words to phrases.
         let lowers: Vec<String> = tokens.iter().map(|(_, w)| w.to_lowercase()).collect();
         // A possessive is its owner ("the blue one's", "medics's"): English, not the mission's.
-        let candidates: Vec<Vec<(usize, bool)>> = tokens
-            .iter()
-            .zip(&lowers)
-            .map(|((_, w), lower)| {
-                // Both, the owner first ("robots" is one edit from "robot's"; "that's" is a
-                // word of its own), and the longest phrase decides.
-                let mut found = cues::possessor(w).map(|o| self.word_matches(o, &o.to_lowercase())).unwrap_or_default();
-                found.extend(self.word_matches(w, lower));
-                found
-            })
-            .collect();
+        // Both, the owner first ("robots" is one edit from "robot's"; "that's" is a word of its
+        // own), and the longest phrase decides. One buffer for every word's candidates.
+        let mut all_candidates: Vec<(usize, bool)> = Vec::with_capacity(tokens.len() * 2);
+        let mut ranges: Vec<std::ops::Range<usize>> = Vec::with_capacity(tokens.len());
+        for ((_, w), lower) in tokens.iter().zip(&lowers) {
+            let start = all_candidates.len();
+            if let Some(owner) = cues::possessor(w) {
+                self.word_matches(owner, &owner.to_lowercase(), &mut all_candidates);
+            }
+            self.word_matches(w, lower, &mut all_candidates);
+            ranges.push(start..all_candidates.len());
+        }
+        let candidates = |i: usize| &all_candidates[ranges[i].clone()];
         let mut items: Vec<Item> = Vec::new();
         let mut unknown: Vec<String> = Vec::new();
         let mut notes: Vec<String> = Vec::new();
@@ -340,7 +356,7 @@ impl Tagger {
             // A list's step marker: "step 2", "phase one", or a numeral with ")" after it
             // ("2) the medics to B"), or "." or ":" opening a clause.
             let numbered = |j: usize| cues::step_number(&lowers[j]);
-            let marker = if cues::is_step_marker(&lowers[i]) && i + 1 < tokens.len() {
+            let marker = if i + 1 < tokens.len() && numbered(i + 1).is_some() && cues::is_step_marker(&lowers[i]) {
                 numbered(i + 1).map(|n| (n, 2))
             } else if word.chars().all(|c| c.is_ascii_digit()) && i + 1 < tokens.len() {
                 let after = &line[start + word.len()..tokens[i + 1].0];
@@ -358,7 +374,7 @@ impl Tagger {
                 continue;
             }
             let mut found: Option<(usize, usize, bool)> = None; // (phrase, words, exact)
-            for &(first, exact_first) in &candidates[i] {
+            for &(first, exact_first) in candidates(i) {
                 for &pi in self.starting.get(&first).map(Vec::as_slice).unwrap_or(&[]) {
                     let p = &self.phrases[pi];
                     let k = p.words.len();
@@ -369,7 +385,7 @@ impl Tagger {
                     // A phrase's words stand together: "A = robot red" holds no "a robot".
                     let fits = (1..k).all(|j| {
                         gap_before(i + j).chars().all(|c| c.is_whitespace() || c == '-')
-                            && candidates[i + j].iter().find(|&&(w, _)| w == p.words[j]).map(|&(_, e)| exact &= e).is_some()
+                            && candidates(i + j).iter().find(|&&(w, _)| w == p.words[j]).map(|&(_, e)| exact &= e).is_some()
                     });
                     if fits {
                         found = Some((pi, k, exact));
@@ -475,7 +491,7 @@ impl Tagger {
                         // with no word saying it is the same time ("and", "meanwhile"), is the
                         // next step ("red robot to B; red robot to C"), whatever unknown words
                         // joined the two.
-                        if !reader.said_same && reader.sets.get(reader.cursor).is_some_and(|s| s.iter().any(|(p, _)| p.args()[0] == *a)) {
+                        if !reader.said_same && reader.sets.get(reader.cursor).is_some_and(|s| s.iter().any(|(p, _)| *p.args()[0] == **a)) {
                             reader.next_set();
                         }
                         if reader.then_after_clause && reader.sets.get(reader.cursor).is_some_and(|s| !s.is_empty()) {
@@ -614,8 +630,8 @@ fn replaces_a_letter(word: &str, of: &str) -> bool {
 
 /// An agent at a place whose task is not known yet.
 struct Pending {
-    agent: (String, (usize, usize)),
-    place: (String, (usize, usize)),
+    agent: (Name, (usize, usize)),
+    place: (Name, (usize, usize)),
     set: usize,
     place_first: bool,
 }
@@ -625,16 +641,16 @@ struct Pending {
 struct Reader {
     sets: Vec<Vec<(Predicate, (usize, usize))>>,
     cursor: usize,
-    agents: Vec<(String, (usize, usize))>,
+    agents: Vec<(Name, (usize, usize))>,
     /// Places said before their agent, with the set each belongs to and the subject of the
     /// clause before them, whose they are if no agent of their own follows ("…, then C").
-    waiting: Vec<(String, (usize, usize), usize, Vec<(String, (usize, usize))>)>,
+    waiting: Vec<(Name, (usize, usize), usize, Vec<(Name, (usize, usize))>)>,
     /// The subject of the last clause, after a separator ended it.
-    stale: Vec<(String, (usize, usize))>,
+    stale: Vec<(Name, (usize, usize))>,
     /// Places the current agent took from before it, not yet emitted.
-    claimed: Vec<(String, (usize, usize), usize)>,
+    claimed: Vec<(Name, (usize, usize), usize)>,
     /// The last task word, and where it was said.
-    task: Option<String>,
+    task: Option<Name>,
     task_at: Option<usize>,
     /// Where the current clause began (a byte of the line): a task word said since is the
     /// clause's own.
@@ -700,7 +716,7 @@ impl Reader {
 
     /// A task word: the predicates of its clause waiting for one that it fits take it.
     fn resolve_pending(&mut self, tagger: &Tagger, task: &str) {
-        let (fit, rest): (Vec<_>, Vec<_>) = std::mem::take(&mut self.pending).into_iter().partition(|p| tagger.fits[&(p.agent.0.clone(), p.place.0.clone())].iter().any(|t| t == task));
+        let (fit, rest): (Vec<_>, Vec<_>) = std::mem::take(&mut self.pending).into_iter().partition(|p| tagger.options(&p.agent.0, &p.place.0).iter().any(|t| **t == *task));
         self.pending = rest;
         for p in fit {
             self.put(task, p);
@@ -710,14 +726,14 @@ impl Reader {
     /// The clause is over: what still waits for a task takes the last one said, if it fits.
     fn finish_pending(&mut self, tagger: &Tagger, notes: &mut Vec<String>) {
         for p in std::mem::take(&mut self.pending) {
-            let options = &tagger.fits[&(p.agent.0.clone(), p.place.0.clone())];
+            let options = tagger.options(&p.agent.0, &p.place.0);
             match &self.task {
                 Some(t) if options.contains(t) => {
                     let t = t.clone();
                     self.put(&t, p);
                 }
                 _ => {
-                    let mut names: Vec<&str> = tagger.predicates.iter().filter(|q| options.contains(q)).map(String::as_str).collect();
+                    let mut names: Vec<&str> = tagger.predicates.iter().filter(|q| options.iter().any(|o| **o == ***q)).map(String::as_str).collect();
                     names.dedup();
                     notes.push(format!("{} at {} could be {} and no task word says which", p.agent.0, p.place.0, names.join(" or ")));
                 }
@@ -727,7 +743,7 @@ impl Reader {
 
     fn put(&mut self, task: &str, p: Pending) {
         let ((agent, agent_span), (place, span)) = (p.agent, p.place);
-        let predicate = Predicate::new(task, [agent.as_str(), place.as_str()]).expect("vocabulary names are notation names");
+        let predicate = Predicate::new(task, [&*agent, &*place]).expect("vocabulary names are notation names");
         let whole = if p.place_first { (span.0, agent_span.1) } else { (agent_span.0.min(span.0), span.1.max(agent_span.1)) };
         if self.sets.is_empty() {
             self.sets.push(Vec::new());
@@ -767,16 +783,17 @@ impl Reader {
 
     /// Each current agent at `place`, with the task its clause has said, or the only one that
     /// fits; else it waits for the clause's task word.
-    fn emit_for(&mut self, tagger: &Tagger, place: &str, span: (usize, usize), notes: &mut Vec<String>, place_first: bool) {
+    fn emit_for(&mut self, tagger: &Tagger, place: &Name, span: (usize, usize), notes: &mut Vec<String>, place_first: bool) {
         let agents = self.agents.clone();
         for (agent, agent_span) in agents {
-            let Some(options) = tagger.fits.get(&(agent.clone(), place.to_string())) else {
+            let options = tagger.options(&agent, place);
+            if options.is_empty() {
                 notes.push(format!("no task of the mission takes {agent} to {place}"));
                 continue;
-            };
+            }
             let said_here = self.task_at.is_some_and(|at| at >= self.clause_start);
             self.current();
-            let p = Pending { agent: (agent, agent_span), place: (place.to_string(), span), set: self.cursor, place_first };
+            let p = Pending { agent: (agent, agent_span), place: (place.clone(), span), set: self.cursor, place_first };
             match &self.task {
                 _ if options.len() == 1 => {
                     let only = options[0].clone();
