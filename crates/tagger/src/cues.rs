@@ -121,9 +121,13 @@ pub const ALL: &[(&str, Cue)] = &[
     ("once that's sorted", Cue::Then),
     ("when that's sorted", Cue::Then),
     ("bringing up the rear", Cue::Then),
+    // …and after the `tenth`.
+    ("further on", Cue::Then),
+    ("later on", Cue::Then),
     ("after", Cue::After),
     ("once", Cue::After),
     ("as soon as", Cue::After),
+    ("by the time", Cue::After),
     ("directly after", Cue::After),
     ("right after", Cue::After),
     ("only after", Cue::After),
@@ -162,6 +166,10 @@ pub const ALL: &[(&str, Cue)] = &[
     ("all the while", Cue::Same),
     ("as that gets underway", Cue::Same),
     ("as that gets going", Cue::Same),
+    ("as", Cue::Same),
+    ("in the same window", Cue::Same),
+    ("on top of that", Cue::Same),
+    ("both at once", Cue::Same),
     ("and", Cue::And),
     ("for", Cue::For),
     ("ok so", Cue::Filler),
@@ -202,6 +210,10 @@ pub const ALL: &[(&str, Cue)] = &[
     ("off the bat", Cue::First),
     ("to get the ball rolling", Cue::First),
     ("straight away", Cue::First),
+    ("right away", Cue::First),
+    ("up front", Cue::First),
+    ("early on", Cue::First),
+    ("at the very start", Cue::First),
     // A place handed to the agent that follows ("room C goes to the red robot"), like "for".
     ("goes to", Cue::For),
     ("go to", Cue::For),
@@ -256,6 +268,9 @@ pub const ALL: &[(&str, Cue)] = &[
     ("knock that on the head", Cue::Not),
     ("bad shout", Cue::Not),
     ("axe", Cue::Not),
+    ("too risky", Cue::Not),
+    ("disagree", Cue::Not),
+    ("a mistake", Cue::Not),
     ("yes", Cue::Accept),
     ("yeah", Cue::Accept),
     ("yep", Cue::Accept),
@@ -273,6 +288,10 @@ pub const ALL: &[(&str, Cue)] = &[
     ("works for me", Cue::Accept),
     ("copy", Cue::Accept),
     ("copy that", Cue::Accept),
+    // "Make sure the red robot gets to B" proposes; a question's tag is no answer.
+    ("make sure", Cue::Filler),
+    ("would that do", Cue::Filler),
+    ("my vote", Cue::Filler),
     // Radio's question, not its answer.
     ("how copy", Cue::Filler),
     ("do you copy", Cue::Filler),
@@ -354,6 +373,11 @@ pub const ALL: &[(&str, Cue)] = &[
     ("taken together", Cue::Summary),
     ("the whole picture", Cue::Summary),
     ("sitrep", Cue::Summary),
+    ("overview", Cue::Summary),
+    ("going over everything again", Cue::Summary),
+    ("that is everything", Cue::Summary),
+    ("that's everything", Cue::Summary),
+    ("agreed version", Cue::Summary),
 ];
 
 /// Words that carry nothing for a plan: articles, prepositions, auxiliaries, hedges, chat
@@ -377,18 +401,24 @@ const FILLERS: &[&str] = &[
     "wave", "waves", "pronto", "any", "objections", "objection", "thoughts", "tentatively", "pitch", "floating",
     "suggestion", "proposal", "option", "priority", "spitballing", "straw", "man", "alternatives", "open", "track",
     "proceed", "yours", "got", "duty", "thinking", "loud", "cents", "overruled", "thought", "views", "gonna", "where",
-    "belongs", "doing", "pencilled", "penciled",
+    "belongs", "doing", "pencilled", "penciled", "reckon", "personally", "ideally", "needed", "free", "left",
+    "finish", "finishes", "finished", "through", "done",
 ];
 
 /// Whether a connective (`cue`, whose first word is `first`) followed by the word `next` is
-/// said of what came before it ("once that's done", "when this is finished"): then it opens
-/// the next set, though "once" or "when" alone would put what follows first or beside.
+/// said of what came before it ("once that's done", "when this is finished", "after they
+/// finish", "once everything else is over"): then it opens the next set, though "once" or
+/// "when" alone would put what follows first or beside.
 pub fn said_of_what_came(cue: Cue, first: &str, next: &str) -> bool {
-    (cue == Cue::After || (cue == Cue::Same && first == "when")) && ["that", "this", "it", "that's", "it's"].contains(&next)
+    const WHAT_CAME: &[&str] = &[
+        "that", "this", "it", "that's", "it's", "they", "they're", "those", "these", "everything", "everyone", "all", "both",
+        "each", "we", "we're", "you",
+    ];
+    (cue == Cue::After || (cue == Cue::Same && first == "when")) && WHAT_CAME.contains(&next)
 }
 
 /// Words that, with a number after them, mark a step of a list ("step 2", "phase one").
-pub const STEP_MARKERS: &[&str] = &["step", "phase", "stage", "round", "part", "wave", "leg"];
+pub const STEP_MARKERS: &[&str] = &["step", "phase", "stage", "round", "part", "wave", "leg", "shift"];
 
 /// A step marker, or one misspelt by a letter ("stae 2", "pahse 3") when it is long enough not
 /// to be another word.

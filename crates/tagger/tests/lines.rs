@@ -246,3 +246,19 @@ fn regressions_from_the_ninth_phrasings() {
     c("bin the red robot to B", "[reject] ({ST(rr,B)})");
     c("sitrep: red robot to C, blue robot to D", "[summary] ({ST(rr,C), ST(br,D)})");
 }
+
+#[test]
+fn regressions_from_the_tenth_phrasings() {
+    let t = tagger("rescue");
+    let c = |line: &str, expected: &str| check(&t, line, expected);
+    // "after" or "once" said of what came before opens the next set.
+    c("robot red is needed at room F; after they finish, is red bot free for room E?", "[propose] ({ST(rr,F)}, {ST(rr,E)})");
+    c("ideally rr would be in room D; once everything else is over, is red free for room B?", "[propose] ({ST(rr,D)}, {ST(rr,B)})");
+    c("room F is left to red robot; by the time they are through, G is left to BR", "[propose] ({ST(rr,F)}, {ST(br,G)})");
+    // "Make sure" proposes; it accepts nothing.
+    c("make sure blue robot gets to G; on top of that, ideally robot red would be in C", "[propose] ({ST(br,G), ST(rr,C)})");
+    c("make sure blue robot gets to room G as room B is left to red robot", "[propose] ({ST(br,G), ST(rr,B)})");
+    c("make sure red gets to room C, shift #2: ideally robot red would be in room D", "[propose] ({ST(rr,C)}, {ST(rr,D)})");
+    c("I disagree with red robot to room C", "[reject] ({ST(rr,C)})");
+    c("overview: red robot to C, blue robot to D", "[summary] ({ST(rr,C), ST(br,D)})");
+}
