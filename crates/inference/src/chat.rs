@@ -10,8 +10,8 @@
 //! hold, summaries for walkthroughs late in the session, acceptances for some single
 //! mentions of what it does hold.
 //!
-//! The phrasings come in ten families ([`Phrasings`]): `Dev`, the constructions a tagger may
-//! be written against, and nine written apart from it (other clause shapes, other ordering and
+//! The phrasings come in eleven families ([`Phrasings`]): `Dev`, the constructions a tagger may
+//! be written against, and ten written apart from it (other clause shapes, other ordering and
 //! act words, places before agents, unknown verbs). `Heldout`, `Fresh`, `Blind`, `Unseen`
 //! (arrows and roster shorthand, verb-first calls to an agent, places handed to an agent),
 //! `Sixth` (places that fall to an agent, dispatches, "is to" and "ought to" orders, numbered
@@ -25,13 +25,17 @@
 //! in a relative clause, "... is what X is doing" and "... is where X belongs", radio calls that
 //! end "how copy", agents "pencilled in", a non-native "we use X for", "=" shorthand, "|", "in
 //! step" and "all the while" between simultaneous clauses, "whereupon", "hard on its heels" and
-//! numbered stages between sets) were each scored blind before the tagger was corrected on what
-//! they showed, so the tagger has now been corrected on all eight; only the latest, `Tenth`
-//! (written without reading the tagger after it was corrected on `Ninth`: questions whether an
-//! agent is free, "make sure" orders, places "left to" an agent, agents "needed" at a place or
-//! who "ideally would" go, "can you" calls to an agent, "as" and "on top of that" between
-//! simultaneous clauses, "by the time they are through", "after they finish", "further on" and
-//! numbered shifts between sets, and its own act words), is still held out.
+//! numbered stages between sets) and `Tenth` (questions whether an agent is free, "make sure"
+//! orders, places "left to" an agent, agents "needed" at a place or who "ideally would" go, "can
+//! you" calls to an agent, "as" and "on top of that" between simultaneous clauses, "by the time
+//! they are through", "after they finish", "further on" and numbered shifts between sets, and
+//! its own act words) were each scored blind before the tagger was corrected on what they
+//! showed, so the tagger has now been corrected on all nine; only the latest, `Eleventh`
+//! (written without reading the tagger after it was corrected on `Tenth`: agents "en route",
+//! bracketed roster tags, places that "need" an agent, "why not" questions, "'ll" contractions,
+//! "would help", "while that's going on", "no need to wait" and "parallel to" between
+//! simultaneous clauses, "once we hear back", "at that point", "on their return", "=>" and
+//! numbered legs in brackets between sets, and its own act words), is still held out.
 
 use mission::Mission;
 use protocol::{Act, Predicate, Utterance};
@@ -67,9 +71,12 @@ pub enum Phrasings {
     /// A ninth family, written without reading the tagger after it was corrected on `Eighth`;
     /// scored blind once, the tagger has since been corrected on it too.
     Ninth,
-    /// A tenth family, written without reading the tagger after it was corrected on `Ninth`:
-    /// the only one held out now.
+    /// A tenth family, written without reading the tagger after it was corrected on `Ninth`;
+    /// scored blind once, the tagger has since been corrected on it too.
     Tenth,
+    /// An eleventh family, written without reading the tagger after it was corrected on `Tenth`:
+    /// the only one held out now.
+    Eleventh,
 }
 
 /// One chat line and its gold tags.
@@ -263,6 +270,20 @@ fn clause(w: &Words, agent: &str, abbreviation: &str, places: &[String], ph: Phr
             _ if one_task => format!("{who}, can you make your way to {list}?"),
             _ => format!("{who}, can you {verb} {list}?"),
         },
+        Phrasings::Eleventh => match rng.random_range(0..6) {
+            0 if one_task => format!("{who} en route to {list}"),
+            0 => format!("{who} en route to {verb} {list}"),
+            1 if one_task => format!("[{who}] {list}"),
+            1 => format!("[{who}] {verb} {list}"),
+            2 if one_task => format!("{list} needs {who}"),
+            2 => format!("{list} needs {who} to {verb}"),
+            3 if one_task => format!("why not {who} in {list}?"),
+            3 => format!("why doesn't {who} {verb} {list}?"),
+            4 if one_task => format!("{who}'ll do {list}"),
+            4 => format!("{who}'ll {verb} {list}"),
+            _ if one_task => format!("{who} going into {list} would help"),
+            _ => format!("{who} {verb} {list} would help"),
+        },
     }
 }
 
@@ -309,6 +330,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
             Phrasings::Eighth => [", during which ", ". Likewise, ", " // ", "; together with that, "].choose(rng).expect("joiners"),
             Phrasings::Ninth => [" | ", "; all the while, ", "; in step, ", " and, as that gets underway, "].choose(rng).expect("joiners"),
             Phrasings::Tenth => [" as ", "; in the same window, ", "; on top of that, ", " and, both at once, "].choose(rng).expect("joiners"),
+            Phrasings::Eleventh => [", while that's going on, ", "; no need to wait, ", "; parallel to that, ", ", overlapping with this, "].choose(rng).expect("joiners"),
         };
         let set_text = clauses.join(joiner);
         previous_places = set.iter().map(|p| p.args()[1].clone()).collect();
@@ -321,6 +343,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     Phrasings::Eighth => ["for starters, ", "out of the gate, ", "leading off, ", "at the outset, "].choose(rng).expect("openers").to_string(),
                     Phrasings::Ninth => ["from the off, ", "right off the bat, ", "to get the ball rolling, ", "straight away, "].choose(rng).expect("openers").to_string(),
                     Phrasings::Tenth => ["up front, ", "early on, ", "right away, ", "at the very start, "].choose(rng).expect("openers").to_string(),
+                    Phrasings::Eleventh => ["immediately, ", "on arrival, ", "(leg 1) ", "the minute we get going, "].choose(rng).expect("openers").to_string(),
                     _ => "first ".to_string(),
                 }
             } else {
@@ -338,6 +361,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                 Phrasings::Eighth => "; to cap it off, ".into(),
                 Phrasings::Ninth => "; bringing up the rear, ".into(),
                 Phrasings::Tenth => "; once everything else is over, ".into(),
+                Phrasings::Eleventh => ". Ultimately, ".into(),
             }
         } else {
             match ph {
@@ -380,6 +404,13 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     2 => ". When that part is over, ".to_string(),
                     3 => format!(", shift #{}: ", j + 1),
                     _ => "; further on, ".to_string(),
+                },
+                Phrasings::Eleventh => match rng.random_range(0..5) {
+                    0 => "; once we hear back, ".to_string(),
+                    1 => "; at that point, ".to_string(),
+                    2 => " => ".to_string(),
+                    3 => format!("; (leg {}) ", j + 1),
+                    _ => "; on their return, ".to_string(),
                 },
             }
         };
@@ -469,6 +500,17 @@ fn line(w: &Words, u: &Utterance, act: Act, ph: Phrasings, rng: &mut Pcg64) -> S
             2 => format!("{body} - would that do?"),
             3 => format!("my vote: {body}"),
             4 => format!("personally, {body}"),
+            _ => body,
+        },
+        (Act::Reject, Phrasings::Eleventh) => [format!("{body} makes no sense"), format!("can't do {body}"), format!("I object to {body}"), format!("{body} - that's a no from me")].choose(rng).expect("x").clone(),
+        (Act::Summary, Phrasings::Eleventh) => [format!("let me restate: {body}"), format!("our plan, in full: {body}"), format!("{body} - everyone got that?"), format!("the whole plan as I have it: {body}")].choose(rng).expect("x").clone(),
+        (Act::Accept, Phrasings::Eleventh) => [format!("sure thing, {body}"), format!("exactly, {body}"), format!("{body} - I'm good with that"), format!("nice, {body}")].choose(rng).expect("x").clone(),
+        (Act::Propose, Phrasings::Eleventh) => match rng.random_range(0..8) {
+            0 => format!("I'd say {body}"),
+            1 => format!("rough plan: {body}"),
+            2 => format!("{body} - can we agree on that?"),
+            3 => format!("perhaps {body}"),
+            4 => format!("{body} - anyone see a problem?"),
             _ => body,
         },
         (Act::Propose, _) => {
