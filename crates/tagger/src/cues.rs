@@ -124,6 +124,11 @@ pub const ALL: &[(&str, Cue)] = &[
     // …and after the `tenth`.
     ("further on", Cue::Then),
     ("later on", Cue::Then),
+    // …and after the `eleventh`.
+    ("at that point", Cue::Then),
+    ("at this point", Cue::Then),
+    ("on their return", Cue::Then),
+    ("on return", Cue::Then),
     ("after", Cue::After),
     ("once", Cue::After),
     ("as soon as", Cue::After),
@@ -170,6 +175,12 @@ pub const ALL: &[(&str, Cue)] = &[
     ("in the same window", Cue::Same),
     ("on top of that", Cue::Same),
     ("both at once", Cue::Same),
+    ("no need to wait", Cue::Same),
+    ("parallel to that", Cue::Same),
+    ("parallel to this", Cue::Same),
+    ("overlapping with this", Cue::Same),
+    ("overlapping with that", Cue::Same),
+    ("overlapping with", Cue::Same),
     ("and", Cue::And),
     ("for", Cue::For),
     ("ok so", Cue::Filler),
@@ -214,6 +225,8 @@ pub const ALL: &[(&str, Cue)] = &[
     ("up front", Cue::First),
     ("early on", Cue::First),
     ("at the very start", Cue::First),
+    ("on arrival", Cue::First),
+    ("the minute we get going", Cue::First),
     // A place handed to the agent that follows ("room C goes to the red robot"), like "for".
     ("goes to", Cue::For),
     ("go to", Cue::For),
@@ -271,6 +284,9 @@ pub const ALL: &[(&str, Cue)] = &[
     ("too risky", Cue::Not),
     ("disagree", Cue::Not),
     ("a mistake", Cue::Not),
+    ("makes no sense", Cue::Not),
+    ("object to", Cue::Not),
+    ("a no from me", Cue::Not),
     ("yes", Cue::Accept),
     ("yeah", Cue::Accept),
     ("yep", Cue::Accept),
@@ -292,6 +308,16 @@ pub const ALL: &[(&str, Cue)] = &[
     ("make sure", Cue::Filler),
     ("would that do", Cue::Filler),
     ("my vote", Cue::Filler),
+    // Questions that put a proposal, though they hold "not", "no" or "agree".
+    ("why not", Cue::Filler),
+    ("why doesn't", Cue::Filler),
+    ("why don't", Cue::Filler),
+    ("can we agree on that", Cue::Filler),
+    ("do we agree", Cue::Filler),
+    ("anyone see a problem", Cue::Filler),
+    ("any problem", Cue::Filler),
+    ("no need", Cue::Filler),
+    ("en route", Cue::Filler),
     // Radio's question, not its answer.
     ("how copy", Cue::Filler),
     ("do you copy", Cue::Filler),
@@ -324,6 +350,9 @@ pub const ALL: &[(&str, Cue)] = &[
     ("go for it", Cue::Accept),
     ("spot on", Cue::Accept),
     ("10 4", Cue::Accept),
+    ("sure thing", Cue::Accept),
+    ("good with that", Cue::Accept),
+    ("nice", Cue::Accept),
     ("so the plan is", Cue::Summary),
     ("the plan is", Cue::Summary),
     ("final plan", Cue::Summary),
@@ -378,6 +407,10 @@ pub const ALL: &[(&str, Cue)] = &[
     ("that is everything", Cue::Summary),
     ("that's everything", Cue::Summary),
     ("agreed version", Cue::Summary),
+    ("let me restate", Cue::Summary),
+    ("in full", Cue::Summary),
+    ("everyone got that", Cue::Summary),
+    ("the whole plan", Cue::Summary),
 ];
 
 /// Words that carry nothing for a plan: articles, prepositions, auxiliaries, hedges, chat
@@ -402,7 +435,7 @@ const FILLERS: &[&str] = &[
     "suggestion", "proposal", "option", "priority", "spitballing", "straw", "man", "alternatives", "open", "track",
     "proceed", "yours", "got", "duty", "thinking", "loud", "cents", "overruled", "thought", "views", "gonna", "where",
     "belongs", "doing", "pencilled", "penciled", "reckon", "personally", "ideally", "needed", "free", "left",
-    "finish", "finishes", "finished", "through", "done",
+    "finish", "finishes", "finished", "through", "done", "help", "rough", "hear", "back",
 ];
 
 /// Whether a connective (`cue`, whose first word is `first`) followed by the word `next` is
@@ -464,7 +497,20 @@ pub fn is_misspelt_filler(lower: &str) -> bool {
         && (n - 1..=n + 1)
             .filter_map(|len| FILLER_INDEX.by_len.get(&len))
             .flatten()
-            .any(|f| may_be_misspelt(lower, f) && strsim::osa_distance(f, lower) <= 1)
+            .any(|f| may_be_misspelt(lower, f) && strsim::osa_distance(f, lower) <= 1 && !(n < 6 && replaces_a_letter(lower, f)))
+}
+
+/// Whether two words of one length differ otherwise than by letters swapped. A short word one
+/// letter off is as often another word ("best" and "west", "fax" and "fix"), so a short word's
+/// misspelling is read only as a letter dropped, doubled or swapped.
+pub fn replaces_a_letter(word: &str, of: &str) -> bool {
+    let (mut a, mut b): (Vec<char>, Vec<char>) = (word.chars().collect(), of.chars().collect());
+    if a.len() != b.len() {
+        return false;
+    }
+    a.sort_unstable();
+    b.sort_unstable();
+    a != b
 }
 
 /// A cheap screen before an edit distance: a typo keeps the first letter or the second, or
@@ -482,9 +528,12 @@ pub fn is_determiner(lower: &str) -> bool {
     ["the", "a", "an", "some", "any", "this", "that", "our", "my", "your", "their", "one"].contains(&lower)
 }
 
-/// The owner a possessive names ("blue's", "medics's", "crew’s" → "blue", "medics", "crew").
-pub fn possessor(word: &str) -> Option<&str> {
-    word.strip_suffix("'s").or_else(|| word.strip_suffix("\u{2019}s")).or_else(|| word.strip_suffix("'S")).filter(|w| !w.is_empty())
+/// The word a possessive or a contraction is attached to ("blue's", "medics's", "crew’s",
+/// "red'll", "mechanic'd" → "blue", "medics", "crew", "red", "mechanic").
+pub fn clitic_host(word: &str) -> Option<&str> {
+    let (host, clitic) = word.rsplit_once(['\'', '\u{2019}'])?;
+    let clitic = clitic.to_ascii_lowercase();
+    (["s", "ll", "d", "re", "ve", "m"].contains(&clitic.as_str()) && !host.is_empty()).then_some(host)
 }
 
 pub fn is_pronoun(lower: &str) -> bool {

@@ -303,7 +303,7 @@ impl Tagger {
             }
             for &id in self.fuzzy_by_len.get(&m).map(Vec::as_slice).unwrap_or(&[]) {
                 let of = &self.words[id].lower;
-                if cues::may_be_misspelt(lower, of) && strsim::osa_distance(lower, of) <= allowed && !(n < 6 && replaces_a_letter(lower, of)) {
+                if cues::may_be_misspelt(lower, of) && strsim::osa_distance(lower, of) <= allowed && !(n < 6 && cues::replaces_a_letter(lower, of)) {
                     out.push((id, false));
                 }
             }
@@ -326,14 +326,15 @@ impl Tagger {
         let gap_before = |i: usize| if i > 0 { &line[tokens[i - 1].0 + tokens[i - 1].1.len()..tokens[i].0] } else { "" };
         // 1. Words to phrases.
         let lowers: Vec<String> = tokens.iter().map(|(_, w)| w.to_lowercase()).collect();
-        // A possessive is its owner ("the blue one's", "medics's"): English, not the mission's.
+        // A possessive is its owner ("the blue one's", "medics's"), a contraction its host
+        // ("red'll"): English, not the mission's.
         // Both, the owner first ("robots" is one edit from "robot's"; "that's" is a word of its
         // own), and the longest phrase decides. One buffer for every word's candidates.
         let mut all_candidates: Vec<(usize, bool)> = Vec::with_capacity(tokens.len() * 2);
         let mut ranges: Vec<std::ops::Range<usize>> = Vec::with_capacity(tokens.len());
         for ((_, w), lower) in tokens.iter().zip(&lowers) {
             let start = all_candidates.len();
-            if let Some(owner) = cues::possessor(w) {
+            if let Some(owner) = cues::clitic_host(w) {
                 self.word_matches(owner, &owner.to_lowercase(), &mut all_candidates);
             }
             self.word_matches(w, lower, &mut all_candidates);
@@ -350,7 +351,10 @@ impl Tagger {
             // Sentence punctuation between two words ends a clause, as "while" does (and a
             // slash or a bar: "the red robot to B / the blue one to G").
             let gap = gap_before(i);
-            if gap.contains(['?', ';', '.', '!', ':', '/', '|']) && !items.is_empty() {
+            // A double arrow between clauses leads to what comes next ("B => C").
+            if gap.contains("=>") && !items.is_empty() {
+                items.push(Item { meaning: Meaning::Cue(Cue::Then), span: (start, start), words: (i, i) });
+            } else if gap.contains(['?', ';', '.', '!', ':', '/', '|']) && !items.is_empty() {
                 items.push(Item { meaning: Meaning::Cue(Cue::Same), span: (start, start), words: (i, i) });
             }
             // A list's step marker: "step 2", "phase one", or a numeral with ")" after it
@@ -613,19 +617,6 @@ impl Tagger {
         let confidence = share * 0.9f64.powi(corrections as i32) * 0.8f64.powi(notes.len() as i32);
         Ok(Tagged { utterance, spans, confidence, act, unknown, notes })
     }
-}
-
-/// Whether two words of one length differ otherwise than by letters swapped. A short word one
-/// letter off is as often another word ("best" and "west", "fax" and "fix"), so a short word's
-/// misspelling is read only as a letter dropped, doubled or swapped.
-fn replaces_a_letter(word: &str, of: &str) -> bool {
-    let (mut a, mut b): (Vec<char>, Vec<char>) = (word.chars().collect(), of.chars().collect());
-    if a.len() != b.len() {
-        return false;
-    }
-    a.sort_unstable();
-    b.sort_unstable();
-    a != b
 }
 
 /// An agent at a place whose task is not known yet.

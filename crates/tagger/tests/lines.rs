@@ -262,3 +262,20 @@ fn regressions_from_the_tenth_phrasings() {
     c("I disagree with red robot to room C", "[reject] ({ST(rr,C)})");
     c("overview: red robot to C, blue robot to D", "[summary] ({ST(rr,C), ST(br,D)})");
 }
+
+#[test]
+fn regressions_from_the_eleventh_phrasings() {
+    let t = tagger("rescue");
+    let c = |line: &str, expected: &str| check(&t, line, expected);
+    // A contraction is its host: "red'll" is the red robot.
+    c("engineer'll do room E; no need to wait, robots'll do room H", "[propose] ({ST(mech,E), ST(r,H)})");
+    // Questions that put a proposal are no rejection, nor acceptance.
+    c("why not red robot in room E?", "[propose] ({ST(rr,E)})");
+    c("the blue one en route to room B - can we agree on that?", "[propose] ({ST(br,B)})");
+    c("room D needs the blue one - anyone see a problem?", "[propose] ({ST(br,D)})");
+    // A double arrow leads to the next set.
+    c("red bot'll do room A => room C needs the red one", "[propose] ({ST(rr,A)}, {ST(rr,C)})");
+    c("rr en route to room A; on their return, room F needs red; at that point, RR en route to room C", "[propose] ({ST(rr,A)}, {ST(rr,F)}, {ST(rr,C)})");
+    c("let me restate: BM'll do room C; once we hear back, blue medic en route to room F", "[summary] ({ST(bm,C)}, {ST(bm,F)})");
+    c("I object to red robot to room C", "[reject] ({ST(rr,C)})");
+}
