@@ -10,8 +10,8 @@
 //! hold, summaries for walkthroughs late in the session, acceptances for some single
 //! mentions of what it does hold.
 //!
-//! The phrasings come in eleven families ([`Phrasings`]): `Dev`, the constructions a tagger may
-//! be written against, and ten written apart from it (other clause shapes, other ordering and
+//! The phrasings come in twelve families ([`Phrasings`]): `Dev`, the constructions a tagger may
+//! be written against, and eleven written apart from it (other clause shapes, other ordering and
 //! act words, places before agents, unknown verbs). `Heldout`, `Fresh`, `Blind`, `Unseen`
 //! (arrows and roster shorthand, verb-first calls to an agent, places handed to an agent),
 //! `Sixth` (places that fall to an agent, dispatches, "is to" and "ought to" orders, numbered
@@ -29,13 +29,18 @@
 //! orders, places "left to" an agent, agents "needed" at a place or who "ideally would" go, "can
 //! you" calls to an agent, "as" and "on top of that" between simultaneous clauses, "by the time
 //! they are through", "after they finish", "further on" and numbered shifts between sets, and
-//! its own act words) were each scored blind before the tagger was corrected on what they
-//! showed, so the tagger has now been corrected on all nine; only the latest, `Eleventh`
-//! (written without reading the tagger after it was corrected on `Tenth`: agents "en route",
-//! bracketed roster tags, places that "need" an agent, "why not" questions, "'ll" contractions,
-//! "would help", "while that's going on", "no need to wait" and "parallel to" between
-//! simultaneous clauses, "once we hear back", "at that point", "on their return", "=>" and
-//! numbered legs in brackets between sets, and its own act words), is still held out.
+//! its own act words) and `Eleventh` (agents "en route", bracketed roster tags, places that
+//! "need" an agent, "why not" questions, "'ll" contractions, "would help", "while that's going
+//! on", "no need to wait" and "parallel to" between simultaneous clauses, "once we hear back",
+//! "at that point", "on their return", "=>" and numbered legs in brackets between sets, and its
+//! own act words) were each scored blind before the tagger was corrected on what they showed,
+//! so the tagger has now been corrected on all ten; only the latest, `Twelfth` (written without
+//! reading the tagger after it was corrected on `Eleventh`: "who's up for" questions answered
+//! with the agent, "go" orders, place-first roster lines with a colon, agents who "offered to",
+//! "'s doing the ... at", "could" questions, "during this", "simultaneous with that", "in that
+//! same stretch" and "along with" between simultaneous clauses, "right after", "when they're
+//! done", "once we're past that", "up next" and numbered batches in square brackets between
+//! sets, and its own act words), is still held out.
 
 use mission::Mission;
 use protocol::{Act, Predicate, Utterance};
@@ -74,9 +79,12 @@ pub enum Phrasings {
     /// A tenth family, written without reading the tagger after it was corrected on `Ninth`;
     /// scored blind once, the tagger has since been corrected on it too.
     Tenth,
-    /// An eleventh family, written without reading the tagger after it was corrected on `Tenth`:
-    /// the only one held out now.
+    /// An eleventh family, written without reading the tagger after it was corrected on `Tenth`;
+    /// scored blind once, the tagger has since been corrected on it too.
     Eleventh,
+    /// A twelfth family, written without reading the tagger after it was corrected on
+    /// `Eleventh`: the only one held out now.
+    Twelfth,
 }
 
 /// One chat line and its gold tags.
@@ -284,6 +292,20 @@ fn clause(w: &Words, agent: &str, abbreviation: &str, places: &[String], ph: Phr
             _ if one_task => format!("{who} going into {list} would help"),
             _ => format!("{who} {verb} {list} would help"),
         },
+        Phrasings::Twelfth => match rng.random_range(0..6) {
+            0 if one_task => format!("who's up for {list}? {who}"),
+            0 => format!("who's up for {verb} {list}? {who}"),
+            1 if one_task => format!("{who}, go take {list}"),
+            1 => format!("{who}, go {verb} {list}"),
+            2 if one_task => format!("{list}: {who}"),
+            2 => format!("{list}: {who} to {verb}"),
+            3 if one_task => format!("{who} offered to do {list}"),
+            3 => format!("{who} offered to {verb} {list}"),
+            4 if one_task => format!("{who}'s doing {list}"),
+            4 => format!("{who}'s doing the {verb} at {list}"),
+            _ if one_task => format!("could {who} manage {list}?"),
+            _ => format!("could {who} {verb} {list}?"),
+        },
     }
 }
 
@@ -331,6 +353,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
             Phrasings::Ninth => [" | ", "; all the while, ", "; in step, ", " and, as that gets underway, "].choose(rng).expect("joiners"),
             Phrasings::Tenth => [" as ", "; in the same window, ", "; on top of that, ", " and, both at once, "].choose(rng).expect("joiners"),
             Phrasings::Eleventh => [", while that's going on, ", "; no need to wait, ", "; parallel to that, ", ", overlapping with this, "].choose(rng).expect("joiners"),
+            Phrasings::Twelfth => ["; during this, ", " and, simultaneous with that, ", "; in that same stretch, ", ", along with "].choose(rng).expect("joiners"),
         };
         let set_text = clauses.join(joiner);
         previous_places = set.iter().map(|p| p.args()[1].clone()).collect();
@@ -344,6 +367,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     Phrasings::Ninth => ["from the off, ", "right off the bat, ", "to get the ball rolling, ", "straight away, "].choose(rng).expect("openers").to_string(),
                     Phrasings::Tenth => ["up front, ", "early on, ", "right away, ", "at the very start, "].choose(rng).expect("openers").to_string(),
                     Phrasings::Eleventh => ["immediately, ", "on arrival, ", "(leg 1) ", "the minute we get going, "].choose(rng).expect("openers").to_string(),
+                    Phrasings::Twelfth => ["from the get-go, ", "to open with, ", "at the beginning, ", "ahead of the rest, "].choose(rng).expect("openers").to_string(),
                     _ => "first ".to_string(),
                 }
             } else {
@@ -362,6 +386,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                 Phrasings::Ninth => "; bringing up the rear, ".into(),
                 Phrasings::Tenth => "; once everything else is over, ".into(),
                 Phrasings::Eleventh => ". Ultimately, ".into(),
+                Phrasings::Twelfth => "; to finish, ".into(),
             }
         } else {
             match ph {
@@ -411,6 +436,13 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     2 => " => ".to_string(),
                     3 => format!("; (leg {}) ", j + 1),
                     _ => "; on their return, ".to_string(),
+                },
+                Phrasings::Twelfth => match rng.random_range(0..5) {
+                    0 => "; right after, ".to_string(),
+                    1 => "; when they're done, ".to_string(),
+                    2 => "; once we're past that, ".to_string(),
+                    3 => format!(" [batch {}] ", j + 1),
+                    _ => "; up next: ".to_string(),
                 },
             }
         };
@@ -511,6 +543,17 @@ fn line(w: &Words, u: &Utterance, act: Act, ph: Phrasings, rng: &mut Pcg64) -> S
             2 => format!("{body} - can we agree on that?"),
             3 => format!("perhaps {body}"),
             4 => format!("{body} - anyone see a problem?"),
+            _ => body,
+        },
+        (Act::Reject, Phrasings::Twelfth) => [format!("no to {body}"), format!("{body} - not happening"), format!("{body}? not a chance"), format!("we don't want {body}")].choose(rng).expect("x").clone(),
+        (Act::Summary, Phrasings::Twelfth) => [format!("from the top: {body}"), format!("here's what we've got: {body}"), format!("{body} - and that's it"), format!("noting it down: {body}")].choose(rng).expect("x").clone(),
+        (Act::Accept, Phrasings::Twelfth) => [format!("cool, {body}"), format!("alright, {body}"), format!("{body} - let's do that"), format!("got it, {body}")].choose(rng).expect("x").clone(),
+        (Act::Propose, Phrasings::Twelfth) => match rng.random_range(0..8) {
+            0 => format!("I was thinking {body}"),
+            1 => format!("{body} - ok with everyone?"),
+            2 => format!("probably {body}"),
+            3 => format!("what do you all think - {body}?"),
+            4 => format!("I guess {body}"),
             _ => body,
         },
         (Act::Propose, _) => {

@@ -129,6 +129,8 @@ pub const ALL: &[(&str, Cue)] = &[
     ("at this point", Cue::Then),
     ("on their return", Cue::Then),
     ("on return", Cue::Then),
+    // …and after the `twelfth`.
+    ("right after that", Cue::Then),
     ("after", Cue::After),
     ("once", Cue::After),
     ("as soon as", Cue::After),
@@ -181,6 +183,11 @@ pub const ALL: &[(&str, Cue)] = &[
     ("overlapping with this", Cue::Same),
     ("overlapping with that", Cue::Same),
     ("overlapping with", Cue::Same),
+    ("simultaneous with that", Cue::Same),
+    ("simultaneous with", Cue::Same),
+    ("in that same stretch", Cue::Same),
+    ("in the same stretch", Cue::Same),
+    ("during this", Cue::Same),
     ("and", Cue::And),
     ("for", Cue::For),
     ("ok so", Cue::Filler),
@@ -227,6 +234,10 @@ pub const ALL: &[(&str, Cue)] = &[
     ("at the very start", Cue::First),
     ("on arrival", Cue::First),
     ("the minute we get going", Cue::First),
+    ("from the get go", Cue::First),
+    ("to open with", Cue::First),
+    ("at the beginning", Cue::First),
+    ("ahead of the rest", Cue::First),
     // A place handed to the agent that follows ("room C goes to the red robot"), like "for".
     ("goes to", Cue::For),
     ("go to", Cue::For),
@@ -287,6 +298,8 @@ pub const ALL: &[(&str, Cue)] = &[
     ("makes no sense", Cue::Not),
     ("object to", Cue::Not),
     ("a no from me", Cue::Not),
+    ("no to", Cue::Not),
+    ("not a chance", Cue::Not),
     ("yes", Cue::Accept),
     ("yeah", Cue::Accept),
     ("yep", Cue::Accept),
@@ -317,6 +330,10 @@ pub const ALL: &[(&str, Cue)] = &[
     ("anyone see a problem", Cue::Filler),
     ("any problem", Cue::Filler),
     ("no need", Cue::Filler),
+    ("ok with everyone", Cue::Filler),
+    ("okay with everyone", Cue::Filler),
+    ("what do you all think", Cue::Filler),
+    ("what do you think", Cue::Filler),
     ("en route", Cue::Filler),
     // Radio's question, not its answer.
     ("how copy", Cue::Filler),
@@ -353,6 +370,9 @@ pub const ALL: &[(&str, Cue)] = &[
     ("sure thing", Cue::Accept),
     ("good with that", Cue::Accept),
     ("nice", Cue::Accept),
+    ("cool", Cue::Accept),
+    ("let's do that", Cue::Accept),
+    ("got it", Cue::Accept),
     ("so the plan is", Cue::Summary),
     ("the plan is", Cue::Summary),
     ("final plan", Cue::Summary),
@@ -411,6 +431,10 @@ pub const ALL: &[(&str, Cue)] = &[
     ("in full", Cue::Summary),
     ("everyone got that", Cue::Summary),
     ("the whole plan", Cue::Summary),
+    ("from the top", Cue::Summary),
+    ("here's what we've got", Cue::Summary),
+    ("and that's it", Cue::Summary),
+    ("noting it down", Cue::Summary),
 ];
 
 /// Words that carry nothing for a plan: articles, prepositions, auxiliaries, hedges, chat
@@ -451,7 +475,7 @@ pub fn said_of_what_came(cue: Cue, first: &str, next: &str) -> bool {
 }
 
 /// Words that, with a number after them, mark a step of a list ("step 2", "phase one").
-pub const STEP_MARKERS: &[&str] = &["step", "phase", "stage", "round", "part", "wave", "leg", "shift"];
+pub const STEP_MARKERS: &[&str] = &["step", "phase", "stage", "round", "part", "wave", "leg", "shift", "batch"];
 
 /// A step marker, or one misspelt by a letter ("stae 2", "pahse 3") when it is long enough not
 /// to be another word.

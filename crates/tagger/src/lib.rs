@@ -433,10 +433,13 @@ impl Tagger {
         }
         // "Once that's done", "when this is finished": a connective that would put what
         // follows before what came, said of what came itself — the next set.
+        // So is "after" with nothing after it but punctuation ("right after, the blue one …"):
+        // afterwards.
         for idx in 0..items.len() {
             let Meaning::Cue(cue) = items[idx].meaning else { continue };
             let next = items[idx].words.1;
-            if lowers.get(next).is_some_and(|w| cues::said_of_what_came(cue, &lowers[items[idx].words.0], w)) {
+            let bare = cue == Cue::After && items[idx].span.0 < items[idx].span.1 && (next == tokens.len() || gap_before(next).contains([',', ';', ':', '.']));
+            if bare || lowers.get(next).is_some_and(|w| cues::said_of_what_came(cue, &lowers[items[idx].words.0], w)) {
                 items[idx].meaning = Meaning::Cue(Cue::Then);
                 if let Some(pronoun) = items.get_mut(idx + 1).filter(|o| o.words.0 == next && o.meaning == Meaning::Cue(Cue::Pronoun)) {
                     pronoun.meaning = Meaning::Cue(Cue::Filler);
@@ -555,11 +558,11 @@ impl Tagger {
                 }
                 Meaning::Cue(cue) => match cue {
                     Cue::Then => {
-                        reader.separate(self, &mut notes, item.span.0);
+                        reader.separate(self, &mut notes, item.span.0, Boundary::Said);
                         reader.next_set();
                     }
                     Cue::After => {
-                        reader.separate(self, &mut notes, item.span.0);
+                        reader.separate(self, &mut notes, item.span.0, Boundary::Said);
                         reader.earlier_set();
                     }
                     Cue::Not => reader.reject = true,
@@ -575,9 +578,10 @@ impl Tagger {
                         }
                     }
                     Cue::Same => {
-                        reader.separate(self, &mut notes, item.span.0);
-                        // A word said it, not punctuation alone (an empty span).
-                        reader.said_same |= item.span.0 < item.span.1;
+                        // A word said it, or punctuation alone (an empty span).
+                        let said = item.span.0 < item.span.1;
+                        reader.separate(self, &mut notes, item.span.0, if said { Boundary::Said } else { Boundary::Punctuation });
+                        reader.said_same |= said;
                     }
                     Cue::And => reader.said_same = true,
                     Cue::For | Cue::First | Cue::Filler => {}
@@ -585,7 +589,7 @@ impl Tagger {
             }
         }
         reader.emit_claimed(self, &mut notes);
-        reader.separate(self, &mut notes, line.len());
+        reader.separate(self, &mut notes, line.len(), Boundary::Said);
         for (place, _, _, _) in &reader.waiting {
             notes.push(format!("no agent for {place}"));
         }
@@ -617,6 +621,15 @@ impl Tagger {
         let confidence = share * 0.9f64.powi(corrections as i32) * 0.8f64.powi(notes.len() as i32);
         Ok(Tagged { utterance, spans, confidence, act, unknown, notes })
     }
+}
+
+/// How a clause ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Boundary {
+    /// A word said so ("then", "meanwhile"), or the line ended.
+    Said,
+    /// Punctuation alone (";", "?", ":").
+    Punctuation,
 }
 
 /// An agent at a place whose task is not known yet.
@@ -683,11 +696,16 @@ impl Reader {
     /// go to the clause's own agent when it took no place after it ("…; room C is the blue
     /// one's responsibility"), else to that subject ("…, then C"); the current subject becomes
     /// the one places that follow fall back to.
-    fn separate(&mut self, tagger: &Tagger, notes: &mut Vec<String>, next_clause: usize) {
+    ///
+    /// Places with no agent in their clause, ended by punctuation alone, wait one clause more:
+    /// its agent takes them if it takes no place of its own ("who's up for room H? the blue
+    /// medic", "room C: RR").
+    fn separate(&mut self, tagger: &Tagger, notes: &mut Vec<String>, next_clause: usize, boundary: Boundary) {
         self.doubtful = false;
         self.closed = false;
         self.verb_first = false;
-        let (fall_back, keep): (Vec<_>, Vec<_>) = std::mem::take(&mut self.waiting).into_iter().partition(|w| !w.3.is_empty());
+        let defer = boundary == Boundary::Punctuation && self.agents.is_empty();
+        let (fall_back, keep): (Vec<_>, Vec<_>) = std::mem::take(&mut self.waiting).into_iter().partition(|w| !w.3.is_empty() && !defer);
         self.waiting = keep;
         let (agents, cursor) = (std::mem::take(&mut self.agents), self.cursor);
         let owns_them = !agents.is_empty() && !self.placed;

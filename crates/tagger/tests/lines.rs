@@ -279,3 +279,19 @@ fn regressions_from_the_eleventh_phrasings() {
     c("let me restate: BM'll do room C; once we hear back, blue medic en route to room F", "[summary] ({ST(bm,C)}, {ST(bm,F)})");
     c("I object to red robot to room C", "[reject] ({ST(rr,C)})");
 }
+
+#[test]
+fn regressions_from_the_twelfth_phrasings() {
+    let t = tagger("rescue");
+    let c = |line: &str, expected: &str| check(&t, line, expected);
+    // Places whose clause punctuation ended before any agent wait one clause for theirs.
+    c("red bot, go take room A; who's up for room H? blue medic", "[propose] ({ST(rr,A), ST(bm,H)})");
+    c("red bot, go take room A, along with room F: the blue one", "[propose] ({ST(rr,A), ST(br,F)})");
+    // …but not when that clause's agent has places of its own.
+    c("red robot to A, then C. Blue robot to D", "[propose] ({ST(rr,A)}, {ST(br,D), ST(rr,C)})");
+    // "after" with nothing after it is afterwards.
+    c("BR's doing room D; right after, blue's doing room F", "[propose] ({ST(br,D)}, {ST(br,F)})");
+    c("room C: rr [batch 2] room G: the red one", "[propose] ({ST(rr,C)}, {ST(rr,G)})");
+    c("no to red robot to room C", "[reject] ({ST(rr,C)})");
+    c("red robot to room C - ok with everyone?", "[propose] ({ST(rr,C)})");
+}
