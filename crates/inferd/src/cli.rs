@@ -65,12 +65,12 @@ pub struct TagEvalArgs {
     pub corpus: PathBuf,
     #[arg(long, default_value = "missions/rescue")]
     pub mission: PathBuf,
-    /// Which phrasings the chat is written with: `twelfth` (the default: written without
-    /// reading the tagger after it was corrected on `eleventh`, the only family still held out);
-    /// `eleventh`, `tenth`, `ninth`, `eighth`, `seventh`, `sixth`, `unseen`, `blind`, `fresh` and
-    /// `heldout` (each scored blind once, then the tagger was corrected on its failures); or `dev`
-    /// (what the tagger was written against).
-    #[arg(long, default_value = "twelfth", value_parser = clap::builder::PossibleValuesParser::new(["twelfth", "eleventh", "tenth", "ninth", "eighth", "seventh", "sixth", "unseen", "blind", "fresh", "heldout", "dev"]))]
+    /// Which phrasings the chat is written with: `thirteenth` (the default: written without
+    /// reading the tagger after it was corrected on `twelfth`, the only family still held out);
+    /// `twelfth`, `eleventh`, `tenth`, `ninth`, `eighth`, `seventh`, `sixth`, `unseen`, `blind`,
+    /// `fresh` and `heldout` (each scored blind once, then the tagger was corrected on its
+    /// failures); or `dev` (what the tagger was written against).
+    #[arg(long, default_value = "thirteenth", value_parser = clap::builder::PossibleValuesParser::new(["thirteenth", "twelfth", "eleventh", "tenth", "ninth", "eighth", "seventh", "sixth", "unseen", "blind", "fresh", "heldout", "dev"]))]
     pub phrasings: String,
     /// Only the sessions of this split (default: test).
     #[arg(long, default_value = "test")]
@@ -986,6 +986,7 @@ fn tag_eval(a: TagEvalArgs, out: &mut impl Write) -> Result<()> {
         "tenth" => Phrasings::Tenth,
         "eleventh" => Phrasings::Eleventh,
         "twelfth" => Phrasings::Twelfth,
+        "thirteenth" => Phrasings::Thirteenth,
         _ => Phrasings::Blind,
     };
     let (_, all) = corpus::read(&a.corpus).map_err(anyhow::Error::msg)?;

@@ -10,8 +10,8 @@
 //! hold, summaries for walkthroughs late in the session, acceptances for some single
 //! mentions of what it does hold.
 //!
-//! The phrasings come in twelve families ([`Phrasings`]): `Dev`, the constructions a tagger may
-//! be written against, and eleven written apart from it (other clause shapes, other ordering and
+//! The phrasings come in thirteen families ([`Phrasings`]): `Dev`, the constructions a tagger may
+//! be written against, and twelve written apart from it (other clause shapes, other ordering and
 //! act words, places before agents, unknown verbs). `Heldout`, `Fresh`, `Blind`, `Unseen`
 //! (arrows and roster shorthand, verb-first calls to an agent, places handed to an agent),
 //! `Sixth` (places that fall to an agent, dispatches, "is to" and "ought to" orders, numbered
@@ -33,13 +33,18 @@
 //! "need" an agent, "why not" questions, "'ll" contractions, "would help", "while that's going
 //! on", "no need to wait" and "parallel to" between simultaneous clauses, "once we hear back",
 //! "at that point", "on their return", "=>" and numbered legs in brackets between sets, and its
-//! own act words) were each scored blind before the tagger was corrected on what they showed,
-//! so the tagger has now been corrected on all ten; only the latest, `Twelfth` (written without
-//! reading the tagger after it was corrected on `Eleventh`: "who's up for" questions answered
-//! with the agent, "go" orders, place-first roster lines with a colon, agents who "offered to",
-//! "'s doing the ... at", "could" questions, "during this", "simultaneous with that", "in that
-//! same stretch" and "along with" between simultaneous clauses, "right after", "when they're
-//! done", "once we're past that", "up next" and numbered batches in square brackets between
+//! own act words) and `Twelfth` ("who's up for" questions answered with the agent, "go" orders,
+//! place-first roster lines with a colon, agents who "offered to", "'s doing the ... at",
+//! "could" questions, "during this", "simultaneous with that", "in that same stretch" and "along
+//! with" between simultaneous clauses, "right after", "when they're done", "once we're past
+//! that", "up next" and numbered batches in square brackets between sets, and its own act words)
+//! were each scored blind before the tagger was corrected on what they showed, so the tagger has
+//! now been corrected on all eleven; only the latest, `Thirteenth` (written without reading the
+//! tagger after it was corrected on `Twelfth`: agents reported as saying they can "reach" a
+//! place, hurried "pls ... thx" requests, "can we spare" questions, agents "down for" a place,
+//! "supposed to" orders, "someone's gotta ..." answered with "that's you", "in one go", "in
+//! concert", "coinciding with that" and "jointly" between simultaneous clauses, "ticked off",
+//! "on the back of that", "in the bag", "moving on" and passes numbered with ordinals between
 //! sets, and its own act words), is still held out.
 
 use mission::Mission;
@@ -83,8 +88,11 @@ pub enum Phrasings {
     /// scored blind once, the tagger has since been corrected on it too.
     Eleventh,
     /// A twelfth family, written without reading the tagger after it was corrected on
-    /// `Eleventh`: the only one held out now.
+    /// `Eleventh`; scored blind once, the tagger has since been corrected on it too.
     Twelfth,
+    /// A thirteenth family, written without reading the tagger after it was corrected on
+    /// `Twelfth`: the only one held out now.
+    Thirteenth,
 }
 
 /// One chat line and its gold tags.
@@ -306,6 +314,20 @@ fn clause(w: &Words, agent: &str, abbreviation: &str, places: &[String], ph: Phr
             _ if one_task => format!("could {who} manage {list}?"),
             _ => format!("could {who} {verb} {list}?"),
         },
+        Phrasings::Thirteenth => match rng.random_range(0..6) {
+            0 if one_task => format!("{who} says they can reach {list}"),
+            0 => format!("{who} says they can {verb} {list}"),
+            1 if one_task => format!("{who} pls hit {list} thx"),
+            1 => format!("{who} pls {verb} {list} thx"),
+            2 if one_task => format!("can we spare {who} for {list}?"),
+            2 => format!("can we spare {who} to {verb} {list}?"),
+            3 if one_task => format!("I've got {who} down for {list}"),
+            3 => format!("I've got {who} down to {verb} {list}"),
+            4 if one_task => format!("{who} is supposed to be at {list}"),
+            4 => format!("{who} is supposed to {verb} {list}"),
+            _ if one_task => format!("someone's gotta get down to {list}, {who} that's you"),
+            _ => format!("someone's gotta {verb} {list}, {who} that's you"),
+        },
     }
 }
 
@@ -354,6 +376,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
             Phrasings::Tenth => [" as ", "; in the same window, ", "; on top of that, ", " and, both at once, "].choose(rng).expect("joiners"),
             Phrasings::Eleventh => [", while that's going on, ", "; no need to wait, ", "; parallel to that, ", ", overlapping with this, "].choose(rng).expect("joiners"),
             Phrasings::Twelfth => ["; during this, ", " and, simultaneous with that, ", "; in that same stretch, ", ", along with "].choose(rng).expect("joiners"),
+            Phrasings::Thirteenth => [" and, in one go, ", "; in concert, ", ", coinciding with that, ", "; jointly, "].choose(rng).expect("joiners"),
         };
         let set_text = clauses.join(joiner);
         previous_places = set.iter().map(|p| p.args()[1].clone()).collect();
@@ -368,6 +391,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     Phrasings::Tenth => ["up front, ", "early on, ", "right away, ", "at the very start, "].choose(rng).expect("openers").to_string(),
                     Phrasings::Eleventh => ["immediately, ", "on arrival, ", "(leg 1) ", "the minute we get going, "].choose(rng).expect("openers").to_string(),
                     Phrasings::Twelfth => ["from the get-go, ", "to open with, ", "at the beginning, ", "ahead of the rest, "].choose(rng).expect("openers").to_string(),
+                    Phrasings::Thirteenth => ["on the word go, ", "at zero hour, ", "starting now, ", "at the head of the queue, "].choose(rng).expect("openers").to_string(),
                     _ => "first ".to_string(),
                 }
             } else {
@@ -387,6 +411,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                 Phrasings::Tenth => "; once everything else is over, ".into(),
                 Phrasings::Eleventh => ". Ultimately, ".into(),
                 Phrasings::Twelfth => "; to finish, ".into(),
+                Phrasings::Thirteenth => "; to tie things up, ".into(),
             }
         } else {
             match ph {
@@ -443,6 +468,22 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     2 => "; once we're past that, ".to_string(),
                     3 => format!(" [batch {}] ", j + 1),
                     _ => "; up next: ".to_string(),
+                },
+                Phrasings::Thirteenth => match rng.random_range(0..5) {
+                    0 => "; that ticked off, ".to_string(),
+                    1 => "; on the back of that, ".to_string(),
+                    2 => ". With that in the bag, ".to_string(),
+                    3 => {
+                        let n = j + 1;
+                        let suffix = match n % 10 {
+                            1 if n % 100 != 11 => "st",
+                            2 if n % 100 != 12 => "nd",
+                            3 if n % 100 != 13 => "rd",
+                            _ => "th",
+                        };
+                        format!(". {n}{suffix} pass: ")
+                    }
+                    _ => "; moving on, ".to_string(),
                 },
             }
         };
@@ -554,6 +595,17 @@ fn line(w: &Words, u: &Utterance, act: Act, ph: Phrasings, rng: &mut Pcg64) -> S
             2 => format!("probably {body}"),
             3 => format!("what do you all think - {body}?"),
             4 => format!("I guess {body}"),
+            _ => body,
+        },
+        (Act::Reject, Phrasings::Thirteenth) => [format!("ditch {body}"), format!("{body} - never mind that"), format!("{body} is a dead end"), format!("thumbs down on {body}")].choose(rng).expect("x").clone(),
+        (Act::Summary, Phrasings::Thirteenth) => [format!("so, all told: {body}"), format!("state of play: {body}"), format!("{body} - that's the lineup"), format!("net result: {body}")].choose(rng).expect("x").clone(),
+        (Act::Accept, Phrasings::Thirteenth) => [format!("sweet, {body}"), format!("solid, {body}"), format!("{body} - 100%"), format!("green light: {body}")].choose(rng).expect("x").clone(),
+        (Act::Propose, Phrasings::Thirteenth) => match rng.random_range(0..8) {
+            0 => format!("gut feeling: {body}"),
+            1 => format!("{body} - shout if not"),
+            2 => format!("unless someone has better, {body}"),
+            3 => format!("best guess: {body}"),
+            4 => format!("{body}, if nobody minds"),
             _ => body,
         },
         (Act::Propose, _) => {
