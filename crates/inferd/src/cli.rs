@@ -9,6 +9,7 @@ use clap::{Args, Parser, Subcommand};
 use mission::Mission;
 use protocol::Dialogue;
 
+use inference::chat::Phrasings;
 use inference::corpus;
 use inference::eval::{self, Condition};
 use inference::model::{Model, ModelKind, Params, Wildcard};
@@ -70,7 +71,7 @@ pub struct TagEvalArgs {
     /// `twelfth`, `eleventh`, `tenth`, `ninth`, `eighth`, `seventh`, `sixth`, `unseen`, `blind`,
     /// `fresh` and `heldout` (each scored blind once, then the tagger was corrected on its
     /// failures); or `dev` (what the tagger was written against).
-    #[arg(long, default_value = "thirteenth", value_parser = clap::builder::PossibleValuesParser::new(["thirteenth", "twelfth", "eleventh", "tenth", "ninth", "eighth", "seventh", "sixth", "unseen", "blind", "fresh", "heldout", "dev"]))]
+    #[arg(long, default_value = "thirteenth", value_parser = clap::builder::PossibleValuesParser::new(Phrasings::ALL.map(|(name, _)| name)))]
     pub phrasings: String,
     /// Only the sessions of this split (default: test).
     #[arg(long, default_value = "test")]
@@ -478,9 +479,13 @@ pub struct BenchArgs {
     #[arg(long, requires = "live")]
     pub chat: bool,
     /// Time the chat tagger instead: every line of `--sessions` corpus sessions written as
-    /// chat (the fresh phrasings), tagged `--rounds` times; one JSON line.
+    /// chat (in `--phrasings`), tagged `--rounds` times; one JSON line.
     #[arg(long)]
     pub tagger: bool,
+    /// Tagger: which phrasings the chat is written with (default: `fresh`, the family every
+    /// stop's figures were measured on).
+    #[arg(long, default_value = "fresh", value_parser = clap::builder::PossibleValuesParser::new(Phrasings::ALL.map(|(name, _)| name)))]
+    pub phrasings: String,
     /// Load: how many concurrent missions, one run each.
     #[arg(long, value_delimiter = ',', default_value = "10,100,1000")]
     pub missions: Vec<usize>,
@@ -784,11 +789,12 @@ fn bench(a: BenchArgs, out: &mut impl Write) -> Result<()> {
     if a.tagger {
         let mission = load_mission(&a.mission)?;
         let tagger = tagger::Tagger::new(&mission)?;
+        let phrasings = Phrasings::named(&a.phrasings).expect("clap checked the name");
         let sessions = corpus::Generator::Teams.generate(&mission, a.sessions, a.seed).map_err(anyhow::Error::msg)?;
         let lines: Vec<String> = sessions
             .iter()
             .enumerate()
-            .flat_map(|(i, s)| inference::chat::render(&mission, s, inference::chat::Phrasings::Fresh, a.seed + i as u64))
+            .flat_map(|(i, s)| inference::chat::render(&mission, s, phrasings, a.seed + i as u64))
             .map(|l| l.text)
             .collect();
         let mut times = Vec::with_capacity(lines.len() * a.rounds.max(1));
@@ -807,6 +813,7 @@ fn bench(a: BenchArgs, out: &mut impl Write) -> Result<()> {
             "bench": "tagger",
             "mission": mission.name(),
             "lines": lines.len(),
+            "phrasings": a.phrasings,
             "rounds": a.rounds.max(1),
             "mean_line_bytes": bytes as f64 / lines.len().max(1) as f64,
             "tagged_share": tagged as f64 / times.len().max(1) as f64,
@@ -970,25 +977,11 @@ fn tag_cmd(a: TagArgs, out: &mut impl Write) -> Result<()> {
 }
 
 fn tag_eval(a: TagEvalArgs, out: &mut impl Write) -> Result<()> {
-    use inference::chat::{self, Phrasings};
+    use inference::chat;
     a.sampling.check()?;
     let mission = load_mission(&a.mission)?;
     let tagger = tagger::Tagger::new(&mission)?;
-    let phrasings = match a.phrasings.as_str() {
-        "dev" => Phrasings::Dev,
-        "heldout" => Phrasings::Heldout,
-        "fresh" => Phrasings::Fresh,
-        "unseen" => Phrasings::Unseen,
-        "sixth" => Phrasings::Sixth,
-        "seventh" => Phrasings::Seventh,
-        "eighth" => Phrasings::Eighth,
-        "ninth" => Phrasings::Ninth,
-        "tenth" => Phrasings::Tenth,
-        "eleventh" => Phrasings::Eleventh,
-        "twelfth" => Phrasings::Twelfth,
-        "thirteenth" => Phrasings::Thirteenth,
-        _ => Phrasings::Blind,
-    };
+    let phrasings = Phrasings::named(&a.phrasings).expect("clap checked the name");
     let (_, all) = corpus::read(&a.corpus).map_err(anyhow::Error::msg)?;
     let conditions: Vec<Condition> = a.conditions.iter().map(|c| c.parse()).collect::<Result<_, _>>().map_err(anyhow::Error::msg)?;
     let schedule = a.sampling.schedule();

@@ -95,6 +95,30 @@ pub enum Phrasings {
     Thirteenth,
 }
 
+impl Phrasings {
+    /// Every family by its name on the command line, the one still held out first.
+    pub const ALL: [(&'static str, Phrasings); 13] = [
+        ("thirteenth", Phrasings::Thirteenth),
+        ("twelfth", Phrasings::Twelfth),
+        ("eleventh", Phrasings::Eleventh),
+        ("tenth", Phrasings::Tenth),
+        ("ninth", Phrasings::Ninth),
+        ("eighth", Phrasings::Eighth),
+        ("seventh", Phrasings::Seventh),
+        ("sixth", Phrasings::Sixth),
+        ("unseen", Phrasings::Unseen),
+        ("blind", Phrasings::Blind),
+        ("fresh", Phrasings::Fresh),
+        ("heldout", Phrasings::Heldout),
+        ("dev", Phrasings::Dev),
+    ];
+
+    /// The family of that name.
+    pub fn named(name: &str) -> Option<Phrasings> {
+        Phrasings::ALL.iter().find(|(n, _)| *n == name).map(|&(_, p)| p)
+    }
+}
+
 /// One chat line and its gold tags.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ChatLine {

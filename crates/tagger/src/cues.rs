@@ -481,7 +481,7 @@ pub const STEP_MARKERS: &[&str] = &["step", "phase", "stage", "round", "part", "
 /// to be another word.
 pub fn is_step_marker(lower: &str) -> bool {
     STEP_MARKERS.contains(&lower)
-        || (lower.chars().count() >= 4 && STEP_MARKERS.iter().any(|m| m.chars().count() >= 5 && may_be_misspelt(lower, m) && strsim::osa_distance(lower, m) <= 1))
+        || (lower.chars().count() >= 4 && STEP_MARKERS.iter().any(|m| m.chars().count() >= 5 && within_edits(lower, m, 1)))
 }
 
 /// A number word or numeral: which step of a list it names ("one", "2", "first" → 1).
@@ -521,7 +521,7 @@ pub fn is_misspelt_filler(lower: &str) -> bool {
         && (n - 1..=n + 1)
             .filter_map(|len| FILLER_INDEX.by_len.get(&len))
             .flatten()
-            .any(|f| may_be_misspelt(lower, f) && strsim::osa_distance(f, lower) <= 1 && !(n < 6 && replaces_a_letter(lower, f)))
+            .any(|f| within_edits(lower, f, 1) && !(n < 6 && replaces_a_letter(lower, f)))
 }
 
 /// Whether two words of one length differ otherwise than by letters swapped. A short word one
@@ -535,6 +535,28 @@ pub fn replaces_a_letter(word: &str, of: &str) -> bool {
     a.sort_unstable();
     b.sort_unstable();
     a != b
+}
+
+/// Whether `word` is at most `allowed` edits (optimal string alignment: a swap of two letters
+/// is one) from `of`, after two cheap screens, for most pairs are far apart and a line's every
+/// unknown word is compared with hundreds of the vocabulary's.
+pub fn within_edits(word: &str, of: &str, allowed: usize) -> bool {
+    may_be_misspelt(word, of) && bag_distance(word, of) <= allowed && strsim::osa_distance(word, of) <= allowed
+}
+
+/// A lower bound of the edit distance between two words: of the letters one has more of than
+/// the other, the larger count (a swap changes no count, an edit at most one each way). Letters
+/// are counted modulo 32, so distinct letters may share a count and the bound stays a bound.
+fn bag_distance(a: &str, b: &str) -> usize {
+    let mut counts = [0i32; 32];
+    for c in a.chars() {
+        counts[c as usize % 32] += 1;
+    }
+    for c in b.chars() {
+        counts[c as usize % 32] -= 1;
+    }
+    let (more, fewer) = counts.iter().fold((0, 0), |(m, f), &c| if c > 0 { (m + c, f) } else { (m, f - c) });
+    more.max(fewer) as usize
 }
 
 /// A cheap screen before an edit distance: a typo keeps the first letter or the second, or
@@ -562,4 +584,44 @@ pub fn clitic_host(word: &str) -> Option<&str> {
 
 pub fn is_pronoun(lower: &str) -> bool {
     PRONOUNS.contains(&lower)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The letter-count screen only ever rejects pairs the edit distance would: checked on
+    /// every pair of the cue and filler words and their one- and two-letter variants.
+    #[test]
+    fn the_screen_before_the_edit_distance_loses_nothing() {
+        let mut words: Vec<String> = FILLERS.iter().map(|w| w.to_string()).collect();
+        words.extend(ALL.iter().flat_map(|(text, _)| text.split(' ')).map(str::to_string));
+        let variants: Vec<String> = words
+            .iter()
+            .flat_map(|w| {
+                let c: Vec<char> = w.chars().collect();
+                let mut v = vec![w.clone()];
+                if c.len() > 2 {
+                    v.push(c[..c.len() - 1].iter().collect());
+                    v.push(c.iter().rev().collect());
+                    let mut swapped = c.clone();
+                    swapped.swap(0, 1);
+                    v.push(swapped.into_iter().collect());
+                    v.push(format!("{w}x"));
+                }
+                v
+            })
+            .collect();
+        let mut compared = 0;
+        for a in variants.iter().step_by(3) {
+            for b in &words {
+                for allowed in [1, 2] {
+                    let direct = may_be_misspelt(a, b) && strsim::osa_distance(a, b) <= allowed;
+                    assert_eq!(within_edits(a, b, allowed), direct, "{a} / {b} within {allowed}");
+                    compared += 1;
+                }
+            }
+        }
+        assert!(compared > 100_000, "only {compared} pairs compared");
+    }
 }

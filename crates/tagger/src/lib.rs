@@ -303,7 +303,7 @@ impl Tagger {
             }
             for &id in self.fuzzy_by_len.get(&m).map(Vec::as_slice).unwrap_or(&[]) {
                 let of = &self.words[id].lower;
-                if cues::may_be_misspelt(lower, of) && strsim::osa_distance(lower, of) <= allowed && !(n < 6 && cues::replaces_a_letter(lower, of)) {
+                if cues::within_edits(lower, of, allowed) && !(n < 6 && cues::replaces_a_letter(lower, of)) {
                     out.push((id, false));
                 }
             }
