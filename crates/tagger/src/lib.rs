@@ -18,9 +18,14 @@
 //!    ("A", "RR") match only in capitals, so the article "a" is never room A;
 //! 2. the matches are read left to right: an agent (or a list of them joined by "and") is the
 //!    subject of the places that follow it, places said before any agent wait for one ("B and C
-//!    for the red robot", "room C is the blue one's responsibility": a possessive is its owner), "then" and its kin open the next set, "after" puts what follows
-//!    before what came, "meanwhile" and "and" stay in the same set; the task is the one the
-//!    last task word names, or the only predicate of the mission that fits the agent and place;
+//!    for the red robot", "room C is the blue one's responsibility": a possessive or a
+//!    contraction is its host), and go to the next agent that takes no place of its own, even
+//!    across punctuation ("who's up for room H? the blue medic"); "then" and its kin open the
+//!    next set, "after" puts what follows before what came (unless it is said of what came:
+//!    "after they finish"), "meanwhile" and "and" stay in the same set, and one agent twice in
+//!    a set with nothing said to make it the same time is two steps; the task is the one its
+//!    clause's task word names (before or after the place), or the only predicate of the
+//!    mission that fits the agent and place, or the last task said;
 //! 3. the line's act is a summary, a rejection or an acceptance when a cue says so, else a
 //!    proposal; a rejection is tagged as what it mentions ("not the red robot to B" is
 //!    `[reject]: ({ST(rr,B)})`), as the seed paper's analysts tagged them.
