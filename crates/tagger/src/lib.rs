@@ -332,9 +332,9 @@ impl Tagger {
         // 1. Words to phrases.
         let lowers: Vec<String> = tokens.iter().map(|(_, w)| w.to_lowercase()).collect();
         // A possessive is its owner ("the blue one's", "medics's"), a contraction its host
-        // ("red'll"): English, not the mission's.
-        // Both, the owner first ("robots" is one edit from "robot's"; "that's" is a word of its
-        // own), and the longest phrase decides. One buffer for every word's candidates.
+        // ("red'll"): English, not the mission's. A word with one is matched as both, the host
+        // first ("robots" is one edit from "robot's"; "that's" is a word of its own), and the
+        // longest phrase decides. One buffer holds every word's candidates.
         let mut all_candidates: Vec<(usize, bool)> = Vec::with_capacity(tokens.len() * 2);
         let mut ranges: Vec<std::ops::Range<usize>> = Vec::with_capacity(tokens.len());
         for ((_, w), lower) in tokens.iter().zip(&lowers) {
