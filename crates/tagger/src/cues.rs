@@ -124,6 +124,8 @@ pub const ALL: &[(&str, Cue)] = &[
     // …and after the `tenth`.
     ("further on", Cue::Then),
     ("later on", Cue::Then),
+    // "X by the time Y": X no later than Y.
+    ("by the time", Cue::Then),
     // …and after the `eleventh`.
     ("at that point", Cue::Then),
     ("at this point", Cue::Then),
@@ -134,7 +136,6 @@ pub const ALL: &[(&str, Cue)] = &[
     ("after", Cue::After),
     ("once", Cue::After),
     ("as soon as", Cue::After),
-    ("by the time", Cue::After),
     ("directly after", Cue::After),
     ("right after", Cue::After),
     ("only after", Cue::After),
@@ -284,8 +285,6 @@ pub const ALL: &[(&str, Cue)] = &[
     ("nix", Cue::Not),
     ("belay", Cue::Not),
     ("belay that", Cue::Not),
-    ("hold off on", Cue::Not),
-    ("hold off", Cue::Not),
     ("non starter", Cue::Not),
     ("nonstarter", Cue::Not),
     ("bin", Cue::Not),
@@ -298,7 +297,6 @@ pub const ALL: &[(&str, Cue)] = &[
     ("makes no sense", Cue::Not),
     ("object to", Cue::Not),
     ("a no from me", Cue::Not),
-    ("no to", Cue::Not),
     ("not a chance", Cue::Not),
     ("yes", Cue::Accept),
     ("yeah", Cue::Accept),
@@ -329,7 +327,6 @@ pub const ALL: &[(&str, Cue)] = &[
     ("do we agree", Cue::Filler),
     ("anyone see a problem", Cue::Filler),
     ("any problem", Cue::Filler),
-    ("no need", Cue::Filler),
     ("ok with everyone", Cue::Filler),
     ("okay with everyone", Cue::Filler),
     ("what do you all think", Cue::Filler),
@@ -358,7 +355,8 @@ pub const ALL: &[(&str, Cue)] = &[
     ("understood", Cue::Accept),
     ("wilco", Cue::Accept),
     ("seconded", Cue::Accept),
-    ("on board", Cue::Accept),
+    ("i'm on board", Cue::Accept),
+    ("we're on board", Cue::Accept),
     ("count me in", Cue::Accept),
     ("love it", Cue::Accept),
     ("sold", Cue::Accept),
@@ -369,7 +367,6 @@ pub const ALL: &[(&str, Cue)] = &[
     ("10 4", Cue::Accept),
     ("sure thing", Cue::Accept),
     ("good with that", Cue::Accept),
-    ("nice", Cue::Accept),
     ("cool", Cue::Accept),
     ("let's do that", Cue::Accept),
     ("got it", Cue::Accept),
@@ -428,7 +425,7 @@ pub const ALL: &[(&str, Cue)] = &[
     ("that's everything", Cue::Summary),
     ("agreed version", Cue::Summary),
     ("let me restate", Cue::Summary),
-    ("in full", Cue::Summary),
+    ("our plan in full", Cue::Summary),
     ("everyone got that", Cue::Summary),
     ("the whole plan", Cue::Summary),
     ("from the top", Cue::Summary),
@@ -450,7 +447,7 @@ const FILLERS: &[&str] = &[
     "room", "rooms", "zone", "zones", "area", "areas", "go", "goes", "going", "gone", "head", "heads", "move",
     "moves", "send", "sends", "sent", "get", "gets", "make", "use", "using", "take", "takes", "order",
     "plan", "both", "all", "each", "every", "one", "ones", "other", "another", "same", "time", "step", "steps",
-    "like", "as", "than", "here", "soon", "possible", "wait", "hold", "cover", "covers", "handle",
+    "like", "than", "here", "soon", "possible", "wait", "hold", "cover", "covers", "handle",
     "handles", "work", "works", "job", "jobs", "task", "tasks", "s", "t", "ll", "re", "ve", "d", "m",
     "i'd", "i'll", "i'm", "we'd", "we'll", "we're", "you'll", "you're", "they'll", "it'll", "there's", "here's",
     "what's", "ask", "idea",
@@ -481,7 +478,8 @@ pub const STEP_MARKERS: &[&str] = &["step", "phase", "stage", "round", "part", "
 /// to be another word.
 pub fn is_step_marker(lower: &str) -> bool {
     STEP_MARKERS.contains(&lower)
-        || (lower.chars().count() >= 4 && STEP_MARKERS.iter().any(|m| m.chars().count() >= 5 && within_edits(lower, m, 1)))
+        || (lower.chars().count() >= 4
+            && STEP_MARKERS.iter().any(|m| m.chars().count() >= 5 && within_edits(lower, m, 1) && !replaces_a_letter(lower, m)))
 }
 
 /// A number word or numeral: which step of a list it names ("one", "2", "first" → 1).
@@ -504,7 +502,7 @@ struct FillerIndex {
 
 static FILLER_INDEX: std::sync::LazyLock<FillerIndex> = std::sync::LazyLock::new(|| {
     let mut by_len: rustc_hash::FxHashMap<usize, Vec<&'static str>> = rustc_hash::FxHashMap::default();
-    for f in FILLERS.iter().filter(|f| f.chars().count() >= 4) {
+    for f in FILLERS.iter().filter(|f| f.chars().count() >= 5) {
         by_len.entry(f.chars().count()).or_default().push(f);
     }
     FillerIndex { all: FILLERS.iter().copied().collect(), by_len }

@@ -12,9 +12,10 @@
 //! How a line is read:
 //!
 //! 1. its words (UAX #29 word boundaries, with byte offsets) are matched against the
-//!    vocabulary's phrases and the cues, longest phrase first; a word that matches nothing
-//!    exactly may match a vocabulary word one edit away (two for long words), or a phrase
-//!    written as one word ("roomB", "redrobot"); words written in capitals in the vocabulary
+//!    vocabulary's phrases and the cues, longest phrase first, never across punctuation; a
+//!    word that matches nothing exactly may match a vocabulary word one edit away (two for long
+//!    words; a word under six letters only by a letter dropped, doubled or swapped, never
+//!    replaced), or a phrase written as one word ("roomB", "redrobot"); words written in capitals in the vocabulary
 //!    ("A", "RR") match only in capitals, so the article "a" is never room A;
 //! 2. the matches are read left to right: an agent (or a list of them joined by "and") is the
 //!    subject of the places that follow it, places said before any agent wait for one ("B and C
@@ -31,7 +32,9 @@
 //!    `[reject]: ({ST(rr,B)})`), as the seed paper's analysts tagged them.
 //!
 //! A line with no predicate in it is [`Untagged`], with the words that were not understood;
-//! nothing unknown is ever guessed into a predicate. Pronouns ("it", "there", "that room")
+//! nothing unknown is ever guessed into a predicate: an unknown word is reported, and read
+//! only as what it can be by its place — a verb after an agent ("rush BR toward D"), a
+//! modifier naming another agent between a determiner and an agent ("the purple robot"). Pronouns ("it", "there", "that room")
 //! are not resolved: what they stand for is left out, and said so.
 
 use rustc_hash::{FxHashMap as HashMap, FxHashSet};
@@ -396,7 +399,12 @@ impl Tagger {
                         gap_before(i + j).chars().all(|c| c.is_whitespace() || c == '-')
                             && candidates(i + j).iter().find(|&&(w, _)| w == p.words[j]).map(|&(_, e)| exact &= e).is_some()
                     });
-                    if fits {
+                    // "in step 2" is a step marker, not "in step" and a stray number.
+                    let swallows_a_marker = matches!(p.meaning, Meaning::Cue(_))
+                        && i + k < tokens.len()
+                        && cues::is_step_marker(&self.words[p.words[k - 1]].lower)
+                        && numbered(i + k).is_some();
+                    if fits && !swallows_a_marker {
                         found = Some((pi, k, exact));
                     }
                 }
@@ -444,7 +452,11 @@ impl Tagger {
             let Meaning::Cue(cue) = items[idx].meaning else { continue };
             let next = items[idx].words.1;
             let bare = cue == Cue::After && items[idx].span.0 < items[idx].span.1 && (next == tokens.len() || gap_before(next).contains([',', ';', ':', '.']));
-            if bare || lowers.get(next).is_some_and(|w| cues::said_of_what_came(cue, &lowers[items[idx].words.0], w)) {
+            // Said of what came only if its own clause names no agent or place: "after they
+            // finish, …", not "after both robots have checked B".
+            let clause_end = (next + 1..tokens.len()).find(|&j| gap_before(j).contains([',', ';', ':', '.', '?', '!'])).unwrap_or(tokens.len());
+            let names_its_own = items[idx + 1..].iter().take_while(|o| o.words.0 < clause_end).any(|o| matches!(o.meaning, Meaning::Agent(_) | Meaning::Place(_)));
+            if bare || (!names_its_own && lowers.get(next).is_some_and(|w| cues::said_of_what_came(cue, &lowers[items[idx].words.0], w))) {
                 items[idx].meaning = Meaning::Cue(Cue::Then);
                 if let Some(pronoun) = items.get_mut(idx + 1).filter(|o| o.words.0 == next && o.meaning == Meaning::Cue(Cue::Pronoun)) {
                     pronoun.meaning = Meaning::Cue(Cue::Filler);
@@ -652,7 +664,8 @@ struct Reader {
     cursor: usize,
     agents: Vec<(Name, (usize, usize))>,
     /// Places said before their agent, with the set each belongs to and the subject of the
-    /// clause before them, whose they are if no agent of their own follows ("…, then C").
+    /// clause before them, whose they are unless an agent of their own that takes no place
+    /// after it follows ("…, then C" against "…; room C is the blue one's").
     waiting: Vec<(Name, (usize, usize), usize, Vec<(Name, (usize, usize))>)>,
     /// The subject of the last clause, after a separator ended it.
     stale: Vec<(Name, (usize, usize))>,
@@ -702,8 +715,8 @@ impl Reader {
     /// one's responsibility"), else to that subject ("…, then C"); the current subject becomes
     /// the one places that follow fall back to.
     ///
-    /// Places with no agent in their clause, ended by punctuation alone, wait one clause more:
-    /// its agent takes them if it takes no place of its own ("who's up for room H? the blue
+    /// Places with no agent in their clause, ended by punctuation alone, wait on for the next
+    /// agent, which takes them if it takes no place of its own ("who's up for room H? the blue
     /// medic", "room C: RR").
     fn separate(&mut self, tagger: &Tagger, notes: &mut Vec<String>, next_clause: usize, boundary: Boundary) {
         self.doubtful = false;
@@ -715,8 +728,10 @@ impl Reader {
         let (agents, cursor) = (std::mem::take(&mut self.agents), self.cursor);
         let owns_them = !agents.is_empty() && !self.placed;
         for (place, span, set, subject) in fall_back {
+            // Owned, they are in their owner's set (which the agent may have moved on: "red
+            // robot to B; room C is red robot's").
             self.agents = if owns_them { agents.clone() } else { subject };
-            self.cursor = set;
+            self.cursor = if owns_them { cursor } else { set };
             self.emit_for(tagger, &place, span, notes, false);
         }
         self.agents = agents;

@@ -295,3 +295,26 @@ fn regressions_from_the_twelfth_phrasings() {
     c("no to red robot to room C", "[reject] ({ST(rr,C)})");
     c("red robot to room C - ok with everyone?", "[propose] ({ST(rr,C)})");
 }
+
+/// Lines a review of this stop's rules found misread, each named by what it guards.
+#[test]
+fn regressions_from_the_review_of_the_structure_rules() {
+    let t = tagger("rescue");
+    let c = |line: &str, expected: &str| check(&t, line, expected);
+    // "after" with a clause of its own is still "after", whatever word opens that clause.
+    c("the medics go to B after both robots have checked B", "[propose] ({ST(r,B)}, {ST(m,B)})");
+    // A place owned by an agent that moved to the next set goes with it.
+    c("red robot to B; room C is red robot's responsibility", "[propose] ({ST(rr,B)}, {ST(rr,C)})");
+    // A short filler one letter from an unknown word does not hide it: "black" is not "back".
+    c("the black robot goes to B", "untagged: no agent and place in it (\"black robot\" is not one of the mission's agents; B is said of an agent not understood; did not understand: black)");
+    // "in step 2" is a step marker.
+    c("red robot to B. In step 2, the medics go to B", "[propose] ({ST(rr,B)}, {ST(m,B)})");
+    // Ordinary planning words that are no act.
+    c("no need to send the red robot to B", "[reject] ({ST(rr,B)})");
+    c("the medics hold off on room B until the red robot has checked it", "[propose] ({ST(m,B)})");
+    c("it would be nice to get the red robot to B", "[propose] ({ST(rr,B)})");
+    // "X by the time Y": X first.
+    c("the medics should be at C by the time the red robot reaches B", "[propose] ({ST(m,C)}, {ST(rr,B)})");
+    // A word one letter replaced is no misspelt step marker.
+    c("red robot to B, state 2 medics to B", "[propose] ({ST(rr,B), ST(m,B)})");
+}
