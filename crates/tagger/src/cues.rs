@@ -479,7 +479,7 @@ pub const STEP_MARKERS: &[&str] = &["step", "phase", "stage", "round", "part", "
 pub fn is_step_marker(lower: &str) -> bool {
     STEP_MARKERS.contains(&lower)
         || (lower.chars().count() >= 4
-            && STEP_MARKERS.iter().any(|m| m.chars().count() >= 5 && within_edits(lower, m, 1) && !replaces_a_letter(lower, m)))
+            && STEP_MARKERS.iter().any(|m| m.chars().count() >= 5 && is_misspelling(lower, m, 1)))
 }
 
 /// A number word or numeral: which step of a list it names ("one", "2", "first" → 1).
@@ -494,7 +494,8 @@ pub fn step_number(lower: &str) -> Option<u32> {
 /// Words that stand for something said earlier.
 const PRONOUNS: &[&str] = &["it", "there", "that", "this", "them", "those", "these", "they", "he", "she", "him", "her", "its", "their"];
 
-/// The fillers as a set, and those of four letters or more by length (for misspellings).
+/// The fillers as a set, and those of five letters or more by length (for misspellings: a
+/// shorter one is one letter from too many words, "back" from "black").
 struct FillerIndex {
     all: rustc_hash::FxHashSet<&'static str>,
     by_len: rustc_hash::FxHashMap<usize, Vec<&'static str>>,
@@ -512,20 +513,26 @@ pub fn is_filler(lower: &str) -> bool {
     FILLER_INDEX.all.contains(lower)
 }
 
-/// A filler word one edit away ("shoud", "abotu"), for words of four letters or more.
+/// A filler word of five letters or more one edit away ("shoud", "abotu").
 pub fn is_misspelt_filler(lower: &str) -> bool {
     let n = lower.chars().count();
     n >= 4
         && (n - 1..=n + 1)
             .filter_map(|len| FILLER_INDEX.by_len.get(&len))
             .flatten()
-            .any(|f| within_edits(lower, f, 1) && !(n < 6 && replaces_a_letter(lower, f)))
+            .any(|f| is_misspelling(lower, f, 1))
+}
+
+/// Whether `word` may be `of` misspelt by at most `allowed` edits: within them, and for a word
+/// under six letters not by a replaced letter ([`replaces_a_letter`]).
+pub fn is_misspelling(word: &str, of: &str, allowed: usize) -> bool {
+    within_edits(word, of, allowed) && !(word.chars().count() < 6 && replaces_a_letter(word, of))
 }
 
 /// Whether two words of one length differ otherwise than by letters swapped. A short word one
 /// letter off is as often another word ("best" and "west", "fax" and "fix"), so a short word's
 /// misspelling is read only as a letter dropped, doubled or swapped.
-pub fn replaces_a_letter(word: &str, of: &str) -> bool {
+fn replaces_a_letter(word: &str, of: &str) -> bool {
     let (mut a, mut b): (Vec<char>, Vec<char>) = (word.chars().collect(), of.chars().collect());
     if a.len() != b.len() {
         return false;

@@ -311,7 +311,7 @@ impl Tagger {
             }
             for &id in self.fuzzy_by_len.get(&m).map(Vec::as_slice).unwrap_or(&[]) {
                 let of = &self.words[id].lower;
-                if cues::within_edits(lower, of, allowed) && !(n < 6 && cues::replaces_a_letter(lower, of)) {
+                if cues::is_misspelling(lower, of, allowed) {
                     out.push((id, false));
                 }
             }
@@ -368,8 +368,11 @@ impl Tagger {
             // A list's step marker: "step 2", "phase one", or a numeral with ")" after it
             // ("2) the medics to B"), or "." or ":" opening a clause.
             let numbered = |j: usize| cues::step_number(&lowers[j]);
-            let marker = if i + 1 < tokens.len() && numbered(i + 1).is_some() && cues::is_step_marker(&lowers[i]) {
-                numbered(i + 1).map(|n| (n, 2))
+            let marker = if i + 1 < tokens.len()
+                && let Some(n) = numbered(i + 1)
+                && cues::is_step_marker(&lowers[i])
+            {
+                Some((n, 2))
             } else if word.chars().all(|c| c.is_ascii_digit()) && i + 1 < tokens.len() {
                 let after = &line[start + word.len()..tokens[i + 1].0];
                 // "2)" is a list's wherever it stands; "2." and "2:" only opening a clause.
@@ -454,9 +457,11 @@ impl Tagger {
             let bare = cue == Cue::After && items[idx].span.0 < items[idx].span.1 && (next == tokens.len() || gap_before(next).contains([',', ';', ':', '.']));
             // Said of what came only if its own clause names no agent or place: "after they
             // finish, …", not "after both robots have checked B".
-            let clause_end = (next + 1..tokens.len()).find(|&j| gap_before(j).contains([',', ';', ':', '.', '?', '!'])).unwrap_or(tokens.len());
-            let names_its_own = items[idx + 1..].iter().take_while(|o| o.words.0 < clause_end).any(|o| matches!(o.meaning, Meaning::Agent(_) | Meaning::Place(_)));
-            if bare || (!names_its_own && lowers.get(next).is_some_and(|w| cues::said_of_what_came(cue, &lowers[items[idx].words.0], w))) {
+            let names_its_own = || {
+                let clause_end = (next + 1..tokens.len()).find(|&j| gap_before(j).contains([',', ';', ':', '.', '?', '!'])).unwrap_or(tokens.len());
+                items[idx + 1..].iter().take_while(|o| o.words.0 < clause_end).any(|o| matches!(o.meaning, Meaning::Agent(_) | Meaning::Place(_)))
+            };
+            if bare || (lowers.get(next).is_some_and(|w| cues::said_of_what_came(cue, &lowers[items[idx].words.0], w)) && !names_its_own()) {
                 items[idx].meaning = Meaning::Cue(Cue::Then);
                 if let Some(pronoun) = items.get_mut(idx + 1).filter(|o| o.words.0 == next && o.meaning == Meaning::Cue(Cue::Pronoun)) {
                     pronoun.meaning = Meaning::Cue(Cue::Filler);
@@ -511,6 +516,7 @@ impl Tagger {
                         reader.finish_pending(self, &mut notes);
                         reader.clause_start = item.span.0;
                         reader.agents.clear();
+                        reader.placed = false;
                         // An agent does one thing at a time: the same agent again in the set,
                         // with no word saying it is the same time ("and", "meanwhile"), is the
                         // next step ("red robot to B; red robot to C"), whatever unknown words
@@ -522,9 +528,6 @@ impl Tagger {
                             reader.then_after_clause = false;
                             reader.next_set();
                         }
-                    }
-                    if !joins {
-                        reader.placed = false;
                     }
                     reader.agents.push((a.clone(), item.span));
                     // Places said before it are its own when nothing came before them ("room D
@@ -556,10 +559,10 @@ impl Tagger {
                         reader.agents.clear();
                         reader.stale.clear();
                         reader.closed = false;
-                        reader.current();
+                        reader.ensure_a_set();
                         reader.waiting.push((x.clone(), item.span, reader.cursor, Vec::new()));
                     } else if reader.agents.is_empty() {
-                        reader.current();
+                        reader.ensure_a_set();
                         reader.waiting.push((x.clone(), item.span, reader.cursor, reader.stale.clone()));
                     } else {
                         reader.placed = true;
@@ -774,20 +777,18 @@ impl Reader {
         let ((agent, agent_span), (place, span)) = (p.agent, p.place);
         let predicate = Predicate::new(task, [&*agent, &*place]).expect("vocabulary names are notation names");
         let whole = if p.place_first { (span.0, agent_span.1) } else { (agent_span.0.min(span.0), span.1.max(agent_span.1)) };
-        if self.sets.is_empty() {
-            self.sets.push(Vec::new());
-        }
         let set = &mut self.sets[p.set];
         if !set.iter().any(|(q, _)| *q == predicate) {
             set.push((predicate, whole));
         }
     }
 
-    fn current(&mut self) -> &mut Vec<(Predicate, (usize, usize))> {
+    /// Opens the line's first set when something first goes into one (every `Pending` and
+    /// `waiting` set index points into an open set).
+    fn ensure_a_set(&mut self) {
         if self.sets.is_empty() {
             self.sets.push(Vec::new());
         }
-        &mut self.sets[self.cursor]
     }
 
     /// "then": what follows goes into the set after the current one.
@@ -821,7 +822,7 @@ impl Reader {
                 continue;
             }
             let said_here = self.task_at.is_some_and(|at| at >= self.clause_start);
-            self.current();
+            self.ensure_a_set();
             let p = Pending { agent: (agent, agent_span), place: (place.clone(), span), set: self.cursor, place_first };
             match &self.task {
                 _ if options.len() == 1 => {
