@@ -75,13 +75,15 @@ impl Condition {
             Condition::Pddl => Prior::Pddl(mission.task().clone()),
             // A degraded specification checks what it knows (see `Prior::Partial`); the objects
             // it lacks are typed as the mission's vocabulary knows them.
-            Condition::Degraded(name) => Prior::Partial(
-                mission
-                    .condition(name)
-                    .ok_or_else(|| format!("the mission has no condition `{name}`"))?
-                    .with_objects_of(mission.task())
-                    .0,
-            ),
+            Condition::Degraded(name) => {
+                let degraded =
+                    mission.degraded(name).ok_or_else(|| format!("the mission has no condition `{name}`"))?;
+                Prior::Partial {
+                    task: degraded.task.with_objects_of(mission.task()).0,
+                    domain: degraded.domain,
+                    problem: degraded.problem,
+                }
+            }
             Condition::NoPddl => Prior::Uniform,
         })
     }

@@ -37,7 +37,7 @@
 use std::collections::HashMap;
 use std::sync::Arc;
 
-use mission::{AliasUse, Mission, ResolveError};
+use mission::{AliasUse, Mission, Part, ResolveError};
 use protocol::{Plan, Predicate, Utterance};
 use rustc_hash::{FxHashMap, FxHasher};
 use std::hash::{Hash, Hasher};
@@ -73,8 +73,8 @@ pub struct Params {
     /// Log prior weight of each action that starts later than its preconditions allow: none
     /// of its enablers (see [`Schedule`]) is in the step just before its own. Negative: plans
     /// whose agents work in parallel and start each task as soon as they can. Only a
-    /// specification knows what enables what, so under a uniform prior this does nothing; nor
-    /// under a partial one, which may lack the rules that order a plan.
+    /// specification's domain knows what enables what, so under a uniform prior this does
+    /// nothing; nor under a replaced domain, which may lack the rules that order a plan.
     #[serde(default)]
     pub late_weight: f64,
     /// Log prior weight of each task beyond an agent's first in one step (an agent is a
@@ -117,8 +117,9 @@ impl Params {
     /// and recall: 91.1 against the paper model's 86.7 there. Relevance rises from ½ at the
     /// first utterance to 0.88 at the last; every negative step weight tried did worse, so the
     /// step prior is off. The schedule prior (`late_weight`, fitted afterwards under PDDL, the
-    /// only condition it acts in) took the training score from 94.4 to 97.1 at −2, on a plateau
-    /// from −1 to −5.
+    /// only condition it acted in then) took the training score from 94.4 to 97.1 at −2, on a
+    /// plateau from −1 to −5; it now also acts under a degraded problem (PDDL-1), with the same
+    /// weight.
     /// The overlap prior (`overlap_weight`, fitted last under No PDDL, where no validator
     /// keeps an agent to one task per step) took that condition's training score from 87.4 to
     /// 89.7 at −2.
@@ -244,14 +245,19 @@ pub enum Prior {
     /// `e^α` for plans the task accepts.
     Pddl(Task),
     /// `e^α` for plans a *partial* specification accepts as far as it knows: a degraded problem
-    /// or domain (the paper's PDDL-1, PDDL-2), which may lack objects, facts and rules. Its
-    /// task is extended with the objects it lacks ([`Task::with_objects_of`]: typed as the
-    /// mission's vocabulary knows them, starting in the state the domain's actions ask of
-    /// their type), and an action it says can never run for want of a static fact (a patient
-    /// it does not know of) is left out of the check instead of failing the plan. What is
-    /// checked — every other precondition, agents doing one thing at a time, the goal of the
-    /// specification — is checked as with [`Prior::Pddl`].
-    Partial(Task),
+    /// or domain (the paper's PDDL-1, PDDL-2), which may lack objects, facts and rules.
+    /// - A replaced problem may lack objects and facts. The task is extended with the objects
+    ///   it lacks ([`Task::with_objects_of`]: typed as the mission's vocabulary knows them,
+    ///   starting in the state the domain's actions ask of their type), and the static facts an
+    ///   action needs that the problem denies (a patient it does not know of) are assumed
+    ///   ([`validator::GroundTask::assume_static_facts`]). Everything else about the action is
+    ///   checked: its agent free, its room inspected first.
+    /// - A kept problem is taken at its word, as with [`Prior::Pddl`].
+    /// - A kept domain holds every rule that orders a plan, so the schedule prior reads what
+    ///   enables what from it. A replaced domain may lack them (PDDL-2 has no
+    ///   inspect-before-enter, and scheduled against it crews were pulled ahead of their
+    ///   inspections), so the schedule prior does not act.
+    Partial { task: Task, domain: Part, problem: Part },
     /// Every plan equally likely (the paper's "No PDDL").
     Uniform,
 }
@@ -446,12 +452,13 @@ impl Model {
             max_level: 0,
             e_beta_1: params.beta.exp() - 1.0,
             flat: Flat::default(),
-            // A degraded specification may lack the very rules that order a plan (PDDL-2 has
-            // no inspect-before-enter): scheduled against it, crews were pulled ahead of their
-            // inspections, so the schedule prior needs the whole specification. Without a late
-            // weight (the paper's model) there is nothing to schedule against.
+            // The schedule prior reads what enables what from the domain, so it needs the
+            // mission's own (see `Prior::Partial`). Without a late weight (the paper's model)
+            // there is nothing to schedule against.
             schedule: match &prior {
-                Prior::Pddl(task) if params.late_weight != 0.0 => Some(Schedule::new(task)),
+                Prior::Pddl(task) | Prior::Partial { task, domain: Part::Kept, .. } if params.late_weight != 0.0 => {
+                    Some(Schedule::new(task))
+                }
                 _ => None,
             },
             prior,
@@ -652,8 +659,8 @@ impl Model {
     pub fn log_prior(&self, valid: bool) -> f64 {
         match (&self.prior, valid) {
             (Prior::Uniform, _) => 0.0,
-            (Prior::Pddl(_) | Prior::Partial(_), true) => self.params.alpha,
-            (Prior::Pddl(_) | Prior::Partial(_), false) => 0.0,
+            (Prior::Pddl(_) | Prior::Partial { .. }, true) => self.params.alpha,
+            (Prior::Pddl(_) | Prior::Partial { .. }, false) => 0.0,
         }
     }
 
@@ -905,11 +912,13 @@ pub struct PlanChecker {
     /// The ground action of each universe element; `None` if the task cannot apply it (an
     /// object the degraded problem lacks, say), which makes any plan holding it invalid.
     ids: Vec<Option<ActionId>>,
-    /// With a partial specification: the elements left out of the check (an action it says
-    /// can never run for want of a static fact), and how many there are.
+    /// With a replaced problem: the elements left out of the check (an action it says can
+    /// never run because a static fact holds that it requires not to), and how many there
+    /// are. Static facts an action requires are assumed instead.
     skip: Vec<bool>,
     skips: usize,
-    partial: bool,
+    /// Whether the task's problem is the mission's own; a replaced one may lack facts.
+    problem: Part,
     scratch: Scratch,
     flat: Vec<ActionId>,
     bounds: Vec<usize>,
@@ -940,16 +949,19 @@ const CACHE_LIMIT: usize = 1 << 20;
 impl PlanChecker {
     pub fn new(model: &Model) -> PlanChecker {
         let ground = match model.prior() {
-            Prior::Pddl(task) | Prior::Partial(task) => Some(task.ground()),
+            Prior::Pddl(task) | Prior::Partial { task, .. } => Some(task.ground()),
             Prior::Uniform => None,
         };
-        let partial = matches!(model.prior(), Prior::Partial(_));
+        let problem = match model.prior() {
+            Prior::Partial { problem, .. } => *problem,
+            Prior::Pddl(_) | Prior::Uniform => Part::Kept,
+        };
         let mut c = PlanChecker {
             ground,
             ids: Vec::new(),
             skip: Vec::new(),
             skips: 0,
-            partial,
+            problem,
             scratch: Scratch::new(),
             flat: Vec::new(),
             bounds: Vec::new(),
@@ -973,7 +985,13 @@ impl PlanChecker {
         }
         for call in &model.universe()[self.ids.len()..] {
             let id = ground.action(call).ok();
-            let skip = self.partial && id.is_some_and(|a| ground.statically_blocked(a));
+            // A degraded problem may lack the facts an action needs (the patient in H): they
+            // are assumed, so that the action is still checked for the rest (H inspected first).
+            let replaced = self.problem == Part::Replaced;
+            if replaced && let Some(a) = id {
+                ground.assume_static_facts(a);
+            }
+            let skip = replaced && id.is_some_and(|a| ground.statically_blocked(a));
             self.ids.push(id);
             self.skip.push(skip);
             self.skips += usize::from(skip);

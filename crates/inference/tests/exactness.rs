@@ -21,12 +21,33 @@ use inference::plan_state::PlanState;
 use inference::moves::{Exchange, MergeSplit, Move, MoveMix, PaperPredicate, PaperSwap, Ratio, Relocate, Substitute};
 use inference::sampler::{self, Run, SamplerKind, Schedule};
 use mission::Mission;
-use protocol::Dialogue;
+use protocol::{Dialogue, Plan};
 
 fn tiny(prior_pddl: bool, params: Params) -> Model {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/tiny");
-    let mission = Arc::new(Mission::load(&dir).unwrap());
+    let mission = tiny_mission();
     let prior = if prior_pddl { Prior::Pddl(mission.task().clone()) } else { Prior::Uniform };
+    tiny_with(mission, prior, params)
+}
+
+fn tiny_mission() -> Arc<Mission> {
+    Arc::new(Mission::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/tiny")).unwrap())
+}
+
+/// The tiny mission under its degraded problem (no robot r2, no patient in A), extended with
+/// what it lacks as `inferd eval` extends it.
+fn tiny_degraded(params: Params) -> Model {
+    let mission = tiny_mission();
+    let degraded = mission.degraded("pddl-1").unwrap();
+    let prior = Prior::Partial {
+        task: degraded.task.with_objects_of(mission.task()).0,
+        domain: degraded.domain,
+        problem: degraded.problem,
+    };
+    tiny_with(mission.clone(), prior, params)
+}
+
+fn tiny_with(mission: Arc<Mission>, prior: Prior, params: Params) -> Model {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/tiny");
     let mut model = Model::new(mission, prior, params);
     let dialogue: Dialogue = std::fs::read_to_string(dir.join("dialogue.txt")).unwrap().parse().unwrap();
     for u in dialogue.utterances() {
@@ -129,6 +150,31 @@ fn marginal_sampler_matches_the_mixture_model_without_the_pddl_prior_and_with_ot
 fn marginal_sampler_matches_the_mixture_model_with_the_schedule_prior() {
     let params = Params { late_weight: -1.5, ..Params::mixture() };
     check(SamplerKind::Marginal, &tiny(true, params), marginal_schedule(), 18);
+}
+
+#[test]
+fn marginal_sampler_matches_the_mixture_model_under_a_degraded_problem() {
+    let model = tiny_degraded(Params { late_weight: -1.5, ..Params::mixture() });
+    assert!(model.schedule().is_some(), "a degraded problem keeps the domain's rules, and the schedule prior with them");
+    check(SamplerKind::Marginal, &model, marginal_schedule(), 19);
+}
+
+/// What the degraded problem still checks. It knows no patient in A, so the medic's visit to A
+/// needs a fact it denies: that fact is assumed, and the visit is still checked for the
+/// inspection before it. Nor does it know r2, whose inspection of B still counts once r2 is
+/// added; its goal asks nothing of A's patient.
+#[test]
+fn a_degraded_problem_assumes_the_facts_it_lacks_and_checks_the_rest() {
+    let model = tiny_degraded(Params::mixture());
+    let mut checker = PlanChecker::new(&model);
+    let check = |checker: &mut PlanChecker, text: &str| checker.is_valid(&model.from_plan(&text.parse::<Plan>().unwrap()).unwrap());
+    assert!(check(&mut checker, "({ST(r1,A)}, {ST(m1,A), ST(r2,B)})"));
+    assert!(!check(&mut checker, "({ST(m1,A)}, {ST(r1,A), ST(r2,B)})"), "the medic enters A before it is inspected");
+    assert!(check(&mut checker, "({ST(r1,A), ST(r2,B)})"));
+    // Under the full problem, which knows where the patients are, the medic never goes to B.
+    let full = tiny(true, Params::mixture());
+    let mut full_checker = PlanChecker::new(&full);
+    assert!(!full_checker.is_valid(&full.from_plan(&"({ST(r1,A), ST(r2,B)}, {ST(m1,B)})".parse::<Plan>().unwrap()).unwrap()));
 }
 
 #[test]

@@ -128,6 +128,19 @@ pub struct Condition {
     pub name: String,
     pub description: String,
     pub task: Task,
+    /// Whether the mission's domain was kept or replaced.
+    pub domain: Part,
+    /// Whether the mission's problem was kept or replaced.
+    pub problem: Part,
+}
+
+/// What a degraded specification did with one of the mission's two files. A replaced problem
+/// may lack objects and facts; a replaced domain may lack the very rules that order a plan
+/// (the paper's PDDL-2 has no inspect-before-enter).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Part {
+    Kept,
+    Replaced,
 }
 
 /// Why a dialogue predicate does not fit the mission.
@@ -209,6 +222,8 @@ impl Mission {
                 name: name.clone(),
                 description: c.description.clone(),
                 task: load_task(domain, problem, name)?,
+                domain: if c.domain.is_some() { Part::Replaced } else { Part::Kept },
+                problem: if c.problem.is_some() { Part::Replaced } else { Part::Kept },
             });
         }
         let model = task.model();
@@ -351,7 +366,12 @@ impl Mission {
         if name.eq_ignore_ascii_case("pddl") {
             return Some(&self.task);
         }
-        self.conditions.iter().find(|c| c.name.eq_ignore_ascii_case(name)).map(|c| &c.task)
+        self.degraded(name).map(|c| &c.task)
+    }
+
+    /// The degraded specification of that name.
+    pub fn degraded(&self, name: &str) -> Option<&Condition> {
+        self.conditions.iter().find(|c| c.name.eq_ignore_ascii_case(name))
     }
 
     pub fn abbreviations(&self) -> &[Abbreviation] {
@@ -583,6 +603,9 @@ mod tests {
         assert!(degraded.objects.get("blue_robot").is_none());
         assert!(m.condition("pddl").unwrap().model().objects.get("blue_robot").is_some());
         assert!(m.condition("pddl-3").is_none());
+        let parts = |name| m.degraded(name).map(|c| (c.domain, c.problem));
+        assert_eq!(parts("pddl-1"), Some((Part::Kept, Part::Replaced)));
+        assert_eq!(parts("pddl-2"), Some((Part::Replaced, Part::Kept)));
     }
 
     fn load_with(toml_text: &str) -> Result<Mission, String> {

@@ -266,18 +266,48 @@ impl GroundTask {
     /// Whether the action's condition asks something of a *static* fact — one no action of the
     /// domain adds or deletes (`(has-patient h)`) — that the initial state denies: then it can
     /// never run in this problem, whatever the plan. A problem that lacks facts may deny wrongly,
-    /// which is why a partial specification leaves such actions out of its check.
+    /// which is why a partial specification assumes what it can
+    /// ([`GroundTask::assume_static_facts`]) and leaves the rest of such actions out of its check.
     pub fn statically_blocked(&self, a: ActionId) -> bool {
+        !self.denied_static_facts(a).is_empty()
+    }
+
+    /// Makes true in the initial state every static fact the action requires that the problem
+    /// denies, and returns them: a problem that lacks facts (a patient it does not know of) is
+    /// taken to allow what the action needs of them, so that the action is still checked for
+    /// everything else (its agent free, its room inspected). A static fact the action requires
+    /// to be *false* is left as it is, and the action stays statically blocked.
+    pub fn assume_static_facts(&mut self, a: ActionId) -> Vec<String> {
+        let mut assumed = Vec::new();
+        for (f, positive) in self.denied_static_facts(a) {
+            if positive {
+                let i = f.index();
+                if self.init.len() <= i / 64 {
+                    self.init.resize(i / 64 + 1, 0);
+                }
+                self.init[i / 64] |= 1 << (i % 64);
+                assumed.push(self.facts.show(&self.model, f));
+            }
+        }
+        assumed
+    }
+
+    /// The static literals of the action's condition that the initial state denies.
+    fn denied_static_facts(&self, a: ActionId) -> Vec<(FactId, bool)> {
         let changing = self.model.changing_predicates();
         let act = &self.actions[a.index()];
         let conds: Vec<&GCond> = match &act.parts {
             Parts::Instant(p) => vec![&p.pre],
             Parts::Durative { start, end, over_all, .. } => vec![&start.pre, &end.pre, over_all],
         };
-        conds.into_iter().flat_map(GCond::literals).any(|(f, positive)| {
-            let (pred, _) = self.facts.key(f);
-            !changing.contains(&pred) && Scratch::test(&self.init, f) != positive
-        })
+        conds
+            .into_iter()
+            .flat_map(GCond::literals)
+            .filter(|&(f, positive)| {
+                let (pred, _) = self.facts.key(f);
+                !changing.contains(&pred) && Scratch::test(&self.init, f) != positive
+            })
+            .collect()
     }
 
     /// Whether `earlier` enables `later`: one of its effects adds a fact that a condition of

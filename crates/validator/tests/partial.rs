@@ -70,3 +70,22 @@ fn only_actions_that_a_static_fact_forbids_are_statically_blocked() {
     // A valve where there is none.
     assert!(check(&full, "(sendto-mechanic mechanic1 b)"));
 }
+
+#[test]
+fn a_static_fact_the_problem_lacks_is_assumed_and_the_rest_still_checked() {
+    let (_, degraded) = tasks();
+    let mut g = degraded.ground();
+    let treat_h = g.action(&ActionCall::parse("(sendto-medic red_medic h)").unwrap()).unwrap();
+    assert!(g.statically_blocked(treat_h));
+    assert_eq!(g.assume_static_facts(treat_h), ["(has-patient h)"]);
+    assert!(!g.statically_blocked(treat_h));
+    assert!(g.assume_static_facts(treat_h).is_empty(), "nothing left to assume");
+    let plan = |steps: &[&[&str]]| StepPlan {
+        steps: steps.iter().map(|s| s.iter().map(|c| ActionCall::parse(c).unwrap()).collect()).collect(),
+    };
+    // The medic still waits for the inspection of H.
+    let early = g.validate_steps(&plan(&[&["(sendto-medic red_medic h)"], &["(sendto-robot red_robot h)"]]));
+    assert_eq!(early.failure.and_then(|f| f.step), Some(0));
+    let after = g.validate_steps(&plan(&[&["(sendto-robot red_robot h)"], &["(sendto-medic red_medic h)"]]));
+    assert!(after.failure.is_none_or(|f| f.step.is_none()), "every step runs");
+}
