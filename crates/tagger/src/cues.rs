@@ -477,9 +477,12 @@ pub const STEP_MARKERS: &[&str] = &["step", "phase", "stage", "round", "part", "
 /// A step marker, or one misspelt by a letter ("stae 2", "pahse 3") when it is long enough not
 /// to be another word.
 pub fn is_step_marker(lower: &str) -> bool {
-    STEP_MARKERS.contains(&lower)
-        || (lower.chars().count() >= 4
-            && STEP_MARKERS.iter().any(|m| m.chars().count() >= 5 && is_misspelling(lower, m, 1)))
+    if STEP_MARKERS.contains(&lower) {
+        return true;
+    }
+    let n = lower.chars().count();
+    // The markers are ASCII: their length in bytes is their length in letters.
+    n >= 4 && STEP_MARKERS.iter().any(|m| m.len() >= 5 && n.abs_diff(m.len()) <= 1 && is_misspelling(lower, m, 1))
 }
 
 /// A number word or numeral: which step of a list it names ("one", "2", "first" → 1).
@@ -494,19 +497,21 @@ pub fn step_number(lower: &str) -> Option<u32> {
 /// Words that stand for something said earlier.
 const PRONOUNS: &[&str] = &["it", "there", "that", "this", "them", "those", "these", "they", "he", "she", "him", "her", "its", "their"];
 
-/// The fillers as a set, and those of five letters or more by length (for misspellings: a
+/// The fillers as a set, and an index of those of five letters or more (for misspellings: a
 /// shorter one is one letter from too many words, "back" from "black").
 struct FillerIndex {
     all: rustc_hash::FxHashSet<&'static str>,
-    by_len: rustc_hash::FxHashMap<usize, Vec<&'static str>>,
+    long: Vec<&'static str>,
+    misspelt: crate::deletions::DeletionIndex,
 }
 
 static FILLER_INDEX: std::sync::LazyLock<FillerIndex> = std::sync::LazyLock::new(|| {
-    let mut by_len: rustc_hash::FxHashMap<usize, Vec<&'static str>> = rustc_hash::FxHashMap::default();
-    for f in FILLERS.iter().filter(|f| f.chars().count() >= 5) {
-        by_len.entry(f.chars().count()).or_default().push(f);
+    let long: Vec<&'static str> = FILLERS.iter().copied().filter(|f| f.chars().count() >= 5).collect();
+    let mut misspelt = crate::deletions::DeletionIndex::default();
+    for (i, f) in long.iter().enumerate() {
+        misspelt.insert(i, f, 1);
     }
-    FillerIndex { all: FILLERS.iter().copied().collect(), by_len }
+    FillerIndex { all: FILLERS.iter().copied().collect(), long, misspelt }
 });
 
 pub fn is_filler(lower: &str) -> bool {
@@ -515,12 +520,8 @@ pub fn is_filler(lower: &str) -> bool {
 
 /// A filler word of five letters or more one edit away ("shoud", "abotu").
 pub fn is_misspelt_filler(lower: &str) -> bool {
-    let n = lower.chars().count();
-    n >= 4
-        && (n - 1..=n + 1)
-            .filter_map(|len| FILLER_INDEX.by_len.get(&len))
-            .flatten()
-            .any(|f| is_misspelling(lower, f, 1))
+    let index = &*FILLER_INDEX;
+    index.misspelt.candidates(lower).into_iter().any(|(i, allowed)| is_misspelling(lower, index.long[i], allowed))
 }
 
 /// Whether `word` may be `of` misspelt by at most `allowed` edits: within them, and for a word
@@ -597,6 +598,47 @@ mod tests {
 
     /// The letter-count screen only ever rejects pairs the edit distance would: checked on
     /// every pair of the cue and filler words and their one- and two-letter variants.
+    /// The filler index finds what comparing with every long filler would.
+    #[test]
+    fn misspelt_fillers_are_found_as_a_scan_would_find_them() {
+        let scan = |lower: &str| {
+            let n = lower.chars().count();
+            n >= 4
+                && FILLERS
+                    .iter()
+                    .filter(|f| f.chars().count() >= 5 && n.abs_diff(f.chars().count()) <= 1)
+                    .any(|f| is_misspelling(lower, f, 1))
+        };
+        let (mut compared, mut misspelt) = (0, 0);
+        for f in FILLERS {
+            let c: Vec<char> = f.chars().collect();
+            for i in 0..c.len() {
+                let mut variants = Vec::new();
+                let mut v = c.clone();
+                v.remove(i);
+                variants.push(v);
+                let mut v = c.clone();
+                v[i] = 'q';
+                variants.push(v);
+                let mut v = c.clone();
+                v.insert(i, 'z');
+                variants.push(v);
+                if i + 1 < c.len() {
+                    let mut v = c.clone();
+                    v.swap(i, i + 1);
+                    variants.push(v);
+                }
+                for v in variants {
+                    let w: String = v.into_iter().collect();
+                    assert_eq!(is_misspelt_filler(&w), scan(&w), "{w:?} (from {f:?})");
+                    misspelt += usize::from(scan(&w));
+                    compared += 1;
+                }
+            }
+        }
+        assert!(compared > 1000 && misspelt > 500, "{compared} compared, {misspelt} misspelt");
+    }
+
     #[test]
     fn the_screen_before_the_edit_distance_loses_nothing() {
         let mut words: Vec<String> = FILLERS.iter().map(|w| w.to_string()).collect();

@@ -44,8 +44,10 @@ use protocol::{Act, Predicate, Utterance};
 use unicode_segmentation::UnicodeSegmentation;
 
 pub mod cues;
+mod deletions;
 
 use cues::Cue;
+use deletions::DeletionIndex;
 
 /// Vocabulary words this long may match a misspelling ("blu" for "blue").
 const VOCABULARY_FUZZY_LEN: usize = 4;
@@ -161,13 +163,18 @@ pub struct Tagger {
     starting: HashMap<usize, Vec<usize>>,
     /// Multi-word phrases written as one word ("roomb"), lowercased.
     joined: HashMap<String, usize>,
-    /// The words that may match a misspelling, by their length in characters.
-    fuzzy_by_len: HashMap<usize, Vec<usize>>,
+    /// The words that may match a misspelling.
+    fuzzy: DeletionIndex,
     /// The predicate abbreviations an `(agent, place)` pair resolves under, for the pairs that
     /// resolve under any.
     fits: HashMap<Name, HashMap<Name, Vec<Name>>>,
     /// The predicate abbreviations, in the mission's order.
     predicates: Vec<String>,
+}
+
+/// Edits a vocabulary word of `chars` characters may be misspelt by: two for a long word.
+fn edits_allowed(chars: usize) -> usize {
+    if chars >= 8 { 2 } else { 1 }
 }
 
 /// One matched stretch of the line.
@@ -209,7 +216,7 @@ impl Tagger {
             phrases: Vec::new(),
             starting: HashMap::default(),
             joined: HashMap::default(),
-            fuzzy_by_len: HashMap::default(),
+            fuzzy: DeletionIndex::default(),
             fits: HashMap::default(),
             predicates,
         };
@@ -240,7 +247,7 @@ impl Tagger {
             }
         }
         for (id, w) in t.words.iter().enumerate().filter(|(_, w)| w.fuzzy) {
-            t.fuzzy_by_len.entry(w.lower.chars().count()).or_default().push(id);
+            t.fuzzy.insert(id, &w.lower, edits_allowed(w.lower.chars().count()));
         }
         t.fits = fits;
         Ok(t)
@@ -303,17 +310,9 @@ impl Tagger {
         if out.len() > before || cues::is_filler(lower) || lower.chars().count() < 3 {
             return;
         }
-        let n = lower.chars().count();
-        for m in n.saturating_sub(2)..=n + 2 {
-            let allowed = if m >= 8 { 2 } else { 1 };
-            if n.abs_diff(m) > allowed {
-                continue;
-            }
-            for &id in self.fuzzy_by_len.get(&m).map(Vec::as_slice).unwrap_or(&[]) {
-                let of = &self.words[id].lower;
-                if cues::is_misspelling(lower, of, allowed) {
-                    out.push((id, false));
-                }
+        for (id, allowed) in self.fuzzy.candidates(lower) {
+            if cues::is_misspelling(lower, &self.words[id].lower, allowed) {
+                out.push((id, false));
             }
         }
     }
@@ -403,11 +402,13 @@ impl Tagger {
                             && candidates(i + j).iter().find(|&&(w, _)| w == p.words[j]).map(|&(_, e)| exact &= e).is_some()
                     });
                     // "in step 2" is a step marker, not "in step" and a stray number.
-                    let swallows_a_marker = matches!(p.meaning, Meaning::Cue(_))
-                        && i + k < tokens.len()
-                        && cues::is_step_marker(&self.words[p.words[k - 1]].lower)
-                        && numbered(i + k).is_some();
-                    if fits && !swallows_a_marker {
+                    let swallows_a_marker = || {
+                        matches!(p.meaning, Meaning::Cue(_))
+                            && i + k < tokens.len()
+                            && numbered(i + k).is_some()
+                            && cues::is_step_marker(&self.words[p.words[k - 1]].lower)
+                    };
+                    if fits && !swallows_a_marker() {
                         found = Some((pi, k, exact));
                     }
                 }
@@ -864,5 +865,96 @@ impl Tagged {
     /// The line in the dialogue notation with its act: `[propose]: ({ST(rr,B)})`.
     pub fn notation(&self) -> String {
         format!("[{}]: {}", self.act, self.utterance)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    /// What the tagger did before the deletion index: every fuzzy word of a length near the
+    /// line's word, by length and then id.
+    fn scan(t: &Tagger, lower: &str) -> Vec<usize> {
+        let n = lower.chars().count();
+        let mut out = Vec::new();
+        for m in n.saturating_sub(2)..=n + 2 {
+            let allowed = edits_allowed(m);
+            if n.abs_diff(m) > allowed {
+                continue;
+            }
+            for (id, w) in t.words.iter().enumerate() {
+                if w.fuzzy && w.lower.chars().count() == m && cues::is_misspelling(lower, &w.lower, allowed) {
+                    out.push(id);
+                }
+            }
+        }
+        out
+    }
+
+    /// A word and its misspellings of one and two edits: letters dropped, swapped, replaced
+    /// and added.
+    fn variants(word: &str) -> Vec<String> {
+        let c: Vec<char> = word.chars().collect();
+        let mut one = vec![word.to_string()];
+        for i in 0..c.len() {
+            let mut v = c.clone();
+            v.remove(i);
+            one.push(v.into_iter().collect());
+            let mut v = c.clone();
+            v[i] = if v[i] == 'e' { 'a' } else { 'e' };
+            one.push(v.into_iter().collect());
+            let mut v = c.clone();
+            v.insert(i, 'o');
+            one.push(v.into_iter().collect());
+            if i + 1 < c.len() {
+                let mut v = c.clone();
+                v.swap(i, i + 1);
+                one.push(v.into_iter().collect());
+            }
+        }
+        let mut two = Vec::new();
+        for v in &one {
+            let d: Vec<char> = v.chars().collect();
+            for i in (0..d.len()).step_by(2) {
+                let mut w = d.clone();
+                w.remove(i);
+                two.push(w.into_iter().collect());
+                if i + 1 < d.len() {
+                    let mut w = d.clone();
+                    w.swap(i, i + 1);
+                    two.push(w.into_iter().collect());
+                }
+            }
+        }
+        one.extend(two);
+        one
+    }
+
+    #[test]
+    fn the_deletion_index_finds_what_a_scan_of_the_vocabulary_would() {
+        let mut compared = 0;
+        for mission in ["rescue", "flood"] {
+            let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../missions").join(mission);
+            let t = Tagger::new(&Mission::load(dir).unwrap()).unwrap();
+            let mut found = 0;
+            for w in t.words.iter().filter(|w| w.fuzzy) {
+                for v in variants(&w.lower) {
+                    let indexed: Vec<usize> = t
+                        .fuzzy
+                        .candidates(&v)
+                        .into_iter()
+                        .filter(|&(id, allowed)| cues::is_misspelling(&v, &t.words[id].lower, allowed))
+                        .map(|(id, _)| id)
+                        .collect();
+                    let scanned = scan(&t, &v);
+                    assert_eq!(indexed, scanned, "{mission}: {v:?} (a variant of {:?})", w.lower);
+                    found += scanned.len();
+                    compared += 1;
+                }
+            }
+            assert!(found > 1000, "{mission}: the variants matched only {found} words");
+        }
+        assert!(compared > 10_000, "only {compared} words compared");
     }
 }
