@@ -332,7 +332,19 @@ impl Tagger {
         // What stands between a word and the one before it.
         let gap_before = |i: usize| if i > 0 { &line[tokens[i - 1].0 + tokens[i - 1].1.len()..tokens[i].0] } else { "" };
         // 1. Words to phrases.
-        let lowers: Vec<String> = tokens.iter().map(|(_, w)| w.to_lowercase()).collect();
+        // Lowercased into one buffer, not a string a word.
+        let mut lower_text = String::with_capacity(line.len());
+        let mut ends = Vec::with_capacity(tokens.len());
+        for (_, w) in &tokens {
+            if w.is_ascii() {
+                lower_text.extend(w.chars().map(|c| c.to_ascii_lowercase()));
+            } else {
+                // `str::to_lowercase` knows context ("Σ" at a word's end is "ς").
+                lower_text.push_str(&w.to_lowercase());
+            }
+            ends.push(lower_text.len());
+        }
+        let lowers: Vec<&str> = ends.iter().enumerate().map(|(i, &end)| &lower_text[if i > 0 { ends[i - 1] } else { 0 }..end]).collect();
         // A possessive is its owner ("the blue one's", "medics's"), a contraction its host
         // ("red'll"): English, not the mission's. A word with one is matched as both, the host
         // first ("robots" is one edit from "robot's"; "that's" is a word of its own), and the
@@ -414,7 +426,7 @@ impl Tagger {
                 }
             }
             if found.is_none()
-                && let Some(&pi) = self.joined.get(&lowers[i])
+                && let Some(&pi) = self.joined.get(lowers[i])
             {
                 found = Some((pi, 1, true));
             }
