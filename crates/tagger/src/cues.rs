@@ -239,6 +239,50 @@ pub const ALL: &[(&str, Cue)] = &[
     ("to open with", Cue::First),
     ("at the beginning", Cue::First),
     ("ahead of the rest", Cue::First),
+    // …and after the `thirteenth`, with their kin.
+    ("moving on", Cue::Then),
+    ("on the back of that", Cue::Then),
+    ("off the back of that", Cue::Then),
+    ("that ticked off", Cue::Then),
+    ("with that ticked off", Cue::Then),
+    ("once that's ticked off", Cue::Then),
+    ("with that in the bag", Cue::Then),
+    ("that in the bag", Cue::Then),
+    ("with that wrapped up", Cue::Then),
+    ("that wrapped up", Cue::Then),
+    ("to tie things up", Cue::Then),
+    ("to tie it all up", Cue::Then),
+    ("to round things off", Cue::Then),
+    ("to wrap things up", Cue::Then),
+    ("jointly", Cue::Same),
+    ("in concert", Cue::Same),
+    ("in one go", Cue::Same),
+    ("in the same go", Cue::Same),
+    ("coinciding with that", Cue::Same),
+    ("coinciding with", Cue::Same),
+    ("hand in hand", Cue::Same),
+    ("at zero hour", Cue::First),
+    ("starting now", Cue::First),
+    ("on the word go", Cue::First),
+    ("at the head of the queue", Cue::First),
+    ("front of the queue", Cue::First),
+    ("ditch", Cue::Not),
+    ("thumbs down", Cue::Not),
+    ("a dead end", Cue::Not),
+    ("dead end", Cue::Not),
+    ("never mind that", Cue::Not),
+    ("forget that", Cue::Not),
+    ("state of play", Cue::Summary),
+    ("all told", Cue::Summary),
+    ("that's the lineup", Cue::Summary),
+    ("the lineup", Cue::Summary),
+    ("net result", Cue::Summary),
+    ("sweet", Cue::Accept),
+    ("solid", Cue::Accept),
+    ("green light", Cue::Accept),
+    ("thumbs up", Cue::Accept),
+    // A condition is not a refusal: "- shout if not", "if not, say so".
+    ("if not", Cue::Filler),
     // A place handed to the agent that follows ("room C goes to the red robot"), like "for".
     ("goes to", Cue::For),
     ("go to", Cue::For),
@@ -457,6 +501,10 @@ const FILLERS: &[&str] = &[
     "proceed", "yours", "got", "duty", "thinking", "loud", "cents", "overruled", "thought", "views", "gonna", "where",
     "belongs", "doing", "pencilled", "penciled", "reckon", "personally", "ideally", "needed", "free", "left",
     "finish", "finishes", "finished", "through", "done", "help", "rough", "hear", "back",
+    // …and after the `thirteenth`.
+    "pls", "plz", "thx", "thanks", "ty", "cheers", "shout", "unless", "someone", "someone's", "somebody", "anyone",
+    "better", "gotta", "supposed", "reach", "spare", "says", "nobody", "minds", "mind", "best", "gut", "feeling",
+    "hunch", "hit", "i've", "we've", "you've", "they've", "hour", "queue", "word",
 ];
 
 /// Whether a connective (`cue`, whose first word is `first`) followed by the word `next` is
@@ -472,7 +520,7 @@ pub fn said_of_what_came(cue: Cue, first: &str, next: &str) -> bool {
 }
 
 /// Words that, with a number after them, mark a step of a list ("step 2", "phase one").
-pub const STEP_MARKERS: &[&str] = &["step", "phase", "stage", "round", "part", "wave", "leg", "shift", "batch"];
+pub const STEP_MARKERS: &[&str] = &["step", "phase", "stage", "round", "part", "wave", "leg", "shift", "batch", "pass"];
 
 /// A step marker, or one misspelt by a letter ("stae 2", "pahse 3") when it is long enough not
 /// to be another word.
@@ -490,8 +538,31 @@ pub fn step_number(lower: &str) -> Option<u32> {
     if let Ok(n) = lower.parse::<u32>() {
         return Some(n);
     }
-    const WORDS: [&[&str]; 6] = [&["one", "first"], &["two", "second"], &["three", "third"], &["four", "fourth"], &["five", "fifth"], &["six", "sixth"]];
-    WORDS.iter().position(|w| w.contains(&lower)).map(|i| i as u32 + 1)
+    ordinal(lower).or_else(|| WORDS.iter().position(|w| w[0] == lower).map(|i| i as u32 + 1))
+}
+
+/// Number words and their ordinals, from one.
+const WORDS: [[&str; 2]; 10] = [
+    ["one", "first"],
+    ["two", "second"],
+    ["three", "third"],
+    ["four", "fourth"],
+    ["five", "fifth"],
+    ["six", "sixth"],
+    ["seven", "seventh"],
+    ["eight", "eighth"],
+    ["nine", "ninth"],
+    ["ten", "tenth"],
+];
+
+/// An ordinal's number: "second", "3rd", "10th" (which, before a step marker, number a list's
+/// steps: "3rd pass", "second round").
+pub fn ordinal(lower: &str) -> Option<u32> {
+    if let Some(i) = WORDS.iter().position(|w| w[1] == lower) {
+        return Some(i as u32 + 1);
+    }
+    let digits = lower.strip_suffix("st").or_else(|| lower.strip_suffix("nd")).or_else(|| lower.strip_suffix("rd")).or_else(|| lower.strip_suffix("th"))?;
+    digits.parse().ok()
 }
 
 /// Words that stand for something said earlier.

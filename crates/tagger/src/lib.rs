@@ -376,13 +376,20 @@ impl Tagger {
             } else if gap.contains(['?', ';', '.', '!', ':', '/', '|']) && !items.is_empty() {
                 items.push(Item { meaning: Meaning::Cue(Cue::Same), span: (start, start), words: (i, i) });
             }
-            // A list's step marker: "step 2", "phase one", or a numeral with ")" after it
-            // ("2) the medics to B"), or "." or ":" opening a clause.
+            // A list's step marker: "step 2", "phase one", "3rd pass", or a numeral with ")"
+            // after it ("2) the medics to B"), or "." or ":" opening a clause.
             let numbered = |j: usize| cues::step_number(&lowers[j]);
             let marker = if i + 1 < tokens.len()
                 && let Some(n) = numbered(i + 1)
                 && cues::is_step_marker(&lowers[i])
             {
+                Some((n, 2))
+            } else if i + 1 < tokens.len()
+                && let Some(n) = cues::ordinal(&lowers[i])
+                && cues::is_step_marker(&lowers[i + 1])
+                && gap_before(i + 1).chars().all(char::is_whitespace)
+            {
+                // An ordinal before the marker: "3rd pass", "second round".
                 Some((n, 2))
             } else if word.chars().all(|c| c.is_ascii_digit()) && i + 1 < tokens.len() {
                 let after = &line[start + word.len()..tokens[i + 1].0];

@@ -296,6 +296,26 @@ fn regressions_from_the_twelfth_phrasings() {
     c("red robot to room C - ok with everyone?", "[propose] ({ST(rr,C)})");
 }
 
+/// Lines of the `thirteenth` family's constructions (scored blind at stop 22), and what they
+/// must not break.
+#[test]
+fn regressions_from_the_thirteenth_phrasings() {
+    let t = tagger("rescue");
+    let c = |line: &str, expected: &str| check(&t, line, expected);
+    // An ordinal before a step marker numbers the list: "2nd pass", "second round".
+    c("red robot to A. 2nd pass: blue robot to D", "[propose] ({ST(rr,A)}, {ST(br,D)})");
+    c("first round: red robot to A; second round: the blue one to D", "[propose] ({ST(rr,A)}, {ST(br,D)})");
+    // A condition is not a refusal.
+    c("BR pls hit room D thx - shout if not", "[propose] ({ST(br,D)})");
+    c("not BR to room D", "[reject] ({ST(br,D)})");
+    // Connectives between sets and within one.
+    c("rr to room A; jointly, br to room D; on the back of that, bm to room D", "[propose] ({ST(rr,A), ST(br,D)}, {ST(bm,D)})");
+    c("rr to room A; that ticked off, rm to room A; to tie things up, br to room B", "[propose] ({ST(rr,A)}, {ST(rm,A)}, {ST(br,B)})");
+    c("state of play: rr to room A", "[summary] ({ST(rr,A)})");
+    c("ditch rr is supposed to be at room A", "[reject] ({ST(rr,A)})");
+    c("I've got rr down for room A is a dead end", "[reject] ({ST(rr,A)})");
+}
+
 /// Lines a review of this stop's rules found misread, each named by what it guards.
 #[test]
 fn regressions_from_the_review_of_the_structure_rules() {
