@@ -10,8 +10,8 @@
 //! hold, summaries for walkthroughs late in the session, acceptances for some single
 //! mentions of what it does hold.
 //!
-//! The phrasings come in thirteen families ([`Phrasings`]): `Dev`, the constructions a tagger may
-//! be written against, and twelve written apart from it (other clause shapes, other ordering and
+//! The phrasings come in fourteen families ([`Phrasings`]): `Dev`, the constructions a tagger may
+//! be written against, and thirteen written apart from it (other clause shapes, other ordering and
 //! act words, places before agents, unknown verbs). `Heldout`, `Fresh`, `Blind`, `Unseen`
 //! (arrows and roster shorthand, verb-first calls to an agent, places handed to an agent),
 //! `Sixth` (places that fall to an agent, dispatches, "is to" and "ought to" orders, numbered
@@ -38,14 +38,19 @@
 //! "could" questions, "during this", "simultaneous with that", "in that same stretch" and "along
 //! with" between simultaneous clauses, "right after", "when they're done", "once we're past
 //! that", "up next" and numbered batches in square brackets between sets, and its own act words)
-//! were each scored blind before the tagger was corrected on what they showed, so the tagger has
-//! now been corrected on all eleven; only the latest, `Thirteenth` (written without reading the
-//! tagger after it was corrected on `Twelfth`: agents reported as saying they can "reach" a
-//! place, hurried "pls ... thx" requests, "can we spare" questions, agents "down for" a place,
-//! "supposed to" orders, "someone's gotta ..." answered with "that's you", "in one go", "in
-//! concert", "coinciding with that" and "jointly" between simultaneous clauses, "ticked off",
-//! "on the back of that", "in the bag", "moving on" and passes numbered with ordinals between
-//! sets, and its own act words), is still held out.
+//! and `Thirteenth` (agents reported as saying they can "reach" a place, hurried "pls ... thx"
+//! requests, "can we spare" questions, agents "down for" a place, "supposed to" orders,
+//! "someone's gotta ..." answered with "that's you", "in one go", "in concert", "coinciding with
+//! that" and "jointly" between simultaneous clauses, "ticked off", "on the back of that", "in the
+//! bag", "moving on" and passes numbered with ordinals between sets, and its own act words) were
+//! each scored blind before the tagger was corrected on what they showed, so the tagger has now
+//! been corrected on all twelve; only the latest, `Fourteenth` (written without reading the
+//! tagger after it was corrected on `Thirteenth`: agents "redirected" to a place, "earmarked",
+//! "tapped" or "heading out", agents who "would be good" for a place, "jump on" it or are
+//! "itching to" act, "the whole time", "in the interim", "for as long as that lasts" and "in
+//! unison" between simultaneous clauses, "post that", "that accomplished", "that behind us",
+//! "when that concludes" and segments numbered "n of k" between sets, and its own act words), is
+//! still held out.
 
 use mission::Mission;
 use protocol::{Act, Predicate, Utterance};
@@ -91,13 +96,17 @@ pub enum Phrasings {
     /// `Eleventh`; scored blind once, the tagger has since been corrected on it too.
     Twelfth,
     /// A thirteenth family, written without reading the tagger after it was corrected on
-    /// `Twelfth`: the only one held out now.
+    /// `Twelfth`; scored blind once, the tagger has since been corrected on it too.
     Thirteenth,
+    /// A fourteenth family, written without reading the tagger after it was corrected on
+    /// `Thirteenth`: the only one held out now.
+    Fourteenth,
 }
 
 impl Phrasings {
     /// Every family by its name on the command line, the one still held out first.
-    pub const ALL: [(&'static str, Phrasings); 13] = [
+    pub const ALL: [(&'static str, Phrasings); 14] = [
+        ("fourteenth", Phrasings::Fourteenth),
         ("thirteenth", Phrasings::Thirteenth),
         ("twelfth", Phrasings::Twelfth),
         ("eleventh", Phrasings::Eleventh),
@@ -352,6 +361,20 @@ fn clause(w: &Words, agent: &str, abbreviation: &str, places: &[String], ph: Phr
             _ if one_task => format!("someone's gotta get down to {list}, {who} that's you"),
             _ => format!("someone's gotta {verb} {list}, {who} that's you"),
         },
+        Phrasings::Fourteenth => match rng.random_range(0..6) {
+            0 if one_task => format!("redirect {who} to {list}"),
+            0 => format!("redirect {who} to {verb} {list}"),
+            1 if one_task => format!("{who} would be good for {list}"),
+            1 => format!("{who} would be good to {verb} {list}"),
+            2 if one_task => format!("{who} is earmarked for {list}"),
+            2 => format!("{who} is earmarked to {verb} {list}"),
+            3 if one_task => format!("tap {who} for {list}"),
+            3 => format!("tap {who} to {verb} {list}"),
+            4 if one_task => format!("{who} is heading out to {list}"),
+            4 => format!("{who} is heading out to {verb} {list}"),
+            _ if one_task => format!("{who} jumps on {list}"),
+            _ => format!("{who} is itching to {verb} {list}"),
+        },
     }
 }
 
@@ -401,6 +424,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
             Phrasings::Eleventh => [", while that's going on, ", "; no need to wait, ", "; parallel to that, ", ", overlapping with this, "].choose(rng).expect("joiners"),
             Phrasings::Twelfth => ["; during this, ", " and, simultaneous with that, ", "; in that same stretch, ", ", along with "].choose(rng).expect("joiners"),
             Phrasings::Thirteenth => [" and, in one go, ", "; in concert, ", ", coinciding with that, ", "; jointly, "].choose(rng).expect("joiners"),
+            Phrasings::Fourteenth => ["; the whole time, ", "; in the interim, ", "; for as long as that lasts, ", "; in unison, "].choose(rng).expect("joiners"),
         };
         let set_text = clauses.join(joiner);
         previous_places = set.iter().map(|p| p.args()[1].clone()).collect();
@@ -416,6 +440,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     Phrasings::Eleventh => ["immediately, ", "on arrival, ", "(leg 1) ", "the minute we get going, "].choose(rng).expect("openers").to_string(),
                     Phrasings::Twelfth => ["from the get-go, ", "to open with, ", "at the beginning, ", "ahead of the rest, "].choose(rng).expect("openers").to_string(),
                     Phrasings::Thirteenth => ["on the word go, ", "at zero hour, ", "starting now, ", "at the head of the queue, "].choose(rng).expect("openers").to_string(),
+                    Phrasings::Fourteenth => ["out the door, ", "on deployment, ", "boots on the ground, ", "at launch, "].choose(rng).expect("openers").to_string(),
                     _ => "first ".to_string(),
                 }
             } else {
@@ -436,6 +461,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                 Phrasings::Eleventh => ". Ultimately, ".into(),
                 Phrasings::Twelfth => "; to finish, ".into(),
                 Phrasings::Thirteenth => "; to tie things up, ".into(),
+                Phrasings::Fourteenth => "; at the tail end, ".into(),
             }
         } else {
             match ph {
@@ -508,6 +534,13 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                         format!(". {n}{suffix} pass: ")
                     }
                     _ => "; moving on, ".to_string(),
+                },
+                Phrasings::Fourteenth => match rng.random_range(0..5) {
+                    0 => "; post that, ".to_string(),
+                    1 => "; that accomplished, ".to_string(),
+                    2 => "; that behind us, ".to_string(),
+                    3 => format!("; segment {} of {k}: ", j + 1),
+                    _ => "; when that concludes, ".to_string(),
                 },
             }
         };
@@ -630,6 +663,17 @@ fn line(w: &Words, u: &Utterance, act: Act, ph: Phrasings, rng: &mut Pcg64) -> S
             2 => format!("unless someone has better, {body}"),
             3 => format!("best guess: {body}"),
             4 => format!("{body}, if nobody minds"),
+            _ => body,
+        },
+        (Act::Reject, Phrasings::Fourteenth) => [format!("scrub: {body}"), format!("{body} - doesn't fly"), format!("{body} - unworkable"), format!("{body}? out of the question")].choose(rng).expect("x").clone(),
+        (Act::Summary, Phrasings::Fourteenth) => [format!("rundown: {body}"), format!("end to end: {body}"), format!("{body} - those are our marching orders"), format!("pulling everything together: {body}")].choose(rng).expect("x").clone(),
+        (Act::Accept, Phrasings::Fourteenth) => [format!("approved: {body}"), format!("excellent, {body}"), format!("{body} - that's the ticket"), format!("bang on, {body}")].choose(rng).expect("x").clone(),
+        (Act::Propose, Phrasings::Fourteenth) => match rng.random_range(0..8) {
+            0 => format!("draft: {body}"),
+            1 => format!("{body} - push back if needed"),
+            2 => format!("quick stab: {body}"),
+            3 => format!("{body} - sanity check?"),
+            4 => format!("for discussion: {body}"),
             _ => body,
         },
         (Act::Propose, _) => {
