@@ -334,17 +334,18 @@ impl Tagger {
         // 1. Words to phrases.
         // Lowercased into one buffer, not a string a word.
         let mut lower_text = String::with_capacity(line.len());
-        let mut ends = Vec::with_capacity(tokens.len());
+        let mut spans = Vec::with_capacity(tokens.len());
         for (_, w) in &tokens {
+            let from = lower_text.len();
             if w.is_ascii() {
                 lower_text.extend(w.chars().map(|c| c.to_ascii_lowercase()));
             } else {
                 // `str::to_lowercase` knows context ("Σ" at a word's end is "ς").
                 lower_text.push_str(&w.to_lowercase());
             }
-            ends.push(lower_text.len());
+            spans.push(from..lower_text.len());
         }
-        let lowers: Vec<&str> = ends.iter().enumerate().map(|(i, &end)| &lower_text[if i > 0 { ends[i - 1] } else { 0 }..end]).collect();
+        let lowers: Vec<&str> = spans.into_iter().map(|span| &lower_text[span]).collect();
         // A possessive is its owner ("the blue one's", "medics's"), a contraction its host
         // ("red'll"): English, not the mission's. A word with one is matched as both, the host
         // first ("robots" is one edit from "robot's"; "that's" is a word of its own), and the
