@@ -281,6 +281,74 @@ pub const ALL: &[(&str, Cue)] = &[
     ("solid", Cue::Accept),
     ("green light", Cue::Accept),
     ("thumbs up", Cue::Accept),
+    // …and after the `fourteenth`, with their kin.
+    ("post that", Cue::Then),
+    ("post this", Cue::Then),
+    ("that accomplished", Cue::Then),
+    ("with that accomplished", Cue::Then),
+    ("once that's accomplished", Cue::Then),
+    ("that behind us", Cue::Then),
+    ("with that behind us", Cue::Then),
+    ("once that's behind us", Cue::Then),
+    ("when that concludes", Cue::Then),
+    ("once that concludes", Cue::Then),
+    ("when that's concluded", Cue::Then),
+    ("at the tail end", Cue::Then),
+    ("toward the end", Cue::Then),
+    ("towards the end", Cue::Then),
+    ("near the end", Cue::Then),
+    ("the whole time", Cue::Same),
+    ("the entire time", Cue::Same),
+    ("in the interim", Cue::Same),
+    ("in the interval", Cue::Same),
+    ("for as long as that lasts", Cue::Same),
+    ("for as long as this lasts", Cue::Same),
+    ("as long as that lasts", Cue::Same),
+    ("while that lasts", Cue::Same),
+    ("in unison", Cue::Same),
+    ("all at once", Cue::Same),
+    ("out the door", Cue::First),
+    ("on deployment", Cue::First),
+    ("boots on the ground", Cue::First),
+    ("at launch", Cue::First),
+    ("on launch", Cue::First),
+    ("at kickoff", Cue::First),
+    ("scrub", Cue::Not),
+    ("scrub that", Cue::Not),
+    ("doesn't fly", Cue::Not),
+    ("won't fly", Cue::Not),
+    ("unworkable", Cue::Not),
+    ("not workable", Cue::Not),
+    ("out of the question", Cue::Not),
+    ("infeasible", Cue::Not),
+    ("unfeasible", Cue::Not),
+    ("impractical", Cue::Not),
+    ("rundown", Cue::Summary),
+    ("the rundown", Cue::Summary),
+    ("end to end", Cue::Summary),
+    ("marching orders", Cue::Summary),
+    ("pulling everything together", Cue::Summary),
+    ("pulling it together", Cue::Summary),
+    ("pulling it all together", Cue::Summary),
+    ("bringing it all together", Cue::Summary),
+    ("bringing everything together", Cue::Summary),
+    ("that's the ticket", Cue::Accept),
+    ("just the ticket", Cue::Accept),
+    ("bang on", Cue::Accept),
+    ("excellent", Cue::Accept),
+    ("brilliant", Cue::Accept),
+    ("splendid", Cue::Accept),
+    ("nice one", Cue::Accept),
+    // An assignment, not an answer: "the red robot would be good for B".
+    ("would be good", Cue::Filler),
+    ("would be good for", Cue::Filler),
+    ("be good to", Cue::Filler),
+    ("for discussion", Cue::Filler),
+    ("up for discussion", Cue::Filler),
+    ("quick stab", Cue::Filler),
+    ("a stab at it", Cue::Filler),
+    ("sanity check", Cue::Filler),
+    ("push back", Cue::Filler),
     // A condition is not a refusal: "- shout if not", "if not, say so".
     ("if not", Cue::Filler),
     // A place handed to the agent that follows ("room C goes to the red robot"), like "for".
@@ -505,6 +573,9 @@ const FILLERS: &[&str] = &[
     "pls", "plz", "thx", "thanks", "ty", "cheers", "shout", "unless", "someone", "someone's", "somebody", "anyone",
     "better", "gotta", "supposed", "reach", "spare", "says", "nobody", "minds", "mind", "best", "gut", "feeling",
     "hunch", "hit", "i've", "we've", "you've", "they've", "hour", "queue", "word",
+    // …and after the `fourteenth`: ways of putting an agent on a task, and a draft's words.
+    "redirect", "redirected", "tap", "tapped", "earmarked", "earmark", "heading", "itching", "jump", "jumps",
+    "assign", "assigned", "dispatch", "dispatched", "deploy", "deployed", "allocate", "allocated", "draft", "discussion",
 ];
 
 /// Whether a connective (`cue`, whose first word is `first`) followed by the word `next` is
@@ -520,7 +591,7 @@ pub fn said_of_what_came(cue: Cue, first: &str, next: &str) -> bool {
 }
 
 /// Words that, with a number after them, mark a step of a list ("step 2", "phase one").
-pub const STEP_MARKERS: &[&str] = &["step", "phase", "stage", "round", "part", "wave", "leg", "shift", "batch", "pass"];
+pub const STEP_MARKERS: &[&str] = &["step", "phase", "stage", "round", "part", "wave", "leg", "shift", "batch", "pass", "segment", "section", "chunk"];
 
 /// A step marker, or one misspelt by a letter ("stae 2", "pahse 3") when it is long enough not
 /// to be another word.

@@ -384,7 +384,9 @@ impl Tagger {
                 && let Some(n) = numbered(i + 1)
                 && cues::is_step_marker(&lowers[i])
             {
-                Some((n, 2))
+                // "segment 2 of 6": the count is the marker's too.
+                let of_count = i + 3 < tokens.len() && lowers[i + 2] == "of" && numbered(i + 3).is_some();
+                Some((n, if of_count { 4 } else { 2 }))
             } else if i + 1 < tokens.len()
                 && let Some(n) = cues::ordinal(&lowers[i])
                 && cues::is_step_marker(&lowers[i + 1])

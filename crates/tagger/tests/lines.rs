@@ -316,6 +316,25 @@ fn regressions_from_the_thirteenth_phrasings() {
     c("I've got rr down for room A is a dead end", "[reject] ({ST(rr,A)})");
 }
 
+/// What the `fourteenth` phrasings showed once scored blind, in lines of my own.
+#[test]
+fn regressions_from_the_fourteenth_phrasings() {
+    let t = tagger("rescue");
+    let c = |line: &str, expected: &str| check(&t, line, expected);
+    // "Would be good for" assigns; it does not agree.
+    c("the blue robot would be good for room A", "[propose] ({ST(br,A)})");
+    c("the blue robot would be good for room A - unworkable", "[reject] ({ST(br,A)})");
+    // The same agent after a word that says "at the same time" stays in the set.
+    c("rr to room A; in unison, rr to room B", "[propose] ({ST(rr,A), ST(rr,B)})");
+    c("rr to room A; for as long as that lasts, br to room D; that behind us, bm to room D", "[propose] ({ST(rr,A), ST(br,D)}, {ST(bm,D)})");
+    c("rr to room A; the whole time, br to room D; post that, rm to room A", "[propose] ({ST(rr,A), ST(br,D)}, {ST(rm,A)})");
+    // "n of k" numbers a list's step, the count included.
+    c("segment 1 of 2: rr to room A; segment 2 of 2: rr to room B", "[propose] ({ST(rr,A)}, {ST(rr,B)})");
+    c("rundown: tap rr for room A", "[summary] ({ST(rr,A)})");
+    c("redirect the mechanic to room B? out of the question", "[reject] ({ST(mech,B)})");
+    c("bang on, the red robot is earmarked for room B", "[accept] ({ST(rr,B)})");
+}
+
 /// Lines a review of this stop's rules found misread, each named by what it guards.
 #[test]
 fn regressions_from_the_review_of_the_structure_rules() {
