@@ -339,6 +339,63 @@ pub const ALL: &[(&str, Cue)] = &[
     ("brilliant", Cue::Accept),
     ("splendid", Cue::Accept),
     ("nice one", Cue::Accept),
+    // …and after the `fifteenth`, with their kin.
+    ("as a follow-on", Cue::Then),
+    ("as a follow on", Cue::Then),
+    ("as a follow-up", Cue::Then),
+    ("as a follow up", Cue::Then),
+    ("as the next step", Cue::Then),
+    ("as a next step", Cue::Then),
+    ("after the dust settles", Cue::Then),
+    ("once the dust settles", Cue::Then),
+    ("when the dust settles", Cue::Then),
+    ("that one over with", Cue::Then),
+    ("that over with", Cue::Then),
+    ("with that over with", Cue::Then),
+    ("once that's over with", Cue::Then),
+    ("that done and dusted", Cue::Then),
+    ("done and dusted", Cue::Then),
+    ("to round it off", Cue::Then),
+    ("to round it all off", Cue::Then),
+    ("as soon as possible", Cue::Filler),
+    ("shoulder to shoulder", Cue::Same),
+    ("concomitantly", Cue::Same),
+    ("during that very spell", Cue::Same),
+    ("during that spell", Cue::Same),
+    ("in that same spell", Cue::Same),
+    ("as that runs", Cue::Same),
+    ("while that runs", Cue::Same),
+    ("as this runs", Cue::Same),
+    ("before the rest of it", Cue::First),
+    ("before the rest", Cue::First),
+    ("as the opener", Cue::First),
+    ("as an opener", Cue::First),
+    ("in the opening minutes", Cue::First),
+    ("soonest", Cue::First),
+    ("cross out", Cue::Not),
+    ("cross that out", Cue::Not),
+    ("cross off", Cue::Not),
+    ("strike out", Cue::Not),
+    ("the complete tasking", Cue::Summary),
+    ("complete tasking", Cue::Summary),
+    ("full tasking", Cue::Summary),
+    ("consolidated", Cue::Summary),
+    ("the sequence stands", Cue::Summary),
+    ("all in one place", Cue::Summary),
+    ("start to finish", Cue::Summary),
+    ("from start to finish", Cue::Summary),
+    ("all of it", Cue::Summary),
+    ("right on", Cue::Accept),
+    ("make it so", Cue::Accept),
+    ("very well", Cue::Accept),
+    ("so be it", Cue::Accept),
+    ("fine by me", Cue::Accept),
+    ("throwing it out there", Cue::Filler),
+    ("if i may", Cue::Filler),
+    ("leaning toward", Cue::Filler),
+    ("leaning towards", Cue::Filler),
+    ("everybody happy", Cue::Filler),
+    ("everyone happy", Cue::Filler),
     // An assignment, not an answer: "the red robot would be good for B".
     ("would be good", Cue::Filler),
     ("would be good for", Cue::Filler),
@@ -576,6 +633,8 @@ const FILLERS: &[&str] = &[
     // …and after the `fourteenth`: ways of putting an agent on a task, and a draft's words.
     "redirect", "redirected", "tap", "tapped", "earmarked", "earmark", "heading", "itching", "jump", "jumps",
     "assign", "assigned", "dispatch", "dispatched", "deploy", "deployed", "allocate", "allocated", "draft", "discussion",
+    // …and after the `fifteenth`.
+    "slot", "detail", "request", "requesting", "inbound", "point", "swing", "recommend", "leaning",
 ];
 
 /// Whether a connective (`cue`, whose first word is `first`) followed by the word `next` is
@@ -587,11 +646,17 @@ pub fn said_of_what_came(cue: Cue, first: &str, next: &str) -> bool {
         "that", "this", "it", "that's", "it's", "they", "they're", "those", "these", "everything", "everyone", "all", "both",
         "each", "we", "we're", "you",
     ];
-    (cue == Cue::After || (cue == Cue::Same && first == "when")) && WHAT_CAME.contains(&next)
+    times_what_follows(cue, first) && WHAT_CAME.contains(&next)
+}
+
+/// Whether a connective (`cue`, whose first word is `first`) times the clause it opens by an
+/// event ("after …", "once …", "when …").
+pub fn times_what_follows(cue: Cue, first: &str) -> bool {
+    cue == Cue::After || (cue == Cue::Same && first == "when")
 }
 
 /// Words that, with a number after them, mark a step of a list ("step 2", "phase one").
-pub const STEP_MARKERS: &[&str] = &["step", "phase", "stage", "round", "part", "wave", "leg", "shift", "batch", "pass", "segment", "section", "chunk"];
+pub const STEP_MARKERS: &[&str] = &["step", "phase", "stage", "round", "part", "wave", "leg", "shift", "batch", "pass", "segment", "section", "chunk", "sortie", "sweep", "tranche"];
 
 /// A step marker, or one misspelt by a letter ("stae 2", "pahse 3") when it is long enough not
 /// to be another word.

@@ -484,7 +484,16 @@ impl Tagger {
                 let clause_end = (next + 1..tokens.len()).find(|&j| gap_before(j).contains([',', ';', ':', '.', '?', '!'])).unwrap_or(tokens.len());
                 items[idx + 1..].iter().take_while(|o| o.words.0 < clause_end).any(|o| matches!(o.meaning, Meaning::Agent(_) | Meaning::Place(_)))
             };
-            if bare || (lowers.get(next).is_some_and(|w| cues::said_of_what_came(cue, &lowers[items[idx].words.0], w)) && !names_its_own()) {
+            // So is one whose clause is an event that names nothing of the plan, closed by
+            // punctuation before the clause it times ("after the dust settles, …", "once
+            // everyone's back, …"): what it waits for is what came before.
+            let first = &lowers[items[idx].words.0];
+            let times_a_clause = || {
+                cues::times_what_follows(cue, first)
+                    && (next + 1..tokens.len()).find(|&j| gap_before(j).contains([',', ';', ':', '.', '?', '!'])).is_some_and(|j| gap_before(j).contains([',', ';', ':']))
+            };
+            let said_of = lowers.get(next).is_some_and(|w| cues::said_of_what_came(cue, first, w));
+            if bare || ((said_of || (next < tokens.len() && times_a_clause())) && !names_its_own()) {
                 items[idx].meaning = Meaning::Cue(Cue::Then);
                 if let Some(pronoun) = items.get_mut(idx + 1).filter(|o| o.words.0 == next && o.meaning == Meaning::Cue(Cue::Pronoun)) {
                     pronoun.meaning = Meaning::Cue(Cue::Filler);
@@ -610,7 +619,8 @@ impl Tagger {
                     }
                     Cue::Not => reader.reject = true,
                     Cue::Instead => reader.instead = true,
-                    Cue::Accept => reader.accept = true,
+                    // "…, yes?", "is that fine for all?": a question's tag is no answer.
+                    Cue::Accept => reader.accept |= line[item.span.1..].chars().find(|c| ",;:.?!".contains(*c)) != Some('?'),
                     Cue::Summary => reader.summary = true,
                     Cue::Pronoun => {
                         let word = &line[item.span.0..item.span.1];

@@ -335,6 +335,28 @@ fn regressions_from_the_fourteenth_phrasings() {
     c("bang on, the red robot is earmarked for room B", "[accept] ({ST(rr,B)})");
 }
 
+/// What the `fifteenth` phrasings showed once scored blind, in lines of my own.
+#[test]
+fn regressions_from_the_fifteenth_phrasings() {
+    let t = tagger("rescue");
+    let c = |line: &str, expected: &str| check(&t, line, expected);
+    // "After" an event that names nothing of the plan, closed by a comma, waits for what came.
+    c("rr to room A; after the storm passes, br to room D", "[propose] ({ST(rr,A)}, {ST(br,D)})");
+    c("rr to room A; once the water drops, br to room D", "[propose] ({ST(rr,A)}, {ST(br,D)})");
+    c("rr to room A; when the smoke clears, br to room D", "[propose] ({ST(rr,A)}, {ST(br,D)})");
+    // An event that names the plan's own is still "after" it.
+    c("once the red robot has checked room B, the medics go to room B", "[propose] ({ST(rr,B)}, {ST(m,B)})");
+    // A question's tag is no answer; the same word as an answer is.
+    c("for room H we take rr, yes?", "[propose] ({ST(rr,H)})");
+    c("detail the mechanic to room D, is that fine for all?", "[propose] ({ST(mech,D)})");
+    c("yes, the mechanic to room D", "[accept] ({ST(mech,D)})");
+    // Connectives.
+    c("rr to room A; as a follow-on, br to room D; shoulder to shoulder, rm to room D", "[propose] ({ST(rr,A)}, {ST(br,D), ST(rm,D)})");
+    c("rr to room A; that one over with, rr to room B; concomitantly, br to room C", "[propose] ({ST(rr,A)}, {ST(rr,B), ST(br,C)})");
+    c("sortie 1: rr to room A; sortie 2: rr to room B", "[propose] ({ST(rr,A)}, {ST(rr,B)})");
+    c("cross out the mechanic to room F", "[reject] ({ST(mech,F)})");
+}
+
 /// Lines a review of this stop's rules found misread, each named by what it guards.
 #[test]
 fn regressions_from_the_review_of_the_structure_rules() {
