@@ -10,8 +10,8 @@
 //! hold, summaries for walkthroughs late in the session, acceptances for some single
 //! mentions of what it does hold.
 //!
-//! The phrasings come in fourteen families ([`Phrasings`]): `Dev`, the constructions a tagger may
-//! be written against, and thirteen written apart from it (other clause shapes, other ordering and
+//! The phrasings come in fifteen families ([`Phrasings`]): `Dev`, the constructions a tagger may
+//! be written against, and fourteen written apart from it (other clause shapes, other ordering and
 //! act words, places before agents, unknown verbs). `Heldout`, `Fresh`, `Blind`, `Unseen`
 //! (arrows and roster shorthand, verb-first calls to an agent, places handed to an agent),
 //! `Sixth` (places that fall to an agent, dispatches, "is to" and "ought to" orders, numbered
@@ -42,15 +42,16 @@
 //! requests, "can we spare" questions, agents "down for" a place, "supposed to" orders,
 //! "someone's gotta ..." answered with "that's you", "in one go", "in concert", "coinciding with
 //! that" and "jointly" between simultaneous clauses, "ticked off", "on the back of that", "in the
-//! bag", "moving on" and passes numbered with ordinals between sets, and its own act words) were
-//! each scored blind before the tagger was corrected on what they showed, so the tagger has now
-//! been corrected on all twelve; only the latest, `Fourteenth` (written without reading the
-//! tagger after it was corrected on `Thirteenth`: agents "redirected" to a place, "earmarked",
-//! "tapped" or "heading out", agents who "would be good" for a place, "jump on" it or are
-//! "itching to" act, "the whole time", "in the interim", "for as long as that lasts" and "in
-//! unison" between simultaneous clauses, "post that", "that accomplished", "that behind us",
-//! "when that concludes" and segments numbered "n of k" between sets, and its own act words), is
-//! still held out.
+//! bag", "moving on" and passes numbered with ordinals between sets, and its own act words) and
+//! `Fourteenth` (agents "redirected" to a place, "earmarked", "tapped" or "heading out", agents
+//! who "would be good" for a place, "jump on" it or are "itching to" act, "the whole time", "in
+//! the interim", "for as long as that lasts" and "in unison" between simultaneous clauses, "post
+//! that", "that accomplished", "that behind us", "when that concludes" and segments numbered "n
+//! of k" between sets, and its own act words) were each scored blind before the tagger was
+//! corrected on what they showed, so the tagger has now been corrected on all thirteen; only the
+//! latest, `Fifteenth` (written without reading the tagger after it was corrected on
+//! `Fourteenth`, with its own assignment verbs, joiners, order words, step numbering and act
+//! words), is still held out.
 
 use mission::Mission;
 use protocol::{Act, Predicate, Utterance};
@@ -99,13 +100,17 @@ pub enum Phrasings {
     /// `Twelfth`; scored blind once, the tagger has since been corrected on it too.
     Thirteenth,
     /// A fourteenth family, written without reading the tagger after it was corrected on
-    /// `Thirteenth`: the only one held out now.
+    /// `Thirteenth`; scored blind once, the tagger has since been corrected on it too.
     Fourteenth,
+    /// A fifteenth family, written without reading the tagger after it was corrected on
+    /// `Fourteenth`: the only one held out now.
+    Fifteenth,
 }
 
 impl Phrasings {
     /// Every family by its name on the command line, the one still held out first.
-    pub const ALL: [(&'static str, Phrasings); 14] = [
+    pub const ALL: [(&'static str, Phrasings); 15] = [
+        ("fifteenth", Phrasings::Fifteenth),
         ("fourteenth", Phrasings::Fourteenth),
         ("thirteenth", Phrasings::Thirteenth),
         ("twelfth", Phrasings::Twelfth),
@@ -375,6 +380,22 @@ fn clause(w: &Words, agent: &str, abbreviation: &str, places: &[String], ph: Phr
             _ if one_task => format!("{who} jumps on {list}"),
             _ => format!("{who} is itching to {verb} {list}"),
         },
+        Phrasings::Fifteenth => match rng.random_range(0..7) {
+            0 if one_task => format!("detail {who} to {list}"),
+            0 => format!("detail {who} to {verb} {list}"),
+            1 if one_task => format!("{who} takes point on {list}"),
+            1 => format!("{who} takes point: {verb} {list}"),
+            2 if one_task => format!("for {list} we take {who}, yes?"),
+            2 => format!("for {verb} {list} we take {who}, yes?"),
+            3 if one_task => format!("requesting {who} at {list}"),
+            3 => format!("requesting {who} to {verb} {list}"),
+            4 if one_task => format!("{who} can swing by {list}"),
+            4 => format!("{who} can swing by and {verb} {list}"),
+            5 if one_task => format!("slot {who} into {list}"),
+            5 => format!("slot {who} in to {verb} {list}"),
+            _ if one_task => format!("{who} inbound {list}"),
+            _ => format!("{who} inbound to {verb} {list}"),
+        },
     }
 }
 
@@ -425,6 +446,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
             Phrasings::Twelfth => ["; during this, ", " and, simultaneous with that, ", "; in that same stretch, ", ", along with "].choose(rng).expect("joiners"),
             Phrasings::Thirteenth => [" and, in one go, ", "; in concert, ", ", coinciding with that, ", "; jointly, "].choose(rng).expect("joiners"),
             Phrasings::Fourteenth => ["; the whole time, ", "; in the interim, ", "; for as long as that lasts, ", "; in unison, "].choose(rng).expect("joiners"),
+            Phrasings::Fifteenth => ["; in lockstep, ", "; concomitantly, ", "; shoulder to shoulder, ", "; as that runs, ", " and, during that very spell, "].choose(rng).expect("joiners"),
         };
         let set_text = clauses.join(joiner);
         previous_places = set.iter().map(|p| p.args()[1].clone()).collect();
@@ -441,6 +463,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     Phrasings::Twelfth => ["from the get-go, ", "to open with, ", "at the beginning, ", "ahead of the rest, "].choose(rng).expect("openers").to_string(),
                     Phrasings::Thirteenth => ["on the word go, ", "at zero hour, ", "starting now, ", "at the head of the queue, "].choose(rng).expect("openers").to_string(),
                     Phrasings::Fourteenth => ["out the door, ", "on deployment, ", "boots on the ground, ", "at launch, "].choose(rng).expect("openers").to_string(),
+                    Phrasings::Fifteenth => ["in the opening minutes, ", "soonest, ", "before the rest of it, ", "as the opener, "].choose(rng).expect("openers").to_string(),
                     _ => "first ".to_string(),
                 }
             } else {
@@ -462,6 +485,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                 Phrasings::Twelfth => "; to finish, ".into(),
                 Phrasings::Thirteenth => "; to tie things up, ".into(),
                 Phrasings::Fourteenth => "; at the tail end, ".into(),
+                Phrasings::Fifteenth => "; to round it all off, ".into(),
             }
         } else {
             match ph {
@@ -541,6 +565,14 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     2 => "; that behind us, ".to_string(),
                     3 => format!("; segment {} of {k}: ", j + 1),
                     _ => "; when that concludes, ".to_string(),
+                },
+                Phrasings::Fifteenth => match rng.random_range(0..6) {
+                    0 => "; after the dust settles, ".to_string(),
+                    1 => "; that done and dusted, ".to_string(),
+                    2 => "; once that has been carried out, ".to_string(),
+                    3 => format!("; sortie {}: ", j + 1),
+                    4 => "; that one over with, ".to_string(),
+                    _ => "; as a follow-on, ".to_string(),
                 },
             }
         };
@@ -674,6 +706,18 @@ fn line(w: &Words, u: &Utterance, act: Act, ph: Phrasings, rng: &mut Pcg64) -> S
             2 => format!("quick stab: {body}"),
             3 => format!("{body} - sanity check?"),
             4 => format!("for discussion: {body}"),
+            _ => body,
+        },
+        (Act::Reject, Phrasings::Fifteenth) => [format!("cross out {body}"), format!("{body} - no-go"), format!("I'd advise against {body}"), format!("{body}? wrong move"), format!("{body} - I won't sign off on that")].choose(rng).expect("x").clone(),
+        (Act::Summary, Phrasings::Fifteenth) => [format!("consolidated: {body}"), format!("the complete tasking: {body}"), format!("{body} - that's all of it, start to finish"), format!("putting it all in one place: {body}"), format!("so the sequence stands as: {body}")].choose(rng).expect("x").clone(),
+        (Act::Accept, Phrasings::Fifteenth) => [format!("endorsed, {body}"), format!("right on, {body}"), format!("{body} - make it so"), format!("{body} - I back that"), format!("very well, {body}")].choose(rng).expect("x").clone(),
+        (Act::Propose, Phrasings::Fifteenth) => match rng.random_range(0..9) {
+            0 => format!("recommend: {body}"),
+            1 => format!("{body} - everybody happy?"),
+            2 => format!("throwing it out there: {body}"),
+            3 => format!("if I may, {body}"),
+            4 => format!("{body}, is fine for all?"),
+            5 => format!("I'm leaning toward {body}"),
             _ => body,
         },
         (Act::Propose, _) => {
