@@ -352,14 +352,27 @@ impl Tagger {
         // longest phrase decides. One buffer holds every word's candidates.
         let mut all_candidates: Vec<(usize, bool)> = Vec::with_capacity(tokens.len() * 2);
         let mut ranges: Vec<std::ops::Range<usize>> = Vec::with_capacity(tokens.len());
-        for ((_, w), lower) in tokens.iter().zip(&lowers) {
+        // A word the vocabulary does not hold costs dozens of lookups for its misspellings,
+        // and a line says the same words again and again ("as that runs"): each such word is
+        // looked up once a line.
+        let mut first_said: HashMap<&str, usize> = HashMap::default();
+        for (k, ((_, w), lower)) in tokens.iter().zip(&lowers).enumerate() {
             let start = all_candidates.len();
-            if let Some(owner) = cues::clitic_host(w) {
-                self.word_matches(owner, &owner.to_lowercase(), &mut all_candidates);
+            let known = lower.len() < 3 || self.by_lower.contains_key(*lower) || cues::is_filler(lower);
+            if !known && let Some(&j) = first_said.get(w) {
+                all_candidates.extend_from_within(ranges[j].clone());
+            } else {
+                if !known {
+                    first_said.insert(w, k);
+                }
+                if let Some(owner) = cues::clitic_host(w) {
+                    self.word_matches(owner, &owner.to_lowercase(), &mut all_candidates);
+                }
+                self.word_matches(w, lower, &mut all_candidates);
             }
-            self.word_matches(w, lower, &mut all_candidates);
             ranges.push(start..all_candidates.len());
         }
+        let mut misspelt_filler: HashMap<&str, bool> = HashMap::default();
         let candidates = |i: usize| &all_candidates[ranges[i].clone()];
         let mut items: Vec<Item> = Vec::new();
         let mut unknown: Vec<String> = Vec::new();
@@ -414,7 +427,11 @@ impl Tagger {
                 for &pi in self.starting.get(&first).map(Vec::as_slice).unwrap_or(&[]) {
                     let p = &self.phrases[pi];
                     let k = p.words.len();
-                    if i + k > tokens.len() || found.is_some_and(|(_, fk, _)| fk >= k) {
+                    // A word's phrases come longest first: none after this one is longer.
+                    if found.is_some_and(|(_, fk, _)| fk >= k) {
+                        break;
+                    }
+                    if i + k > tokens.len() {
                         continue;
                     }
                     let mut exact = exact_first;
@@ -461,7 +478,10 @@ impl Tagger {
                     if cues::is_pronoun(lower) {
                         content += 1;
                         items.push(Item { meaning: Meaning::Cue(Cue::Pronoun), span: (start, start + word.len()), words: (i, i + 1) });
-                    } else if !cues::is_filler(lower) && !cues::is_misspelt_filler(lower) && !word.chars().all(|c| c.is_ascii_digit()) {
+                    } else if !cues::is_filler(lower)
+                        && !*misspelt_filler.entry(*lower).or_insert_with(|| cues::is_misspelt_filler(lower))
+                        && !word.chars().all(|c| c.is_ascii_digit())
+                    {
                         content += 1;
                         unknown.push(word.to_string());
                         items.push(Item { meaning: Meaning::Unknown, span: (start, start + word.len()), words: (i, i + 1) });
@@ -553,7 +573,7 @@ impl Tagger {
                         // with no word saying it is the same time ("and", "meanwhile"), is the
                         // next step ("red robot to B; red robot to C"), whatever unknown words
                         // joined the two.
-                        if !reader.said_same && reader.sets.get(reader.cursor).is_some_and(|s| s.iter().any(|(p, _)| *p.args()[0] == **a)) {
+                        if !reader.said_same && reader.sets.get(reader.cursor).is_some_and(|s| s.iter().any(|(p, _)| p.agent == *a)) {
                             reader.next_set();
                         }
                         if reader.then_after_clause && reader.sets.get(reader.cursor).is_some_and(|s| !s.is_empty()) {
@@ -633,8 +653,14 @@ impl Tagger {
                     Cue::Same => {
                         // A word said it, or punctuation alone (an empty span).
                         let said = item.span.0 < item.span.1;
-                        reader.separate(self, &mut notes, item.span.0, if said { Boundary::Said } else { Boundary::Punctuation });
-                        reader.said_same |= said;
+                        // A colon after an agent with no place yet introduces its places, or
+                        // its task ("RR: B and C", "engineer's patch: room D", "B1 takes
+                        // point: scouts the west"): its clause goes on.
+                        let introduces = !said && !reader.agents.is_empty() && !reader.placed && line[..item.span.0].trim_end().ends_with(':');
+                        if !introduces {
+                            reader.separate(self, &mut notes, item.span.0, if said { Boundary::Said } else { Boundary::Punctuation });
+                            reader.said_same |= said;
+                        }
                     }
                     Cue::And => reader.said_same = true,
                     Cue::For | Cue::First | Cue::Filler => {}
@@ -668,7 +694,10 @@ impl Tagger {
             return Err(Untagged::NotUnderstood { unknown });
         }
         let spans: Vec<Vec<(usize, usize)>> = sets.iter().map(|s| s.iter().map(|(_, sp)| *sp).collect()).collect();
-        let steps: Vec<Vec<Predicate>> = sets.into_iter().map(|s| s.into_iter().map(|(p, _)| p).collect()).collect();
+        let steps: Vec<Vec<Predicate>> = sets
+            .into_iter()
+            .map(|s| s.into_iter().map(|(p, _)| Predicate::new(&*p.task, [&*p.agent, &*p.place]).expect("vocabulary names are notation names")).collect())
+            .collect();
         let utterance = Utterance::new(steps).expect("every set holds a predicate");
         let share = if content == 0 { 1.0 } else { understood as f64 / content as f64 };
         let confidence = share * 0.9f64.powi(corrections as i32) * 0.8f64.powi(notes.len() as i32);
@@ -685,6 +714,15 @@ enum Boundary {
     Punctuation,
 }
 
+/// A predicate the line says, kept as the mission's names until the line is read (a
+/// `Predicate` owns its strings, and a long line says dozens).
+#[derive(PartialEq)]
+struct Said {
+    task: Name,
+    agent: Name,
+    place: Name,
+}
+
 /// An agent at a place whose task is not known yet.
 struct Pending {
     agent: (Name, (usize, usize)),
@@ -696,7 +734,7 @@ struct Pending {
 /// The state of reading one line's matches.
 #[derive(Default)]
 struct Reader {
-    sets: Vec<Vec<(Predicate, (usize, usize))>>,
+    sets: Vec<Vec<(Said, (usize, usize))>>,
     cursor: usize,
     agents: Vec<(Name, (usize, usize))>,
     /// Places said before their agent, with the set each belongs to and the subject of the
@@ -780,11 +818,11 @@ impl Reader {
     }
 
     /// A task word: the predicates of its clause waiting for one that it fits take it.
-    fn resolve_pending(&mut self, tagger: &Tagger, task: &str) {
-        let (fit, rest): (Vec<_>, Vec<_>) = std::mem::take(&mut self.pending).into_iter().partition(|p| tagger.options(&p.agent.0, &p.place.0).iter().any(|t| **t == *task));
+    fn resolve_pending(&mut self, tagger: &Tagger, task: &Name) {
+        let (fit, rest): (Vec<_>, Vec<_>) = std::mem::take(&mut self.pending).into_iter().partition(|p| tagger.options(&p.agent.0, &p.place.0).iter().any(|t| *t == *task));
         self.pending = rest;
         for p in fit {
-            self.put(task, p);
+            self.put(task.clone(), p);
         }
     }
 
@@ -795,7 +833,7 @@ impl Reader {
             match &self.task {
                 Some(t) if options.contains(t) => {
                     let t = t.clone();
-                    self.put(&t, p);
+                    self.put(t, p);
                 }
                 _ => {
                     let mut names: Vec<&str> = tagger.predicates.iter().filter(|q| options.iter().any(|o| **o == ***q)).map(String::as_str).collect();
@@ -806,9 +844,9 @@ impl Reader {
         }
     }
 
-    fn put(&mut self, task: &str, p: Pending) {
+    fn put(&mut self, task: Name, p: Pending) {
         let ((agent, agent_span), (place, span)) = (p.agent, p.place);
-        let predicate = Predicate::new(task, [&*agent, &*place]).expect("vocabulary names are notation names");
+        let predicate = Said { task, agent, place };
         let whole = if p.place_first { (span.0, agent_span.1) } else { (agent_span.0.min(span.0), span.1.max(agent_span.1)) };
         let set = &mut self.sets[p.set];
         if !set.iter().any(|(q, _)| *q == predicate) {
@@ -847,8 +885,10 @@ impl Reader {
     /// Each current agent at `place`, with the task its clause has said, or the only one that
     /// fits; else it waits for the clause's task word.
     fn emit_for(&mut self, tagger: &Tagger, place: &Name, span: (usize, usize), notes: &mut Vec<String>, place_first: bool) {
-        let agents = self.agents.clone();
-        for (agent, agent_span) in agents {
+        // By index: nothing below changes the agents, and a clone of the list a place is an
+        // allocation a predicate.
+        for k in 0..self.agents.len() {
+            let (agent, agent_span) = self.agents[k].clone();
             let options = tagger.options(&agent, place);
             if options.is_empty() {
                 notes.push(format!("no task of the mission takes {agent} to {place}"));
@@ -860,11 +900,11 @@ impl Reader {
             match &self.task {
                 _ if options.len() == 1 => {
                     let only = options[0].clone();
-                    self.put(&only, p);
+                    self.put(only, p);
                 }
                 Some(t) if said_here && options.contains(t) => {
                     let t = t.clone();
-                    self.put(&t, p);
+                    self.put(t, p);
                 }
                 _ => self.pending.push(p),
             }

@@ -357,6 +357,24 @@ fn regressions_from_the_fifteenth_phrasings() {
     c("cross out the mechanic to room F", "[reject] ({ST(mech,F)})");
 }
 
+/// What the `sixteenth` phrasings showed once scored blind, in lines of my own.
+#[test]
+fn regressions_from_the_sixteenth_phrasings() {
+    let t = tagger("rescue");
+    let c = |line: &str, expected: &str| check(&t, line, expected);
+    // A colon after an agent with no place yet introduces its places: they are not the next
+    // agent's.
+    c("engineer's patch: room D, at that same hour, robot red's patch: room B", "[propose] ({ST(mech,D), ST(rr,B)})");
+    c("the mechanic's job: room D; the red robot's job: room B", "[propose] ({ST(mech,D), ST(rr,B)})");
+    c("RR: room A and room B; BR: room C", "[propose] ({ST(rr,A), ST(rr,B), ST(br,C)})");
+    // A place before its agent's colon is still that agent's.
+    c("room C: RR", "[propose] ({ST(rr,C)})");
+    // Connectives and act words.
+    c("rr to room A; succeeding that, br to room D; contemporaneously, rm to room D", "[propose] ({ST(rr,A)}, {ST(br,D), ST(rm,D)})");
+    c("rr to room A gets a red light from me", "[reject] ({ST(rr,A)})");
+    c("in its entirety: rr to room A; that nailed down, rr to room B", "[summary] ({ST(rr,A)}, {ST(rr,B)})");
+}
+
 /// Lines a review of this stop's rules found misread, each named by what it guards.
 #[test]
 fn regressions_from_the_review_of_the_structure_rules() {
