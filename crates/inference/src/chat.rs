@@ -10,8 +10,8 @@
 //! hold, summaries for walkthroughs late in the session, acceptances for some single
 //! mentions of what it does hold.
 //!
-//! The phrasings come in fifteen families ([`Phrasings`]): `Dev`, the constructions a tagger may
-//! be written against, and fourteen written apart from it (other clause shapes, other ordering and
+//! The phrasings come in sixteen families ([`Phrasings`]): `Dev`, the constructions a tagger may
+//! be written against, and fifteen written apart from it (other clause shapes, other ordering and
 //! act words, places before agents, unknown verbs). `Heldout`, `Fresh`, `Blind`, `Unseen`
 //! (arrows and roster shorthand, verb-first calls to an agent, places handed to an agent),
 //! `Sixth` (places that fall to an agent, dispatches, "is to" and "ought to" orders, numbered
@@ -47,10 +47,11 @@
 //! who "would be good" for a place, "jump on" it or are "itching to" act, "the whole time", "in
 //! the interim", "for as long as that lasts" and "in unison" between simultaneous clauses, "post
 //! that", "that accomplished", "that behind us", "when that concludes" and segments numbered "n
-//! of k" between sets, and its own act words) were each scored blind before the tagger was
-//! corrected on what they showed, so the tagger has now been corrected on all thirteen; only the
-//! latest, `Fifteenth` (written without reading the tagger after it was corrected on
-//! `Fourteenth`, with its own assignment verbs, joiners, order words, step numbering and act
+//! of k" between sets, and its own act words) and `Fifteenth` (its own assignment verbs,
+//! joiners, order words, step numbering and act words) were each scored blind before the tagger
+//! was corrected on what they showed, so the tagger has now been corrected on all fourteen; only
+//! the latest, `Sixteenth` (written without reading the tagger after it was corrected on
+//! `Fifteenth`, with its own assignment verbs, joiners, order words, step numbering and act
 //! words), is still held out.
 
 use mission::Mission;
@@ -103,13 +104,17 @@ pub enum Phrasings {
     /// `Thirteenth`; scored blind once, the tagger has since been corrected on it too.
     Fourteenth,
     /// A fifteenth family, written without reading the tagger after it was corrected on
-    /// `Fourteenth`: the only one held out now.
+    /// `Fourteenth`; scored blind once, the tagger has since been corrected on it too.
     Fifteenth,
+    /// A sixteenth family, written without reading the tagger after it was corrected on
+    /// `Fifteenth`: the only one held out now.
+    Sixteenth,
 }
 
 impl Phrasings {
     /// Every family by its name on the command line, the one still held out first.
-    pub const ALL: [(&'static str, Phrasings); 15] = [
+    pub const ALL: [(&'static str, Phrasings); 16] = [
+        ("sixteenth", Phrasings::Sixteenth),
         ("fifteenth", Phrasings::Fifteenth),
         ("fourteenth", Phrasings::Fourteenth),
         ("thirteenth", Phrasings::Thirteenth),
@@ -396,6 +401,22 @@ fn clause(w: &Words, agent: &str, abbreviation: &str, places: &[String], ph: Phr
             _ if one_task => format!("{who} inbound {list}"),
             _ => format!("{who} inbound to {verb} {list}"),
         },
+        Phrasings::Sixteenth => match rng.random_range(0..7) {
+            0 if one_task => format!("commit {who} to {list}"),
+            0 => format!("commit {who} to {verb} {list}"),
+            1 if one_task => format!("{who} relocating to {list}"),
+            1 => format!("{who} relocating to {verb} {list}"),
+            2 if one_task => format!("{who} is going in direction of {list}"),
+            2 => format!("{who} is in charge to {verb} {list}"),
+            3 if one_task => format!("{who}'s patch: {list}"),
+            3 => format!("{who}'s patch: {verb} {list}"),
+            4 if one_task => format!("{who} rolls to {list}"),
+            4 => format!("{who} rolls out to {verb} {list}"),
+            5 if one_task => format!("{who}, make tracks for {list}"),
+            5 => format!("{who}, get cracking and {verb} {list}"),
+            _ if one_task => format!("{who} shall attend {list}"),
+            _ => format!("{who} shall {verb} {list}"),
+        },
     }
 }
 
@@ -447,6 +468,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
             Phrasings::Thirteenth => [" and, in one go, ", "; in concert, ", ", coinciding with that, ", "; jointly, "].choose(rng).expect("joiners"),
             Phrasings::Fourteenth => ["; the whole time, ", "; in the interim, ", "; for as long as that lasts, ", "; in unison, "].choose(rng).expect("joiners"),
             Phrasings::Fifteenth => ["; in lockstep, ", "; concomitantly, ", "; shoulder to shoulder, ", "; as that runs, ", " and, during that very spell, "].choose(rng).expect("joiners"),
+            Phrasings::Sixteenth => ["; hand in hand, ", "; contemporaneously, ", ", at that same hour, ", " and, synchronised with that, ", "; in that timeframe too, "].choose(rng).expect("joiners"),
         };
         let set_text = clauses.join(joiner);
         previous_places = set.iter().map(|p| p.args()[1].clone()).collect();
@@ -464,6 +486,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     Phrasings::Thirteenth => ["on the word go, ", "at zero hour, ", "starting now, ", "at the head of the queue, "].choose(rng).expect("openers").to_string(),
                     Phrasings::Fourteenth => ["out the door, ", "on deployment, ", "boots on the ground, ", "at launch, "].choose(rng).expect("openers").to_string(),
                     Phrasings::Fifteenth => ["in the opening minutes, ", "soonest, ", "before the rest of it, ", "as the opener, "].choose(rng).expect("openers").to_string(),
+                    Phrasings::Sixteenth => ["on scene, ", "the instant we're in, ", "priority alpha: ", "1) "].choose(rng).expect("openers").to_string(),
                     _ => "first ".to_string(),
                 }
             } else {
@@ -486,6 +509,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                 Phrasings::Thirteenth => "; to tie things up, ".into(),
                 Phrasings::Fourteenth => "; at the tail end, ".into(),
                 Phrasings::Fifteenth => "; to round it all off, ".into(),
+                Phrasings::Sixteenth => "; and to bring it home, ".into(),
             }
         } else {
             match ph {
@@ -573,6 +597,14 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     3 => format!("; sortie {}: ", j + 1),
                     4 => "; that one over with, ".to_string(),
                     _ => "; as a follow-on, ".to_string(),
+                },
+                Phrasings::Sixteenth => match rng.random_range(0..6) {
+                    0 => "; once that's in the books, ".to_string(),
+                    1 => "; that nailed down, ".to_string(),
+                    2 => "; succeeding that, ".to_string(),
+                    3 => format!("; {}) ", j + 1),
+                    4 => "; when this ends, ".to_string(),
+                    _ => "; once that's buttoned up, ".to_string(),
                 },
             }
         };
@@ -718,6 +750,18 @@ fn line(w: &Words, u: &Utterance, act: Act, ph: Phrasings, rng: &mut Pcg64) -> S
             3 => format!("if I may, {body}"),
             4 => format!("{body}, is fine for all?"),
             5 => format!("I'm leaning toward {body}"),
+            _ => body,
+        },
+        (Act::Reject, Phrasings::Sixteenth) => [format!("I reject {body}"), format!("{body} - denied"), format!("{body} - we're not doing that"), format!("{body} gets a red light from me"), format!("{body} is unacceptable")].choose(rng).expect("x").clone(),
+        (Act::Summary, Phrasings::Sixteenth) => [format!("final tally: {body}"), format!("in its entirety: {body}"), format!("the brief, top to bottom: {body}"), format!("{body} - that's the entire playbook"), format!("compiled plan: {body}")].choose(rng).expect("x").clone(),
+        (Act::Accept, Phrasings::Sixteenth) => [format!("concur, {body}"), format!("{body} - execute"), format!("I'm all for {body}"), format!("splendid, {body}"), format!("yup, {body}")].choose(rng).expect("x").clone(),
+        (Act::Propose, Phrasings::Sixteenth) => match rng.random_range(0..9) {
+            0 => format!("consider: {body}"),
+            1 => format!("{body} - yay or nay?"),
+            2 => format!("{body} - what say you?"),
+            3 => format!("one possibility: {body}"),
+            4 => format!("{body} - worth a try?"),
+            5 => format!("hear me out: {body}"),
             _ => body,
         },
         (Act::Propose, _) => {
