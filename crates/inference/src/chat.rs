@@ -10,10 +10,10 @@
 //! hold, summaries for walkthroughs late in the session, acceptances for some single
 //! mentions of what it does hold.
 //!
-//! The phrasings come in sixteen families ([`Phrasings`]): `Dev`, the constructions a tagger may
-//! be written against, and fifteen written apart from it (other clause shapes, other ordering and
-//! act words, places before agents, unknown verbs). `Heldout`, `Fresh`, `Blind`, `Unseen`
-//! (arrows and roster shorthand, verb-first calls to an agent, places handed to an agent),
+//! The phrasings come in seventeen families ([`Phrasings`]): `Dev`, the constructions a tagger
+//! may be written against, and sixteen written apart from it (other clause shapes, other
+//! ordering and act words, places before agents, unknown verbs). `Heldout`, `Fresh`, `Blind`,
+//! `Unseen` (arrows and roster shorthand, verb-first calls to an agent, places handed to an agent),
 //! `Sixth` (places that fall to an agent, dispatches, "is to" and "ought to" orders, numbered
 //! phases, "subsequently" and "in tandem"), `Seventh` (agents stationed at, rushed toward or
 //! owning a place, "@" shorthand, "must", "has to" and "tell ... to" orders, volunteers,
@@ -48,11 +48,12 @@
 //! the interim", "for as long as that lasts" and "in unison" between simultaneous clauses, "post
 //! that", "that accomplished", "that behind us", "when that concludes" and segments numbered "n
 //! of k" between sets, and its own act words) and `Fifteenth` (its own assignment verbs,
-//! joiners, order words, step numbering and act words) were each scored blind before the tagger
-//! was corrected on what they showed, so the tagger has now been corrected on all fourteen; only
-//! the latest, `Sixteenth` (written without reading the tagger after it was corrected on
-//! `Fifteenth`, with its own assignment verbs, joiners, order words, step numbering and act
-//! words), is still held out.
+//! joiners, order words, step numbering and act words) and `Sixteenth` (likewise its own
+//! assignment verbs, joiners, order words, step numbering and act words) were each scored blind
+//! before the tagger was corrected on what they showed, so the tagger has now been corrected on
+//! all fifteen; only the latest, `Seventeenth` (written without reading the tagger after it was
+//! corrected on `Sixteenth`, with its own assignment verbs, joiners, order words, step numbering
+//! and act words), is still held out.
 
 use mission::Mission;
 use protocol::{Act, Predicate, Utterance};
@@ -107,13 +108,17 @@ pub enum Phrasings {
     /// `Fourteenth`; scored blind once, the tagger has since been corrected on it too.
     Fifteenth,
     /// A sixteenth family, written without reading the tagger after it was corrected on
-    /// `Fifteenth`: the only one held out now.
+    /// `Fifteenth`; scored blind once, the tagger has since been corrected on it too.
     Sixteenth,
+    /// A seventeenth family, written without reading the tagger after it was corrected on
+    /// `Sixteenth`: the only one held out now.
+    Seventeenth,
 }
 
 impl Phrasings {
     /// Every family by its name on the command line, the one still held out first.
-    pub const ALL: [(&'static str, Phrasings); 16] = [
+    pub const ALL: [(&'static str, Phrasings); 17] = [
+        ("seventeenth", Phrasings::Seventeenth),
         ("sixteenth", Phrasings::Sixteenth),
         ("fifteenth", Phrasings::Fifteenth),
         ("fourteenth", Phrasings::Fourteenth),
@@ -417,6 +422,22 @@ fn clause(w: &Words, agent: &str, abbreviation: &str, places: &[String], ph: Phr
             _ if one_task => format!("{who} shall attend {list}"),
             _ => format!("{who} shall {verb} {list}"),
         },
+        Phrasings::Seventeenth => match rng.random_range(0..7) {
+            0 if one_task => format!("{who} hustles over to {list}"),
+            0 => format!("{who} hustles over to {verb} {list}"),
+            1 if one_task => format!("ship {who} off to {list}"),
+            1 => format!("ship {who} off to {verb} {list}"),
+            2 if one_task => format!("{who} is allocated to {list}"),
+            2 => format!("{who} is allocated to {verb} {list}"),
+            3 if one_task => format!("we give {list} to {who}"),
+            3 => format!("we give {list} to {who} for {verb}"),
+            4 if one_task => format!("reposition {who} to {list}"),
+            4 => format!("reposition {who} to {verb} {list}"),
+            5 if one_task => format!("{who} wanna grab {list}?"),
+            5 => format!("{who} wanna {verb} {list}?"),
+            _ if one_task => format!("{who}'s on the hook for {list}"),
+            _ => format!("{who}'s on the hook to {verb} {list}"),
+        },
     }
 }
 
@@ -469,6 +490,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
             Phrasings::Fourteenth => ["; the whole time, ", "; in the interim, ", "; for as long as that lasts, ", "; in unison, "].choose(rng).expect("joiners"),
             Phrasings::Fifteenth => ["; in lockstep, ", "; concomitantly, ", "; shoulder to shoulder, ", "; as that runs, ", " and, during that very spell, "].choose(rng).expect("joiners"),
             Phrasings::Sixteenth => ["; hand in hand, ", "; contemporaneously, ", ", at that same hour, ", " and, synchronised with that, ", "; in that timeframe too, "].choose(rng).expect("joiners"),
+            Phrasings::Seventeenth => ["; amidst this, ", "; over the same period, ", ", on the same clock, ", "; as this unfolds, ", "; at an identical time, "].choose(rng).expect("joiners"),
         };
         let set_text = clauses.join(joiner);
         previous_places = set.iter().map(|p| p.args()[1].clone()).collect();
@@ -487,6 +509,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     Phrasings::Fourteenth => ["out the door, ", "on deployment, ", "boots on the ground, ", "at launch, "].choose(rng).expect("openers").to_string(),
                     Phrasings::Fifteenth => ["in the opening minutes, ", "soonest, ", "before the rest of it, ", "as the opener, "].choose(rng).expect("openers").to_string(),
                     Phrasings::Sixteenth => ["on scene, ", "the instant we're in, ", "priority alpha: ", "1) "].choose(rng).expect("openers").to_string(),
+                    Phrasings::Seventeenth => ["right out of the blocks, ", "to commence, ", "objective i: ", "on the whistle, "].choose(rng).expect("openers").to_string(),
                     _ => "first ".to_string(),
                 }
             } else {
@@ -510,6 +533,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                 Phrasings::Fourteenth => "; at the tail end, ".into(),
                 Phrasings::Fifteenth => "; to round it all off, ".into(),
                 Phrasings::Sixteenth => "; and to bring it home, ".into(),
+                Phrasings::Seventeenth => "; to wind down, ".into(),
             }
         } else {
             match ph {
@@ -605,6 +629,20 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     3 => format!("; {}) ", j + 1),
                     4 => "; when this ends, ".to_string(),
                     _ => "; once that's buttoned up, ".to_string(),
+                },
+                Phrasings::Seventeenth => match rng.random_range(0..6) {
+                    0 => "; having done that, ".to_string(),
+                    1 => "; with that sewn up, ".to_string(),
+                    2 => "; once that's put to bed, ".to_string(),
+                    3 => {
+                        let numerals = ["i", "ii", "iii", "iv", "v", "vi", "vii", "viii", "ix", "x", "xi", "xii"];
+                        match numerals.get(j) {
+                            Some(r) => format!("; objective {r}: "),
+                            None => format!("; objective {}: ", j + 1),
+                        }
+                    }
+                    4 => "; when ready with that, ".to_string(),
+                    _ => "; once that's off the list, ".to_string(),
                 },
             }
         };
@@ -762,6 +800,18 @@ fn line(w: &Words, u: &Utterance, act: Act, ph: Phrasings, rng: &mut Pcg64) -> S
             3 => format!("one possibility: {body}"),
             4 => format!("{body} - worth a try?"),
             5 => format!("hear me out: {body}"),
+            _ => body,
+        },
+        (Act::Reject, Phrasings::Seventeenth) => [format!("I oppose {body}"), format!("{body} - kill that"), format!("{body} - declined"), format!("{body} gets the chop"), format!("under no circumstances {body}"), format!("{body} - is not good idea")].choose(rng).expect("x").clone(),
+        (Act::Summary, Phrasings::Seventeenth) => [format!("synopsis: {body}"), format!("in toto: {body}"), format!("soup to nuts: {body}"), format!("the gist: {body}"), format!("as a package: {body}"), format!("{body} - that's every last bit of the plan")].choose(rng).expect("x").clone(),
+        (Act::Accept, Phrasings::Seventeenth) => [format!("by all means, {body}"), format!("gladly, {body}"), format!("{body} - music to my ears"), format!("brilliant, {body}"), format!("understood, {body}"), format!("I consent to {body}")].choose(rng).expect("x").clone(),
+        (Act::Propose, Phrasings::Seventeenth) => match rng.random_range(0..9) {
+            0 => format!("putting forward: {body}"),
+            1 => format!("{body} - comments?"),
+            2 => format!("another angle: {body}"),
+            3 => format!("my take: {body}"),
+            4 => format!("{body}, can live with that?"),
+            5 => format!("{body} - reasonable?"),
             _ => body,
         },
         (Act::Propose, _) => {
