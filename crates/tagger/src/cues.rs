@@ -449,6 +449,70 @@ pub const ALL: &[(&str, Cue)] = &[
     ("in charge", Cue::Filler),
     ("in direction of", Cue::Filler),
     ("in the direction of", Cue::Filler),
+    // …and after the `seventeenth`, with their kin.
+    ("with that sewn up", Cue::Then),
+    ("once that's sewn up", Cue::Then),
+    ("that sewn up", Cue::Then),
+    ("when ready with that", Cue::Then),
+    ("when ready with this", Cue::Then),
+    ("once ready with that", Cue::Then),
+    ("having done that", Cue::Then),
+    ("having done this", Cue::Then),
+    ("having finished that", Cue::Then),
+    ("once that's put to bed", Cue::Then),
+    ("with that put to bed", Cue::Then),
+    ("once that's off the list", Cue::Then),
+    ("with that off the list", Cue::Then),
+    ("to wind down", Cue::Then),
+    ("winding down", Cue::Then),
+    ("to wind up", Cue::Then),
+    ("amidst this", Cue::Same),
+    ("amidst that", Cue::Same),
+    ("amid this", Cue::Same),
+    ("amid that", Cue::Same),
+    ("as this unfolds", Cue::Same),
+    ("as that unfolds", Cue::Same),
+    ("while this unfolds", Cue::Same),
+    ("on the same clock", Cue::Same),
+    ("over the same period", Cue::Same),
+    ("during the same period", Cue::Same),
+    ("in the same period", Cue::Same),
+    ("at an identical time", Cue::Same),
+    ("at the identical time", Cue::Same),
+    ("to commence", Cue::First),
+    ("commencing", Cue::First),
+    ("right out of the blocks", Cue::First),
+    ("out of the blocks", Cue::First),
+    ("out of the gate", Cue::First),
+    ("i oppose", Cue::Not),
+    ("we oppose", Cue::Not),
+    ("opposed", Cue::Not),
+    ("kill that", Cue::Not),
+    ("kill it", Cue::Not),
+    ("declined", Cue::Not),
+    ("decline", Cue::Not),
+    ("gets the chop", Cue::Not),
+    ("get the chop", Cue::Not),
+    ("under no circumstances", Cue::Not),
+    ("music to my ears", Cue::Accept),
+    ("gladly", Cue::Accept),
+    ("happily", Cue::Accept),
+    ("i consent", Cue::Accept),
+    ("by all means", Cue::Accept),
+    ("the gist", Cue::Summary),
+    ("gist", Cue::Summary),
+    ("synopsis", Cue::Summary),
+    ("soup to nuts", Cue::Summary),
+    ("in toto", Cue::Summary),
+    ("every last bit of the plan", Cue::Summary),
+    ("as a package", Cue::Summary),
+    ("putting forward", Cue::Filler),
+    ("put forward", Cue::Filler),
+    ("my take", Cue::Filler),
+    ("another angle", Cue::Filler),
+    ("can live with that", Cue::Filler),
+    ("can you live with that", Cue::Filler),
+    ("on the hook", Cue::Filler),
     // An assignment, not an answer: "the red robot would be good for B".
     ("would be good", Cue::Filler),
     ("would be good for", Cue::Filler),
@@ -690,6 +754,9 @@ const FILLERS: &[&str] = &[
     "slot", "detail", "request", "requesting", "inbound", "point", "swing", "recommend", "leaning",
     // …and after the `sixteenth`.
     "consider", "relocating", "relocate", "rolls", "roll", "commit", "attend", "patch", "shall", "direction",
+    // …and after the `seventeenth`.
+    "ship", "ships", "shipped", "reposition", "repositions", "repositioned", "hustle", "hustles", "wanna", "grab",
+    "comments", "reasonable", "angle", "forward", "give", "gives", "giving",
 ];
 
 /// Whether a connective (`cue`, whose first word is `first`) followed by the word `next` is
@@ -711,7 +778,7 @@ pub fn times_what_follows(cue: Cue, first: &str) -> bool {
 }
 
 /// Words that, with a number after them, mark a step of a list ("step 2", "phase one").
-pub const STEP_MARKERS: &[&str] = &["step", "phase", "stage", "round", "part", "wave", "leg", "shift", "batch", "pass", "segment", "section", "chunk", "sortie", "sweep", "tranche"];
+pub const STEP_MARKERS: &[&str] = &["step", "phase", "stage", "round", "part", "wave", "leg", "shift", "batch", "pass", "segment", "section", "chunk", "sortie", "sweep", "tranche", "objective", "item"];
 
 /// A step marker, or one misspelt by a letter ("stae 2", "pahse 3") when it is long enough not
 /// to be another word.
@@ -729,8 +796,14 @@ pub fn step_number(lower: &str) -> Option<u32> {
     if let Ok(n) = lower.parse::<u32>() {
         return Some(n);
     }
-    ordinal(lower).or_else(|| WORDS.iter().position(|w| w[0] == lower).map(|i| i as u32 + 1))
+    ordinal(lower)
+        .or_else(|| WORDS.iter().position(|w| w[0] == lower).map(|i| i as u32 + 1))
+        .or_else(|| ROMAN.iter().position(|&r| r == lower).map(|i| i as u32 + 1))
 }
+
+/// Roman numerals, from one: a list's steps after a marker ("objective iii"). Only ever read
+/// after a step marker, so "i" is not taken for the speaker.
+const ROMAN: [&str; 10] = ["i", "ii", "iii", "iv", "v", "vi", "vii", "viii", "ix", "x"];
 
 /// Number words and their ordinals, from one.
 const WORDS: [[&str; 2]; 10] = [

@@ -393,9 +393,12 @@ impl Tagger {
             // A list's step marker: "step 2", "phase one", "3rd pass", or a numeral with ")"
             // after it ("2) the medics to B"), or "." or ":" opening a clause.
             let numbered = |j: usize| cues::step_number(&lowers[j]);
+            // "step i think…" is the speaker; "objective i: …" a numeral, closed by punctuation.
+            let speaker_after_marker = || lowers[i + 1] == "i" && (i + 2 < tokens.len() && gap_before(i + 2).chars().all(char::is_whitespace));
             let marker = if i + 1 < tokens.len()
                 && let Some(n) = numbered(i + 1)
                 && cues::is_step_marker(&lowers[i])
+                && !speaker_after_marker()
             {
                 // "segment 2 of 6": the count is the marker's too.
                 let of_count = i + 3 < tokens.len() && lowers[i + 2] == "of" && numbered(i + 3).is_some();

@@ -375,6 +375,26 @@ fn regressions_from_the_sixteenth_phrasings() {
     c("in its entirety: rr to room A; that nailed down, rr to room B", "[summary] ({ST(rr,A)}, {ST(rr,B)})");
 }
 
+/// The `seventeenth` family, scored blind, then corrected on its training sessions.
+#[test]
+fn regressions_from_the_seventeenth_phrasings() {
+    let t = tagger("rescue");
+    let c = |line: &str, expected: &str| check(&t, line, expected);
+    // A roman numeral after a step marker numbers the list; "step i think" is the speaker.
+    c("objective i: rr to room A; objective ii: br to room B", "[propose] ({ST(rr,A)}, {ST(br,B)})");
+    c("next step i think rr goes to room A", "[propose] ({ST(rr,A)})");
+    // A place handed to the agent after it, past a same-time connective: not the last agent's.
+    c("rr to room A, on the same clock, we give room B to robot blue", "[propose] ({ST(rr,A), ST(br,B)})");
+    // A question clause is a proposal, and what follows the same-time cue is beside it.
+    c("mechanic crew wanna grab room A and room B?; at an identical time, br to room C", "[propose] ({ST(mech,A), ST(mech,B), ST(br,C)})");
+    // Connectives and act words.
+    c("to commence, rr to room A; having done that, br to room B; amidst this, rm to room B", "[propose] ({ST(rr,A)}, {ST(br,B), ST(rm,B)})");
+    c("rr to room A - kill that", "[reject] ({ST(rr,A)})");
+    c("under no circumstances rr to room A", "[reject] ({ST(rr,A)})");
+    c("gladly, rr to room A", "[accept] ({ST(rr,A)})");
+    c("the gist: rr to room A; to wind down, br to room B", "[summary] ({ST(rr,A)}, {ST(br,B)})");
+}
+
 /// Lines a review of this stop's rules found misread, each named by what it guards.
 #[test]
 fn regressions_from_the_review_of_the_structure_rules() {
