@@ -10,8 +10,8 @@
 //! hold, summaries for walkthroughs late in the session, acceptances for some single
 //! mentions of what it does hold.
 //!
-//! The phrasings come in seventeen families ([`Phrasings`]): `Dev`, the constructions a tagger
-//! may be written against, and sixteen written apart from it (other clause shapes, other
+//! The phrasings come in eighteen families ([`Phrasings`]): `Dev`, the constructions a tagger
+//! may be written against, and seventeen written apart from it (other clause shapes, other
 //! ordering and act words, places before agents, unknown verbs). `Heldout`, `Fresh`, `Blind`,
 //! `Unseen` (arrows and roster shorthand, verb-first calls to an agent, places handed to an agent),
 //! `Sixth` (places that fall to an agent, dispatches, "is to" and "ought to" orders, numbered
@@ -48,12 +48,12 @@
 //! the interim", "for as long as that lasts" and "in unison" between simultaneous clauses, "post
 //! that", "that accomplished", "that behind us", "when that concludes" and segments numbered "n
 //! of k" between sets, and its own act words) and `Fifteenth` (its own assignment verbs,
-//! joiners, order words, step numbering and act words) and `Sixteenth` (likewise its own
-//! assignment verbs, joiners, order words, step numbering and act words) were each scored blind
-//! before the tagger was corrected on what they showed, so the tagger has now been corrected on
-//! all fifteen; only the latest, `Seventeenth` (written without reading the tagger after it was
-//! corrected on `Sixteenth`, with its own assignment verbs, joiners, order words, step numbering
-//! and act words), is still held out.
+//! joiners, order words, step numbering and act words), `Sixteenth` and `Seventeenth` (likewise
+//! their own assignment verbs, joiners, order words, step numbering and act words) were each
+//! scored blind before the tagger was corrected on what they showed, so the tagger has now been
+//! corrected on all sixteen. Only the latest, `Eighteenth` (written without reading the tagger
+//! after it was corrected on `Seventeenth`, likewise with its own assignment verbs, joiners,
+//! order words, step numbering and act words), is still held out.
 
 use mission::Mission;
 use protocol::{Act, Predicate, Utterance};
@@ -111,13 +111,17 @@ pub enum Phrasings {
     /// `Fifteenth`; scored blind once, the tagger has since been corrected on it too.
     Sixteenth,
     /// A seventeenth family, written without reading the tagger after it was corrected on
-    /// `Sixteenth`: the only one held out now.
+    /// `Sixteenth`; scored blind once, the tagger has since been corrected on it too.
     Seventeenth,
+    /// An eighteenth family, written without reading the tagger after it was corrected on
+    /// `Seventeenth`: the only one held out now.
+    Eighteenth,
 }
 
 impl Phrasings {
     /// Every family by its name on the command line, the one still held out first.
-    pub const ALL: [(&'static str, Phrasings); 17] = [
+    pub const ALL: [(&'static str, Phrasings); 18] = [
+        ("eighteenth", Phrasings::Eighteenth),
         ("seventeenth", Phrasings::Seventeenth),
         ("sixteenth", Phrasings::Sixteenth),
         ("fifteenth", Phrasings::Fifteenth),
@@ -438,6 +442,24 @@ fn clause(w: &Words, agent: &str, abbreviation: &str, places: &[String], ph: Phr
             _ if one_task => format!("{who}'s on the hook for {list}"),
             _ => format!("{who}'s on the hook to {verb} {list}"),
         },
+        Phrasings::Eighteenth => match rng.random_range(0..8) {
+            0 if one_task => format!("{who} makes a beeline for {list}"),
+            0 => format!("{who} makes a beeline to {verb} {list}"),
+            1 if one_task => format!("{who}, peel off to {list}"),
+            1 => format!("{who}, peel off and {verb} {list}"),
+            2 if one_task => format!("{who} is lined up for {list}"),
+            2 => format!("{who} is lined up to {verb} {list}"),
+            3 if one_task => format!("park {who} at {list}"),
+            3 => format!("lend {who} out to {verb} {list}"),
+            4 if one_task => format!("{who} calls dibs on {list}"),
+            4 => format!("{who} calls dibs: {verb} {list}"),
+            5 if one_task => format!("{who}, {list}, acknowledge"),
+            5 => format!("{who}, {verb} {list}, acknowledge"),
+            6 if one_task => format!("would {who} be willing to take {list}?"),
+            6 => format!("would {who} be willing to {verb} {list}?"),
+            _ if one_task => format!("{who} signs up for {list}"),
+            _ => format!("{who} signs up to {verb} {list}"),
+        },
     }
 }
 
@@ -491,6 +513,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
             Phrasings::Fifteenth => ["; in lockstep, ", "; concomitantly, ", "; shoulder to shoulder, ", "; as that runs, ", " and, during that very spell, "].choose(rng).expect("joiners"),
             Phrasings::Sixteenth => ["; hand in hand, ", "; contemporaneously, ", ", at that same hour, ", " and, synchronised with that, ", "; in that timeframe too, "].choose(rng).expect("joiners"),
             Phrasings::Seventeenth => ["; amidst this, ", "; over the same period, ", ", on the same clock, ", "; as this unfolds, ", "; at an identical time, "].choose(rng).expect("joiners"),
+            Phrasings::Eighteenth => ["; in the same breath, ", "; at that exact instant, ", "; that same minute, ", "; also at that juncture, ", " and, no waiting around, ", "; in one fell swoop, "].choose(rng).expect("joiners"),
         };
         let set_text = clauses.join(joiner);
         previous_places = set.iter().map(|p| p.args()[1].clone()).collect();
@@ -510,6 +533,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     Phrasings::Fifteenth => ["in the opening minutes, ", "soonest, ", "before the rest of it, ", "as the opener, "].choose(rng).expect("openers").to_string(),
                     Phrasings::Sixteenth => ["on scene, ", "the instant we're in, ", "priority alpha: ", "1) "].choose(rng).expect("openers").to_string(),
                     Phrasings::Seventeenth => ["right out of the blocks, ", "to commence, ", "objective i: ", "on the whistle, "].choose(rng).expect("openers").to_string(),
+                    Phrasings::Eighteenth => ["top of the list: ", "to lead with, ", "at go time, ", "once we're wheels down, ", "pole position: "].choose(rng).expect("openers").to_string(),
                     _ => "first ".to_string(),
                 }
             } else {
@@ -534,6 +558,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                 Phrasings::Fifteenth => "; to round it all off, ".into(),
                 Phrasings::Sixteenth => "; and to bring it home, ".into(),
                 Phrasings::Seventeenth => "; to wind down, ".into(),
+                Phrasings::Eighteenth => "; for the grand finale, ".into(),
             }
         } else {
             match ph {
@@ -643,6 +668,15 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     }
                     4 => "; when ready with that, ".to_string(),
                     _ => "; once that's off the list, ".to_string(),
+                },
+                Phrasings::Eighteenth => match rng.random_range(0..7) {
+                    0 => "; with that under our belt, ".to_string(),
+                    1 => "; once the smoke clears, ".to_string(),
+                    2 => "; thereupon, ".to_string(),
+                    3 => format!("; tranche {}/{k}: ", j + 1),
+                    4 => "; in due course, ".to_string(),
+                    5 => "; when that wraps, ".to_string(),
+                    _ => "; that handled, ".to_string(),
                 },
             }
         };
@@ -812,6 +846,19 @@ fn line(w: &Words, u: &Utterance, act: Act, ph: Phrasings, rng: &mut Pcg64) -> S
             3 => format!("my take: {body}"),
             4 => format!("{body}, can live with that?"),
             5 => format!("{body} - reasonable?"),
+            _ => body,
+        },
+        (Act::Reject, Phrasings::Eighteenth) => [format!("no dice on {body}"), format!("{body} - not on my watch"), format!("I can't get behind {body}"), format!("{body} - shelve it"), format!("{body} would be a blunder"), format!("negatory on {body}"), format!("{body}, that's a hard no")].choose(rng).expect("x").clone(),
+        (Act::Summary, Phrasings::Eighteenth) => [format!("the whole shebang: {body}"), format!("the long and short of it: {body}"), format!("all of it, in order: {body}"), format!("master plan: {body}"), format!("for the log: {body}"), format!("in sum: {body}"), format!("{body} - nothing more to it")].choose(rng).expect("x").clone(),
+        (Act::Accept, Phrasings::Eighteenth) => [format!("right you are, {body}"), format!("can do, {body}"), format!("{body} - couldn't agree more"), format!("that'll do nicely, {body}"), format!("aces, {body}"), format!("{body} - count me in"), format!("smashing, {body}")].choose(rng).expect("x").clone(),
+        (Act::Propose, Phrasings::Eighteenth) => match rng.random_range(0..10) {
+            0 => format!("running this up the flagpole: {body}"),
+            1 => format!("{body} - how does that sound?"),
+            2 => format!("what would people say to {body}?"),
+            3 => format!("{body} - any takers?"),
+            4 => format!("tossing this in: {body}"),
+            5 => format!("working hypothesis: {body}"),
+            6 => format!("{body} - feel free to shoot it down"),
             _ => body,
         },
         (Act::Propose, _) => {
