@@ -400,9 +400,10 @@ impl Tagger {
                 && cues::is_step_marker(&lowers[i])
                 && !speaker_after_marker()
             {
-                // "segment 2 of 6": the count is the marker's too.
+                // "segment 2 of 6", "tranche 2/5": the count is the marker's too.
                 let of_count = i + 3 < tokens.len() && lowers[i + 2] == "of" && numbered(i + 3).is_some();
-                Some((n, if of_count { 4 } else { 2 }))
+                let slash_count = i + 2 < tokens.len() && gap_before(i + 2) == "/" && numbered(i + 2).is_some();
+                Some((n, if of_count { 4 } else if slash_count { 3 } else { 2 }))
             } else if i + 1 < tokens.len()
                 && let Some(n) = cues::ordinal(&lowers[i])
                 && cues::is_step_marker(&lowers[i + 1])

@@ -395,6 +395,24 @@ fn regressions_from_the_seventeenth_phrasings() {
     c("the gist: rr to room A; to wind down, br to room B", "[summary] ({ST(rr,A)}, {ST(br,B)})");
 }
 
+/// The `eighteenth` family, scored blind, then corrected on its training sessions.
+#[test]
+fn regressions_from_the_eighteenth_phrasings() {
+    let t = tagger("rescue");
+    let c = |line: &str, expected: &str| check(&t, line, expected);
+    // A step marker's count after a slash is the marker's, not a stray number.
+    c("tranche 1/3: rr to room A; tranche 2/3: br to room B", "[propose] ({ST(rr,A)}, {ST(br,B)})");
+    // "no waiting around" joins, it does not refuse.
+    c("blue signs up for room C and, no waiting around, park rr at room H", "[propose] ({ST(br,C), ST(rr,H)})");
+    // Connectives and act words.
+    c("at go time, rr to room A; with that under our belt, br to room B; in the same breath, rm to room B", "[propose] ({ST(rr,A)}, {ST(br,B), ST(rm,B)})");
+    c("top of the list: rr to room B; that handled, rr to room C; for the grand finale, rr to room H", "[propose] ({ST(rr,B)}, {ST(rr,C)}, {ST(rr,H)})");
+    c("would BR be willing to take room H?", "[propose] ({ST(br,H)})");
+    c("negatory on rr to room A", "[reject] ({ST(rr,A)})");
+    c("that'll do nicely, rr to room A", "[accept] ({ST(rr,A)})");
+    c("for the log: rr to room A; when that wraps, br to room B", "[summary] ({ST(rr,A)}, {ST(br,B)})");
+}
+
 /// Lines a review of this stop's rules found misread, each named by what it guards.
 #[test]
 fn regressions_from_the_review_of_the_structure_rules() {
