@@ -10,8 +10,8 @@
 //! hold, summaries for walkthroughs late in the session, acceptances for some single
 //! mentions of what it does hold.
 //!
-//! The phrasings come in eighteen families ([`Phrasings`]): `Dev`, the constructions a tagger
-//! may be written against, and seventeen written apart from it (other clause shapes, other
+//! The phrasings come in nineteen families ([`Phrasings`]): `Dev`, the constructions a tagger
+//! may be written against, and eighteen written apart from it (other clause shapes, other
 //! ordering and act words, places before agents, unknown verbs). `Heldout`, `Fresh`, `Blind`,
 //! `Unseen` (arrows and roster shorthand, verb-first calls to an agent, places handed to an agent),
 //! `Sixth` (places that fall to an agent, dispatches, "is to" and "ought to" orders, numbered
@@ -48,12 +48,12 @@
 //! the interim", "for as long as that lasts" and "in unison" between simultaneous clauses, "post
 //! that", "that accomplished", "that behind us", "when that concludes" and segments numbered "n
 //! of k" between sets, and its own act words) and `Fifteenth` (its own assignment verbs,
-//! joiners, order words, step numbering and act words), `Sixteenth` and `Seventeenth` (likewise
-//! their own assignment verbs, joiners, order words, step numbering and act words) were each
-//! scored blind before the tagger was corrected on what they showed, so the tagger has now been
-//! corrected on all sixteen. Only the latest, `Eighteenth` (written without reading the tagger
-//! after it was corrected on `Seventeenth`, likewise with its own assignment verbs, joiners,
-//! order words, step numbering and act words), is still held out.
+//! joiners, order words, step numbering and act words), `Sixteenth`, `Seventeenth` and
+//! `Eighteenth` (likewise their own assignment verbs, joiners, order words, step numbering and
+//! act words) were each scored blind before the tagger was corrected on what they showed, so the
+//! tagger has now been corrected on all seventeen. Only the latest, `Nineteenth` (written without
+//! reading the tagger after it was corrected on `Eighteenth`, likewise with its own assignment
+//! verbs, joiners, order words, step numbering and act words), is still held out.
 
 use mission::Mission;
 use protocol::{Act, Predicate, Utterance};
@@ -114,13 +114,17 @@ pub enum Phrasings {
     /// `Sixteenth`; scored blind once, the tagger has since been corrected on it too.
     Seventeenth,
     /// An eighteenth family, written without reading the tagger after it was corrected on
-    /// `Seventeenth`: the only one held out now.
+    /// `Seventeenth`; scored blind once, the tagger has since been corrected on it too.
     Eighteenth,
+    /// A nineteenth family, written without reading the tagger after it was corrected on
+    /// `Eighteenth`: the only one held out now.
+    Nineteenth,
 }
 
 impl Phrasings {
     /// Every family by its name on the command line, the one still held out first.
-    pub const ALL: [(&'static str, Phrasings); 18] = [
+    pub const ALL: [(&'static str, Phrasings); 19] = [
+        ("nineteenth", Phrasings::Nineteenth),
         ("eighteenth", Phrasings::Eighteenth),
         ("seventeenth", Phrasings::Seventeenth),
         ("sixteenth", Phrasings::Sixteenth),
@@ -460,6 +464,26 @@ fn clause(w: &Words, agent: &str, abbreviation: &str, places: &[String], ph: Phr
             _ if one_task => format!("{who} signs up for {list}"),
             _ => format!("{who} signs up to {verb} {list}"),
         },
+        Phrasings::Nineteenth => match rng.random_range(0..9) {
+            0 if one_task => format!("{who} is being sent across to {list}"),
+            0 => format!("{who} is being sent across to {verb} {list}"),
+            1 if one_task => format!("{list} is down to {who}"),
+            1 => format!("{list} is down to {who} to {verb}"),
+            2 if one_task => format!("{who}, head on over to {list}"),
+            2 => format!("{who}, head on over and {verb} {list}"),
+            3 if one_task => format!("the way things stand, I'd like {who} to get across to {list}"),
+            3 => format!("the way things stand, I'd like {who} to {verb} {list}"),
+            4 if one_task => format!("{who}, {list} is a go, over"),
+            4 => format!("{who}, {verb} {list} is a go, over"),
+            5 if one_task => format!("{who} can nip round to {list}"),
+            5 => format!("{who} can nip round and {verb} {list}"),
+            6 if one_task => format!("over to {list} goes {who}"),
+            6 => format!("off to {verb} {list} goes {who}"),
+            7 if one_task => format!("let's get {who} moving toward {list}"),
+            7 => format!("let's get {who} moving to {verb} {list}"),
+            _ if one_task => format!("send word to {who}: get along to {list}"),
+            _ => format!("send word to {who}: {verb} {list}"),
+        },
     }
 }
 
@@ -514,6 +538,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
             Phrasings::Sixteenth => ["; hand in hand, ", "; contemporaneously, ", ", at that same hour, ", " and, synchronised with that, ", "; in that timeframe too, "].choose(rng).expect("joiners"),
             Phrasings::Seventeenth => ["; amidst this, ", "; over the same period, ", ", on the same clock, ", "; as this unfolds, ", "; at an identical time, "].choose(rng).expect("joiners"),
             Phrasings::Eighteenth => ["; in the same breath, ", "; at that exact instant, ", "; that same minute, ", "; also at that juncture, ", " and, no waiting around, ", "; in one fell swoop, "].choose(rng).expect("joiners"),
+            Phrasings::Nineteenth => ["; at a stroke, ", "; on the same beat, ", "; within the same timeslot, ", "; cheek by jowl, ", "; in a single push, ", "; all at once, "].choose(rng).expect("joiners"),
         };
         let set_text = clauses.join(joiner);
         previous_places = set.iter().map(|p| p.args()[1].clone()).collect();
@@ -534,6 +559,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     Phrasings::Sixteenth => ["on scene, ", "the instant we're in, ", "priority alpha: ", "1) "].choose(rng).expect("openers").to_string(),
                     Phrasings::Seventeenth => ["right out of the blocks, ", "to commence, ", "objective i: ", "on the whistle, "].choose(rng).expect("openers").to_string(),
                     Phrasings::Eighteenth => ["top of the list: ", "to lead with, ", "at go time, ", "once we're wheels down, ", "pole position: "].choose(rng).expect("openers").to_string(),
+                    Phrasings::Nineteenth => ["at kickoff, ", "as soon as we roll in, ", "at the starting gun, ", "before we do anything, ", "as the curtain-raiser, ", "headline item: "].choose(rng).expect("openers").to_string(),
                     _ => "first ".to_string(),
                 }
             } else {
@@ -559,6 +585,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                 Phrasings::Sixteenth => "; and to bring it home, ".into(),
                 Phrasings::Seventeenth => "; to wind down, ".into(),
                 Phrasings::Eighteenth => "; for the grand finale, ".into(),
+                Phrasings::Nineteenth => "; last of all, ".into(),
             }
         } else {
             match ph {
@@ -677,6 +704,16 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     4 => "; in due course, ".to_string(),
                     5 => "; when that wraps, ".to_string(),
                     _ => "; that handled, ".to_string(),
+                },
+                Phrasings::Nineteenth => match rng.random_range(0..8) {
+                    0 => "; once that's licked, ".to_string(),
+                    1 => "; once that's dealt with, ".to_string(),
+                    2 => "; when that's all said and done, ".to_string(),
+                    3 => format!("; bundle {}: ", j + 1),
+                    4 => "; straight after, ".to_string(),
+                    5 => "; in the aftermath, ".to_string(),
+                    6 => "; next in line, ".to_string(),
+                    _ => "; that achieved, ".to_string(),
                 },
             }
         };
@@ -859,6 +896,20 @@ fn line(w: &Words, u: &Utterance, act: Act, ph: Phrasings, rng: &mut Pcg64) -> S
             4 => format!("tossing this in: {body}"),
             5 => format!("working hypothesis: {body}"),
             6 => format!("{body} - feel free to shoot it down"),
+            _ => body,
+        },
+        (Act::Reject, Phrasings::Nineteenth) => [format!("{body}? not in a million years"), format!("{body} - over my dead body"), format!("take {body} off the board"), format!("{body} - I'm not having that"), format!("{body} is a bridge too far"), format!("{body} is misguided"), format!("I'm putting my foot down on {body}"), format!("{body} - not a runner")].choose(rng).expect("x").clone(),
+        (Act::Summary, Phrasings::Nineteenth) => [format!("bird's-eye view: {body}"), format!("here's the lay of the land: {body}"), format!("roundup: {body}"), format!("the final cut: {body}"), format!("here's how the whole thing shakes out: {body}"), format!("taking stock: {body}"), format!("the full monty: {body}"), format!("{body} - every piece accounted for")].choose(rng).expect("x").clone(),
+        (Act::Accept, Phrasings::Nineteenth) => [format!("you bet, {body}"), format!("beautiful, {body}"), format!("{body} - on the money"), format!("done deal: {body}"), format!("ten out of ten, {body}"), format!("yes indeed, {body}"), format!("{body} - no argument here"), format!("{body} gets my thumbs up")].choose(rng).expect("x").clone(),
+        (Act::Propose, Phrasings::Nineteenth) => match rng.random_range(0..11) {
+            0 => format!("here's a notion: {body}"),
+            1 => format!("{body} - how would folks feel about that?"),
+            2 => format!("how's this for size: {body}"),
+            3 => format!("food for thought: {body}"),
+            4 => format!("{body} - does that hang together?"),
+            5 => format!("what's the feeling on {body}?"),
+            6 => format!("{body}, or am I off base?"),
+            7 => format!("bouncing this off everyone: {body}"),
             _ => body,
         },
         (Act::Propose, _) => {
