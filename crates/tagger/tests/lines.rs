@@ -413,6 +413,26 @@ fn regressions_from_the_eighteenth_phrasings() {
     c("for the log: rr to room A; when that wraps, br to room B", "[summary] ({ST(rr,A)}, {ST(br,B)})");
 }
 
+/// The `nineteenth` family, scored blind, then corrected on its training sessions.
+#[test]
+fn regressions_from_the_nineteenth_phrasings() {
+    let t = tagger("rescue");
+    let c = |line: &str, expected: &str| check(&t, line, expected);
+    // "at a stroke" is the same time, not a misspelt "strike".
+    c("rr to room A; at a stroke, room B is down to robot blue", "[propose] ({ST(rr,A), ST(br,B)})");
+    // "the way things stand" opens a proposal; "as things stand" sums up.
+    c("the way things stand, I'd like BR to get across to room C", "[propose] ({ST(br,C)})");
+    c("as things stand: br to room C", "[summary] ({ST(br,C)})");
+    // A place first, its agent after the verb.
+    c("over to room E goes blue robot; bundle 2: send word to RM: get along to room C", "[propose] ({ST(br,E)}, {ST(rm,C)})");
+    // Connectives and act words.
+    c("at the starting gun, rr to room A; that achieved, br to room B; cheek by jowl, rm to room B", "[propose] ({ST(rr,A)}, {ST(br,B), ST(rm,B)})");
+    c("rr to room A is a bridge too far", "[reject] ({ST(rr,A)})");
+    c("rr to room A - over my dead body", "[reject] ({ST(rr,A)})");
+    c("rr to room A - on the money", "[accept] ({ST(rr,A)})");
+    c("the final cut: rr to room A; in the aftermath, br to room B", "[summary] ({ST(rr,A)}, {ST(br,B)})");
+}
+
 /// Lines a review of this stop's rules found misread, each named by what it guards.
 #[test]
 fn regressions_from_the_review_of_the_structure_rules() {
