@@ -10,8 +10,8 @@
 //! hold, summaries for walkthroughs late in the session, acceptances for some single
 //! mentions of what it does hold.
 //!
-//! The phrasings come in nineteen families ([`Phrasings`]): `Dev`, the constructions a tagger
-//! may be written against, and eighteen written apart from it (other clause shapes, other
+//! The phrasings come in twenty families ([`Phrasings`]): `Dev`, the constructions a tagger
+//! may be written against, and nineteen written apart from it (other clause shapes, other
 //! ordering and act words, places before agents, unknown verbs). `Heldout`, `Fresh`, `Blind`,
 //! `Unseen` (arrows and roster shorthand, verb-first calls to an agent, places handed to an agent),
 //! `Sixth` (places that fall to an agent, dispatches, "is to" and "ought to" orders, numbered
@@ -48,12 +48,12 @@
 //! the interim", "for as long as that lasts" and "in unison" between simultaneous clauses, "post
 //! that", "that accomplished", "that behind us", "when that concludes" and segments numbered "n
 //! of k" between sets, and its own act words) and `Fifteenth` (its own assignment verbs,
-//! joiners, order words, step numbering and act words), `Sixteenth`, `Seventeenth` and
-//! `Eighteenth` (likewise their own assignment verbs, joiners, order words, step numbering and
-//! act words) were each scored blind before the tagger was corrected on what they showed, so the
-//! tagger has now been corrected on all seventeen. Only the latest, `Nineteenth` (written without
-//! reading the tagger after it was corrected on `Eighteenth`, likewise with its own assignment
-//! verbs, joiners, order words, step numbering and act words), is still held out.
+//! joiners, order words, step numbering and act words), `Sixteenth`, `Seventeenth`,
+//! `Eighteenth` and `Nineteenth` (likewise their own assignment verbs, joiners, order words, step
+//! numbering and act words) were each scored blind before the tagger was corrected on what they
+//! showed, so the tagger has now been corrected on all eighteen. Only the latest, `Twentieth`
+//! (written without reading the tagger after it was corrected on `Nineteenth`, likewise with its
+//! own assignment verbs, joiners, order words, step numbering and act words), is still held out.
 
 use mission::Mission;
 use protocol::{Act, Predicate, Utterance};
@@ -117,13 +117,17 @@ pub enum Phrasings {
     /// `Seventeenth`; scored blind once, the tagger has since been corrected on it too.
     Eighteenth,
     /// A nineteenth family, written without reading the tagger after it was corrected on
-    /// `Eighteenth`: the only one held out now.
+    /// `Eighteenth`; scored blind once, the tagger has since been corrected on it too.
     Nineteenth,
+    /// A twentieth family, written without reading the tagger after it was corrected on
+    /// `Nineteenth`: the only one held out now.
+    Twentieth,
 }
 
 impl Phrasings {
     /// Every family by its name on the command line, the one still held out first.
-    pub const ALL: [(&'static str, Phrasings); 19] = [
+    pub const ALL: [(&'static str, Phrasings); 20] = [
+        ("twentieth", Phrasings::Twentieth),
         ("nineteenth", Phrasings::Nineteenth),
         ("eighteenth", Phrasings::Eighteenth),
         ("seventeenth", Phrasings::Seventeenth),
@@ -484,6 +488,28 @@ fn clause(w: &Words, agent: &str, abbreviation: &str, places: &[String], ph: Phr
             _ if one_task => format!("send word to {who}: get along to {list}"),
             _ => format!("send word to {who}: {verb} {list}"),
         },
+        Phrasings::Twentieth => match rng.random_range(0..10) {
+            0 if one_task => format!("{who} is being posted to {list}"),
+            0 => format!("{who} is being posted to {verb} {list}"),
+            1 if one_task => format!("{list} will be manned by {who}"),
+            1 => format!("{list} will be {verb} by {who}"),
+            2 if one_task => format!("control to {who}: Oscar Mike to {list}, standing by"),
+            2 => format!("control to {who}: {verb} {list}, standing by"),
+            3 if one_task => format!("given how things are looking, the sensible move is for {who} to make the trip to {list}"),
+            3 => format!("given how things are looking, the sensible move is for {who} to {verb} {list}"),
+            4 if one_task => format!("{who} can duck over to {list}"),
+            4 => format!("{who} can duck over and {verb} {list}"),
+            5 if one_task => format!("{who} otw to {list} rn"),
+            5 => format!("{who} otw to {verb} {list} rn"),
+            6 if one_task => format!("for {list}, {who} gets the nod"),
+            6 => format!("to {verb} {list}, {who} gets the nod"),
+            7 if one_task => format!("{who}, beat feet to {list}"),
+            7 => format!("{who}, beat feet and {verb} {list}"),
+            8 if one_task => format!("scramble {who} to {list}"),
+            8 => format!("scramble {who} to {verb} {list}"),
+            _ if one_task => format!("{who}, fancy popping over to {list}?"),
+            _ => format!("{who}, fancy popping over to {verb} {list}?"),
+        },
     }
 }
 
@@ -539,6 +565,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
             Phrasings::Seventeenth => ["; amidst this, ", "; over the same period, ", ", on the same clock, ", "; as this unfolds, ", "; at an identical time, "].choose(rng).expect("joiners"),
             Phrasings::Eighteenth => ["; in the same breath, ", "; at that exact instant, ", "; that same minute, ", "; also at that juncture, ", " and, no waiting around, ", "; in one fell swoop, "].choose(rng).expect("joiners"),
             Phrasings::Nineteenth => ["; at a stroke, ", "; on the same beat, ", "; within the same timeslot, ", "; cheek by jowl, ", "; in a single push, ", "; all at once, "].choose(rng).expect("joiners"),
+            Phrasings::Twentieth => ["; all together now, ", "; parallelly, ", "; as that plays out, ", "; even as that proceeds, ", "; throughout that, ", "; synchronously, "].choose(rng).expect("joiners"),
         };
         let set_text = clauses.join(joiner);
         previous_places = set.iter().map(|p| p.args()[1].clone()).collect();
@@ -560,6 +587,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     Phrasings::Seventeenth => ["right out of the blocks, ", "to commence, ", "objective i: ", "on the whistle, "].choose(rng).expect("openers").to_string(),
                     Phrasings::Eighteenth => ["top of the list: ", "to lead with, ", "at go time, ", "once we're wheels down, ", "pole position: "].choose(rng).expect("openers").to_string(),
                     Phrasings::Nineteenth => ["at kickoff, ", "as soon as we roll in, ", "at the starting gun, ", "before we do anything, ", "as the curtain-raiser, ", "headline item: "].choose(rng).expect("openers").to_string(),
+                    Phrasings::Twentieth => ["at the bell, ", "as the overture, ", "primo, ", "job numero uno: ", "at T-zero, ", "to lay the groundwork, "].choose(rng).expect("openers").to_string(),
                     _ => "first ".to_string(),
                 }
             } else {
@@ -586,6 +614,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                 Phrasings::Seventeenth => "; to wind down, ".into(),
                 Phrasings::Eighteenth => "; for the grand finale, ".into(),
                 Phrasings::Nineteenth => "; last of all, ".into(),
+                Phrasings::Twentieth => "; as the coda, ".into(),
             }
         } else {
             match ph {
@@ -714,6 +743,17 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     5 => "; in the aftermath, ".to_string(),
                     6 => "; next in line, ".to_string(),
                     _ => "; that achieved, ".to_string(),
+                },
+                Phrasings::Twentieth => match rng.random_range(0..9) {
+                    0 => "; thence, ".to_string(),
+                    1 => "; as a sequel, ".to_string(),
+                    2 => "; down the track, ".to_string(),
+                    3 => format!("; serial {}: ", j + 1),
+                    4 => "; with that in the can, ".to_string(),
+                    5 => "; that mopped up, ".to_string(),
+                    6 => "; come the end of that, ".to_string(),
+                    7 => "; downstream of that, ".to_string(),
+                    _ => "; by and by, ".to_string(),
                 },
             }
         };
@@ -910,6 +950,21 @@ fn line(w: &Words, u: &Utterance, act: Act, ph: Phrasings, rng: &mut Pcg64) -> S
             5 => format!("what's the feeling on {body}?"),
             6 => format!("{body}, or am I off base?"),
             7 => format!("bouncing this off everyone: {body}"),
+            _ => body,
+        },
+        (Act::Reject, Phrasings::Twentieth) => [format!("{body}? fat chance"), format!("{body} - yeah nah"), format!("{body} is daft"), format!("{body} - leave that well alone"), format!("{body} - that won't wash"), format!("{body} - I'd rather we didn't"), format!("{body} spells disaster"), format!("{body} - nuh-uh"), format!("{body} - no sirree")].choose(rng).expect("x").clone(),
+        (Act::Summary, Phrasings::Twentieth) => [format!("the big picture: {body}"), format!("the finished article: {body}"), format!("the whole enchilada: {body}"), format!("the whole kit and caboodle: {body}"), format!("stitching the pieces together: {body}"), format!("{body} - and Bob's your uncle"), format!("the roster as things now read: {body}"), format!("cheat sheet: {body}"), format!("all up: {body}")].choose(rng).expect("x").clone(),
+        (Act::Accept, Phrasings::Twentieth) => [format!("too right, {body}"), format!("stoked, {body}"), format!("{body} - champion"), format!("lovely jubbly, {body}"), format!("{body} - works a charm"), format!("{body} - dead right"), format!("that's a yes from me: {body}"), format!("bingo, {body}"), format!("{body} - ripper")].choose(rng).expect("x").clone(),
+        (Act::Propose, Phrasings::Twentieth) => match rng.random_range(0..12) {
+            0 => format!("strawman: {body}"),
+            1 => format!("IMO {body}"),
+            2 => format!("fwiw, {body}"),
+            3 => format!("been toying with {body}"),
+            4 => format!("{body} - poke holes please"),
+            5 => format!("back-of-envelope: {body}"),
+            6 => format!("{body} - does everyone buy that?"),
+            7 => format!("trial balloon: {body}"),
+            8 => format!("{body} - all comfy with that?"),
             _ => body,
         },
         (Act::Propose, _) => {
