@@ -558,6 +558,12 @@ impl Tagger {
                 reader.emit_claimed(self, &mut notes);
             }
             match &item.meaning {
+                // A same-time word opening a connective the tagger does not know ("as a
+                // sequel,", "with that in the can,") does not say the same time: the clause is
+                // only set apart, and the same agent again is its next step.
+                Meaning::Unknown if reader.said_same && reader.agents.is_empty() && opens_an_unknown_connective(&items[..idx], item.words.0, &gap_before) => {
+                    reader.said_same = false;
+                }
                 Meaning::Unknown => {}
                 Meaning::Agent(a) => {
                     // "the medics and the mechanic to E": one subject. Not after a clause that
@@ -707,6 +713,15 @@ impl Tagger {
         let confidence = share * 0.9f64.powi(corrections as i32) * 0.8f64.powi(notes.len() as i32);
         Ok(Tagged { utterance, spans, confidence, act, unknown, notes })
     }
+}
+
+/// Whether an unknown word at `word` carries on the same-time word said last, with nothing but
+/// fillers and pronouns between them and no punctuation ("as a sequel", not "in sync, tell").
+fn opens_an_unknown_connective<'a>(before: &[Item], word: usize, gap_before: &dyn Fn(usize) -> &'a str) -> bool {
+    let Some(cue) = before.iter().rev().find(|o| !matches!(o.meaning, Meaning::Cue(Cue::Filler | Cue::Pronoun))) else {
+        return false;
+    };
+    matches!(cue.meaning, Meaning::Cue(Cue::Same)) && cue.span.0 < cue.span.1 && (cue.words.1..=word).all(|w| !gap_before(w).contains(|c: char| c.is_ascii_punctuation()))
 }
 
 /// How a clause ended.

@@ -433,6 +433,26 @@ fn regressions_from_the_nineteenth_phrasings() {
     c("the final cut: rr to room A; in the aftermath, br to room B", "[summary] ({ST(rr,A)}, {ST(br,B)})");
 }
 
+/// The `twentieth` family, scored blind, then corrected on its training sessions.
+#[test]
+fn regressions_from_the_twentieth_phrasings() {
+    let t = tagger("rescue");
+    let c = |line: &str, expected: &str| check(&t, line, expected);
+    // A same-time word opening a connective the tagger does not know says nothing of the time:
+    // the same agent again is its next step. One that a comma closes still joins ("in sync,
+    // tell …"), and so does one it knows.
+    c("br to room C; as a prequel, br to room D", "[propose] ({ST(br,C)}, {ST(br,D)})");
+    c("br to room C; with everything humming, br to room D", "[propose] ({ST(br,C)}, {ST(br,D)})");
+    c("rr to room A; meanwhile, br to room B", "[propose] ({ST(rr,A), ST(br,B)})");
+    // Connectives and act words.
+    c("primo, rr to room A; by and by, br to room B; throughout that, rm to room B", "[propose] ({ST(rr,A)}, {ST(br,B), ST(rm,B)})");
+    c("scramble br to C; as a sequel, blue is being posted to room D; with that in the can, scramble br to room E", "[propose] ({ST(br,C)}, {ST(br,D)}, {ST(br,E)})");
+    c("rr to room A? fat chance", "[reject] ({ST(rr,A)})");
+    c("rr to room A - nuh-uh", "[reject] ({ST(rr,A)})");
+    c("too right, rr to room A", "[accept] ({ST(rr,A)})");
+    c("cheat sheet: rr to room A; thence, br to room B", "[summary] ({ST(rr,A)}, {ST(br,B)})");
+}
+
 /// Lines a review of this stop's rules found misread, each named by what it guards.
 #[test]
 fn regressions_from_the_review_of_the_structure_rules() {
