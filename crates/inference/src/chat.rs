@@ -10,8 +10,8 @@
 //! hold, summaries for walkthroughs late in the session, acceptances for some single
 //! mentions of what it does hold.
 //!
-//! The phrasings come in twenty families ([`Phrasings`]): `Dev`, the constructions a tagger
-//! may be written against, and nineteen written apart from it (other clause shapes, other
+//! The phrasings come in twenty-one families ([`Phrasings`]): `Dev`, the constructions a tagger
+//! may be written against, and twenty written apart from it (other clause shapes, other
 //! ordering and act words, places before agents, unknown verbs). `Heldout`, `Fresh`, `Blind`,
 //! `Unseen` (arrows and roster shorthand, verb-first calls to an agent, places handed to an agent),
 //! `Sixth` (places that fall to an agent, dispatches, "is to" and "ought to" orders, numbered
@@ -49,11 +49,12 @@
 //! that", "that accomplished", "that behind us", "when that concludes" and segments numbered "n
 //! of k" between sets, and its own act words) and `Fifteenth` (its own assignment verbs,
 //! joiners, order words, step numbering and act words), `Sixteenth`, `Seventeenth`,
-//! `Eighteenth` and `Nineteenth` (likewise their own assignment verbs, joiners, order words, step
-//! numbering and act words) were each scored blind before the tagger was corrected on what they
-//! showed, so the tagger has now been corrected on all eighteen. Only the latest, `Twentieth`
-//! (written without reading the tagger after it was corrected on `Nineteenth`, likewise with its
-//! own assignment verbs, joiners, order words, step numbering and act words), is still held out.
+//! `Eighteenth`, `Nineteenth` and `Twentieth` (likewise their own assignment verbs, joiners,
+//! order words, step numbering and act words) were each scored blind before the tagger was
+//! corrected on what they showed, so the tagger has now been corrected on all nineteen. Only the
+//! latest, `TwentyFirst` (written without reading the tagger after it was corrected on
+//! `Twentieth`, likewise with its own assignment verbs, joiners, order words, step numbering and
+//! act words), is still held out.
 
 use mission::Mission;
 use protocol::{Act, Predicate, Utterance};
@@ -120,13 +121,17 @@ pub enum Phrasings {
     /// `Eighteenth`; scored blind once, the tagger has since been corrected on it too.
     Nineteenth,
     /// A twentieth family, written without reading the tagger after it was corrected on
-    /// `Nineteenth`: the only one held out now.
+    /// `Nineteenth`; scored blind once, the tagger has since been corrected on it too.
     Twentieth,
+    /// A twenty-first family, written without reading the tagger after it was corrected on
+    /// `Twentieth`: the only one held out now.
+    TwentyFirst,
 }
 
 impl Phrasings {
     /// Every family by its name on the command line, the one still held out first.
-    pub const ALL: [(&'static str, Phrasings); 20] = [
+    pub const ALL: [(&'static str, Phrasings); 21] = [
+        ("twenty-first", Phrasings::TwentyFirst),
         ("twentieth", Phrasings::Twentieth),
         ("nineteenth", Phrasings::Nineteenth),
         ("eighteenth", Phrasings::Eighteenth),
@@ -510,6 +515,30 @@ fn clause(w: &Words, agent: &str, abbreviation: &str, places: &[String], ph: Phr
             _ if one_task => format!("{who}, fancy popping over to {list}?"),
             _ => format!("{who}, fancy popping over to {verb} {list}?"),
         },
+        Phrasings::TwentyFirst => match rng.random_range(0..11) {
+            0 if one_task => format!("steer {who} through to {list}"),
+            0 => format!("steer {who} through to {verb} {list}"),
+            1 if one_task => format!("{list} should be taken on by {who}"),
+            1 => format!("{list} should get {verb} by {who}"),
+            2 if one_task => format!("ops to {who}: transit to {list}, out"),
+            2 => format!("ops to {who}: {verb} {list}, out"),
+            3 if one_task => format!("weighing everything up, the best use of {who} right now would be getting over to {list}"),
+            3 => format!("weighing everything up, the best use of {who} right now would be to {verb} {list}"),
+            4 if one_task => format!("{who} can zip across to {list}"),
+            4 => format!("{who} can zip across and {verb} {list}"),
+            5 if one_task => format!("{who} shd get to {list} pdq, ty"),
+            5 => format!("{who} shd {verb} {list} pdq, ty"),
+            6 if one_task => format!("{who} is the obvious choice for {list}"),
+            6 => format!("{who} is the obvious choice to {verb} {list}"),
+            7 if one_task => format!("{who}, double-time to {list}"),
+            7 => format!("{who}, double-time and {verb} {list}"),
+            8 if one_task => format!("mobilise {who} to {list}"),
+            8 => format!("mobilise {who} to {verb} {list}"),
+            9 if one_task => format!("{who}, mind trotting along to {list}?"),
+            9 => format!("{who}, mind trotting along to {verb} {list}?"),
+            _ if one_task => format!("whisk {who} over to {list} on the double"),
+            _ => format!("whisk {who} over to {verb} {list} on the double"),
+        },
     }
 }
 
@@ -566,6 +595,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
             Phrasings::Eighteenth => ["; in the same breath, ", "; at that exact instant, ", "; that same minute, ", "; also at that juncture, ", " and, no waiting around, ", "; in one fell swoop, "].choose(rng).expect("joiners"),
             Phrasings::Nineteenth => ["; at a stroke, ", "; on the same beat, ", "; within the same timeslot, ", "; cheek by jowl, ", "; in a single push, ", "; all at once, "].choose(rng).expect("joiners"),
             Phrasings::Twentieth => ["; all together now, ", "; parallelly, ", "; as that plays out, ", "; even as that proceeds, ", "; throughout that, ", "; synchronously, "].choose(rng).expect("joiners"),
+            Phrasings::TwentyFirst => ["; while all that's happening, ", "; on a parallel track, ", "; at that selfsame time, ", "; synced up with that, ", "; as that's being done, ", "; during all that, ", "; concurrent to that, "].choose(rng).expect("joiners"),
         };
         let set_text = clauses.join(joiner);
         previous_places = set.iter().map(|p| p.args()[1].clone()).collect();
@@ -588,6 +618,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     Phrasings::Eighteenth => ["top of the list: ", "to lead with, ", "at go time, ", "once we're wheels down, ", "pole position: "].choose(rng).expect("openers").to_string(),
                     Phrasings::Nineteenth => ["at kickoff, ", "as soon as we roll in, ", "at the starting gun, ", "before we do anything, ", "as the curtain-raiser, ", "headline item: "].choose(rng).expect("openers").to_string(),
                     Phrasings::Twentieth => ["at the bell, ", "as the overture, ", "primo, ", "job numero uno: ", "at T-zero, ", "to lay the groundwork, "].choose(rng).expect("openers").to_string(),
+                    Phrasings::TwentyFirst => ["from the jump, ", "to set things in motion, ", "opening gambit: ", "prior to everything else, ", "to start us off, ", "at tee-off, "].choose(rng).expect("openers").to_string(),
                     _ => "first ".to_string(),
                 }
             } else {
@@ -615,6 +646,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                 Phrasings::Eighteenth => "; for the grand finale, ".into(),
                 Phrasings::Nineteenth => "; last of all, ".into(),
                 Phrasings::Twentieth => "; as the coda, ".into(),
+                Phrasings::TwentyFirst => "; last but not least, ".into(),
             }
         } else {
             match ph {
@@ -754,6 +786,19 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     6 => "; come the end of that, ".to_string(),
                     7 => "; downstream of that, ".to_string(),
                     _ => "; by and by, ".to_string(),
+                },
+                Phrasings::TwentyFirst => match rng.random_range(0..11) {
+                    0 => "; that completed, ".to_string(),
+                    1 => "; later on, ".to_string(),
+                    2 => "; subsequent to that, ".to_string(),
+                    3 => format!("; lap {}: ", j + 1),
+                    4 => "; having finished that, ".to_string(),
+                    5 => "; only afterwards, ".to_string(),
+                    6 => "; next order of business, ".to_string(),
+                    7 => "; that out of the road, ".to_string(),
+                    8 => "; as the next move, ".to_string(),
+                    9 => "; in the next go-round, ".to_string(),
+                    _ => "; after that bit's finished, ".to_string(),
                 },
             }
         };
@@ -965,6 +1010,22 @@ fn line(w: &Words, u: &Utterance, act: Act, ph: Phrasings, rng: &mut Pcg64) -> S
             6 => format!("{body} - does everyone buy that?"),
             7 => format!("trial balloon: {body}"),
             8 => format!("{body} - all comfy with that?"),
+            _ => body,
+        },
+        (Act::Reject, Phrasings::TwentyFirst) => [format!("{body}? absolutely not"), format!("{body} - I'm dead against that"), format!("{body}? not a hope"), format!("{body} - let's pass on that"), format!("{body} is asking for trouble"), format!("{body}? dream on"), format!("{body} - wouldn't touch that with a bargepole"), format!("{body} - thanks but no thanks"), format!("{body} - I'll have to say no"), format!("{body} - I'm not keen")].choose(rng).expect("x").clone(),
+        (Act::Summary, Phrasings::TwentyFirst) => [format!("the plan of record: {body}"), format!("where things have ended up: {body}"), format!("summing everything up: {body}"), format!("for everyone's benefit, the whole sequence: {body}"), format!("recapping for the group: {body}"), format!("plan as agreed: {body}"), format!("the overall shape of things: {body}"), format!("everything we've settled on: {body}"), format!("cliff notes: {body}"), format!("{body} - and that's the full story")].choose(rng).expect("x").clone(),
+        (Act::Accept, Phrasings::TwentyFirst) => [format!("yes please, {body}"), format!("sounds right, {body}"), format!("{body} - nailed it"), format!("happy with that: {body}"), format!("crack on, {body}"), format!("{body} - let's roll with that"), format!("hell yes, {body}"), format!("{body} - wholeheartedly agree"), format!("fab, {body}"), format!("{body} - yes, good plan")].choose(rng).expect("x").clone(),
+        (Act::Propose, Phrasings::TwentyFirst) => match rng.random_range(0..13) {
+            0 => format!("putting a marker down: {body}"),
+            1 => format!("{body} - open to tweaks"),
+            2 => format!("rough idea: {body}"),
+            3 => format!("{body} - does anyone object?"),
+            4 => format!("as a starting point, {body}"),
+            5 => format!("let me suggest {body}"),
+            6 => format!("{body} - run with that?"),
+            7 => format!("tentative plan: {body}"),
+            8 => format!("{body} - is everyone cool with that?"),
+            9 => format!("proposing: {body}"),
             _ => body,
         },
         (Act::Propose, _) => {
