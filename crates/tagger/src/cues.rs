@@ -966,7 +966,7 @@ const FILLERS: &[&str] = &[
     // …and after the `fifteenth`.
     "slot", "detail", "request", "requesting", "inbound", "point", "swing", "recommend", "leaning",
     // …and after the `sixteenth`.
-    "consider", "relocating", "relocate", "rolls", "roll", "commit", "attend", "patch", "shall", "direction",
+    "consider", "relocating", "relocate", "rolls", "roll", "commit", "attend", "patch", "direction",
     // …and after the `seventeenth`.
     "ship", "ships", "shipped", "reposition", "repositions", "repositioned", "hustle", "hustles", "wanna", "grab",
     "comments", "reasonable", "angle", "forward", "give", "gives", "giving",
@@ -1020,8 +1020,8 @@ pub fn step_number(lower: &str) -> Option<u32> {
         .or_else(|| ROMAN.iter().position(|&r| r == lower).map(|i| i as u32 + 1))
 }
 
-/// Roman numerals, from one: a list's steps after a marker ("objective iii"). Only ever read
-/// after a step marker, so "i" is not taken for the speaker.
+/// Roman numerals, from one: a list's steps after a marker ("objective iii"). Read only after a
+/// step marker, where the tagger still takes "step i think" for the speaker.
 const ROMAN: [&str; 10] = ["i", "ii", "iii", "iv", "v", "vi", "vii", "viii", "ix", "x"];
 
 /// Number words and their ordinals, from one.

@@ -394,7 +394,7 @@ impl Tagger {
             // after it ("2) the medics to B"), or "." or ":" opening a clause.
             let numbered = |j: usize| cues::step_number(&lowers[j]);
             // "step i think…" is the speaker; "objective i: …" a numeral, closed by punctuation.
-            let speaker_after_marker = || lowers[i + 1] == "i" && (i + 2 < tokens.len() && gap_before(i + 2).chars().all(char::is_whitespace));
+            let speaker_after_marker = || lowers[i + 1] == "i" && i + 2 < tokens.len() && gap_before(i + 2).chars().all(char::is_whitespace);
             let marker = if i + 1 < tokens.len()
                 && let Some(n) = numbered(i + 1)
                 && cues::is_step_marker(&lowers[i])
@@ -504,18 +504,17 @@ impl Tagger {
             let bare = cue == Cue::After && items[idx].span.0 < items[idx].span.1 && (next == tokens.len() || gap_before(next).contains([',', ';', ':', '.']));
             // Said of what came only if its own clause names no agent or place: "after they
             // finish, …", not "after both robots have checked B".
+            // The first word after the punctuation that ends the connective's clause.
+            let clause_end = || (next + 1..tokens.len()).find(|&j| gap_before(j).contains(CLAUSE_END));
             let names_its_own = || {
-                let clause_end = (next + 1..tokens.len()).find(|&j| gap_before(j).contains([',', ';', ':', '.', '?', '!'])).unwrap_or(tokens.len());
-                items[idx + 1..].iter().take_while(|o| o.words.0 < clause_end).any(|o| matches!(o.meaning, Meaning::Agent(_) | Meaning::Place(_)))
+                let end = clause_end().unwrap_or(tokens.len());
+                items[idx + 1..].iter().take_while(|o| o.words.0 < end).any(|o| matches!(o.meaning, Meaning::Agent(_) | Meaning::Place(_)))
             };
             // So is one whose clause is an event that names nothing of the plan, closed by
             // punctuation before the clause it times ("after the dust settles, …", "once
             // everyone's back, …"): what it waits for is what came before.
             let first = &lowers[items[idx].words.0];
-            let times_a_clause = || {
-                cues::times_what_follows(cue, first)
-                    && (next + 1..tokens.len()).find(|&j| gap_before(j).contains([',', ';', ':', '.', '?', '!'])).is_some_and(|j| gap_before(j).contains([',', ';', ':']))
-            };
+            let times_a_clause = || cues::times_what_follows(cue, first) && clause_end().is_some_and(|j| gap_before(j).contains([',', ';', ':']));
             let said_of = lowers.get(next).is_some_and(|w| cues::said_of_what_came(cue, first, w));
             if bare || ((said_of || (next < tokens.len() && times_a_clause())) && !names_its_own()) {
                 items[idx].meaning = Meaning::Cue(Cue::Then);
@@ -561,7 +560,7 @@ impl Tagger {
                 // A same-time word opening a connective the tagger does not know ("as a
                 // sequel,", "with that in the can,") does not say the same time: the clause is
                 // only set apart, and the same agent again is its next step.
-                Meaning::Unknown if reader.said_same && reader.agents.is_empty() && opens_an_unknown_connective(&items[..idx], item.words.0, &gap_before) => {
+                Meaning::Unknown if reader.said_same && opens_an_unknown_connective(&items[..idx], item.words.0, &gap_before) => {
                     reader.said_same = false;
                 }
                 Meaning::Unknown => {}
@@ -650,7 +649,7 @@ impl Tagger {
                     Cue::Not => reader.reject = true,
                     Cue::Instead => reader.instead = true,
                     // "…, yes?", "is that fine for all?": a question's tag is no answer.
-                    Cue::Accept => reader.accept |= line[item.span.1..].chars().find(|c| ",;:.?!".contains(*c)) != Some('?'),
+                    Cue::Accept => reader.accept |= line[item.span.1..].chars().find(|c| CLAUSE_END.contains(c)) != Some('?'),
                     Cue::Summary => reader.summary = true,
                     Cue::Pronoun => {
                         let word = &line[item.span.0..item.span.1];
@@ -714,6 +713,9 @@ impl Tagger {
         Ok(Tagged { utterance, spans, confidence, act, unknown, notes })
     }
 }
+
+/// Punctuation that ends a clause.
+const CLAUSE_END: [char; 6] = [',', ';', ':', '.', '?', '!'];
 
 /// Whether an unknown word at `word` carries on the same-time word said last, with nothing but
 /// fillers and pronouns between them and no punctuation ("as a sequel", not "in sync, tell").
