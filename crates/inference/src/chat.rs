@@ -10,8 +10,8 @@
 //! hold, summaries for walkthroughs late in the session, acceptances for some single
 //! mentions of what it does hold.
 //!
-//! The phrasings come in twenty-one families ([`Phrasings`]): `Dev`, the constructions a tagger
-//! may be written against, and twenty written apart from it (other clause shapes, other
+//! The phrasings come in twenty-two families ([`Phrasings`]): `Dev`, the constructions a tagger
+//! may be written against, and twenty-one written apart from it (other clause shapes, other
 //! ordering and act words, places before agents, unknown verbs). `Heldout`, `Fresh`, `Blind`,
 //! `Unseen` (arrows and roster shorthand, verb-first calls to an agent, places handed to an agent),
 //! `Sixth` (places that fall to an agent, dispatches, "is to" and "ought to" orders, numbered
@@ -49,12 +49,12 @@
 //! that", "that accomplished", "that behind us", "when that concludes" and segments numbered "n
 //! of k" between sets, and its own act words) and `Fifteenth` (its own assignment verbs,
 //! joiners, order words, step numbering and act words), `Sixteenth`, `Seventeenth`,
-//! `Eighteenth`, `Nineteenth` and `Twentieth` (likewise their own assignment verbs, joiners,
-//! order words, step numbering and act words) were each scored blind before the tagger was
-//! corrected on what they showed, so the tagger has now been corrected on all nineteen. Only the
-//! latest, `TwentyFirst` (written without reading the tagger after it was corrected on
-//! `Twentieth`, likewise with its own assignment verbs, joiners, order words, step numbering and
-//! act words), is still held out.
+//! `Eighteenth`, `Nineteenth`, `Twentieth` and `TwentyFirst` (likewise their own assignment
+//! verbs, joiners, order words, step numbering and act words) were each scored blind before the
+//! tagger was corrected on what they showed, so the tagger has now been corrected on all twenty.
+//! Only the latest, `TwentySecond` (written without reading the tagger after it was corrected on
+//! `TwentyFirst`, likewise with its own assignment verbs, joiners, order words, step numbering
+//! and act words), is still held out.
 
 use mission::Mission;
 use protocol::{Act, Predicate, Utterance};
@@ -124,13 +124,17 @@ pub enum Phrasings {
     /// `Nineteenth`; scored blind once, the tagger has since been corrected on it too.
     Twentieth,
     /// A twenty-first family, written without reading the tagger after it was corrected on
-    /// `Twentieth`: the only one held out now.
+    /// `Twentieth`; scored blind once, the tagger has since been corrected on it too.
     TwentyFirst,
+    /// A twenty-second family, written without reading the tagger after it was corrected on
+    /// `TwentyFirst`: the only one held out now.
+    TwentySecond,
 }
 
 impl Phrasings {
     /// Every family by its name on the command line, the one still held out first.
-    pub const ALL: [(&'static str, Phrasings); 21] = [
+    pub const ALL: [(&'static str, Phrasings); 22] = [
+        ("twenty-second", Phrasings::TwentySecond),
         ("twenty-first", Phrasings::TwentyFirst),
         ("twentieth", Phrasings::Twentieth),
         ("nineteenth", Phrasings::Nineteenth),
@@ -539,6 +543,34 @@ fn clause(w: &Words, agent: &str, abbreviation: &str, places: &[String], ph: Phr
             _ if one_task => format!("whisk {who} over to {list} on the double"),
             _ => format!("whisk {who} over to {verb} {list} on the double"),
         },
+        Phrasings::TwentySecond => match rng.random_range(0..13) {
+            0 if one_task => format!("delegate {list} to {who}"),
+            0 => format!("delegate {verb} {list} to {who}"),
+            1 if one_task => format!("{list} gets farmed out to {who}"),
+            1 => format!("{list} gets farmed out to {who} to {verb}"),
+            2 if one_task => format!("{who}, you are cleared through to {list}"),
+            2 => format!("{who}, you are cleared to {verb} {list}"),
+            3 if one_task => format!("it would be prudent for {who} to get themselves to {list}"),
+            3 => format!("it would be prudent for {who} to {verb} {list}"),
+            4 if one_task => format!("{who} has put their hand up for {list}"),
+            4 => format!("{who} has put their hand up to {verb} {list}"),
+            5 if one_task => format!("any chance {who} could get to {list}?"),
+            5 => format!("any chance {who} could {verb} {list}?"),
+            6 if one_task => format!("{who}, away ye go to {list}"),
+            6 => format!("{who}, away ye go, {verb} {list}"),
+            7 if one_task => format!("nominate {who} for {list}"),
+            7 => format!("nominate {who} to {verb} {list}"),
+            8 if one_task => format!("{who} is pegged for {list}"),
+            8 => format!("{who} is pegged to {verb} {list}"),
+            9 if one_task => format!("vector {who} onto {list}"),
+            9 => format!("vector {who} in to {verb} {list}"),
+            10 if one_task => format!("{list} sits within {who}'s remit"),
+            10 => format!("{verb} {list} sits within {who}'s remit"),
+            11 if one_task => format!("{who} takes {list} off our hands"),
+            11 => format!("{who} takes {verb} {list} off our hands"),
+            _ if one_task => format!("{who} is booked in for {list}"),
+            _ => format!("{who} is booked in to {verb} {list}"),
+        },
     }
 }
 
@@ -596,6 +628,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
             Phrasings::Nineteenth => ["; at a stroke, ", "; on the same beat, ", "; within the same timeslot, ", "; cheek by jowl, ", "; in a single push, ", "; all at once, "].choose(rng).expect("joiners"),
             Phrasings::Twentieth => ["; all together now, ", "; parallelly, ", "; as that plays out, ", "; even as that proceeds, ", "; throughout that, ", "; synchronously, "].choose(rng).expect("joiners"),
             Phrasings::TwentyFirst => ["; while all that's happening, ", "; on a parallel track, ", "; at that selfsame time, ", "; synced up with that, ", "; as that's being done, ", "; during all that, ", "; concurrent to that, "].choose(rng).expect("joiners"),
+            Phrasings::TwentySecond => ["; twinned with that, ", "; in one hit, ", "; doubling up, ", "; with that on the go, ", "; for the duration, ", "; timed to match, ", "; in harness with that, "].choose(rng).expect("joiners"),
         };
         let set_text = clauses.join(joiner);
         previous_places = set.iter().map(|p| p.args()[1].clone()).collect();
@@ -619,6 +652,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     Phrasings::Nineteenth => ["at kickoff, ", "as soon as we roll in, ", "at the starting gun, ", "before we do anything, ", "as the curtain-raiser, ", "headline item: "].choose(rng).expect("openers").to_string(),
                     Phrasings::Twentieth => ["at the bell, ", "as the overture, ", "primo, ", "job numero uno: ", "at T-zero, ", "to lay the groundwork, "].choose(rng).expect("openers").to_string(),
                     Phrasings::TwentyFirst => ["from the jump, ", "to set things in motion, ", "opening gambit: ", "prior to everything else, ", "to start us off, ", "at tee-off, "].choose(rng).expect("openers").to_string(),
+                    Phrasings::TwentySecond => ["off the mark, ", "foremost, ", "from square one, ", "at H-hour, ", "out of the traps, ", "early doors, ", "to break the ice, "].choose(rng).expect("openers").to_string(),
                     _ => "first ".to_string(),
                 }
             } else {
@@ -647,6 +681,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                 Phrasings::Nineteenth => "; last of all, ".into(),
                 Phrasings::Twentieth => "; as the coda, ".into(),
                 Phrasings::TwentyFirst => "; last but not least, ".into(),
+                Phrasings::TwentySecond => "; and to put a bow on it, ".into(),
             }
         } else {
             match ph {
@@ -799,6 +834,24 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     8 => "; as the next move, ".to_string(),
                     9 => "; in the next go-round, ".to_string(),
                     _ => "; after that bit's finished, ".to_string(),
+                },
+                Phrasings::TwentySecond => match rng.random_range(0..10) {
+                    0 => "; in sequence, ".to_string(),
+                    1 => "; before long, ".to_string(),
+                    2 => "; onward from that, ".to_string(),
+                    3 => {
+                        let ordinals = ["firstly", "secondly", "thirdly", "fourthly", "fifthly", "sixthly", "seventhly", "eighthly", "ninthly", "tenthly"];
+                        match ordinals.get(j) {
+                            Some(o) => format!("; {o}, "),
+                            None => format!("; no. {}: ", j + 1),
+                        }
+                    }
+                    4 => "; trailing that, ".to_string(),
+                    5 => "; contingent on that, ".to_string(),
+                    6 => "; close behind, ".to_string(),
+                    7 => "; in short order, ".to_string(),
+                    8 => "; in a bit, ".to_string(),
+                    _ => "; from here on in, ".to_string(),
                 },
             }
         };
@@ -1026,6 +1079,23 @@ fn line(w: &Words, u: &Utterance, act: Act, ph: Phrasings, rng: &mut Pcg64) -> S
             7 => format!("tentative plan: {body}"),
             8 => format!("{body} - is everyone cool with that?"),
             9 => format!("proposing: {body}"),
+            _ => body,
+        },
+        (Act::Reject, Phrasings::TwentySecond) => [format!("{body} - that's a recipe for chaos"), format!("{body}? I'd give that a miss"), format!("{body} - count me out"), format!("{body} - I just don't see that working"), format!("{body}? I have grave doubts"), format!("{body} - that's madness"), format!("{body}? by no means"), format!("{body}? you're having a laugh"), format!("{body} - that's pants"), format!("{body} is indefensible"), format!("wave off {body}")].choose(rng).expect("x").clone(),
+        (Act::Summary, Phrasings::TwentySecond) => [format!("the blueprint: {body}"), format!("in black and white: {body}"), format!("spelling it out one more time: {body}"), format!("here's the score: {body}"), format!("in a sentence: {body}"), format!("digest: {body}"), format!("{body} - and that's us"), format!("{body} - there you have it"), format!("in precis: {body}"), format!("the skinny: {body}"), format!("{body} - that's the ballgame")].choose(rng).expect("x").clone(),
+        (Act::Accept, Phrasings::TwentySecond) => [format!("grand, {body}"), format!("{body} - that's the one"), format!("cheers, {body}"), format!("{body} - top notch"), format!("{body} - belter"), format!("wicked, {body}"), format!("amen to that: {body}"), format!("{body} - hear hear"), format!("in full accord, {body}"), format!("capital, {body}"), format!("I'll drink to that: {body}")].choose(rng).expect("x").clone(),
+        (Act::Propose, Phrasings::TwentySecond) => match rng.random_range(0..14) {
+            0 => format!("mooting this: {body}"),
+            1 => format!("{body} - speak now or forever hold your peace"),
+            2 => format!("picture this: {body}"),
+            3 => format!("{body} - does that grab anyone?"),
+            4 => format!("humbly, {body}"),
+            5 => format!("{body} - am I barking up the wrong tree?"),
+            6 => format!("in my book, {body}"),
+            7 => format!("{body} - can I get a show of hands?"),
+            8 => format!("not gospel, but {body}"),
+            9 => format!("{body} - does that land?"),
+            10 => format!("putting it to the room: {body}"),
             _ => body,
         },
         (Act::Propose, _) => {
