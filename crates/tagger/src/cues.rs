@@ -1012,13 +1012,26 @@ pub fn is_step_marker(lower: &str) -> bool {
 
 /// A number word or numeral: which step of a list it names ("one", "2", "first" → 1).
 pub fn step_number(lower: &str) -> Option<u32> {
-    if let Ok(n) = lower.parse::<u32>() {
-        return Some(n);
+    if lower.starts_with(|c: char| c.is_ascii_digit()) {
+        return lower.parse::<u32>().ok().or_else(|| ordinal(lower));
     }
-    ordinal(lower)
-        .or_else(|| WORDS.iter().position(|w| w[0] == lower).map(|i| i as u32 + 1))
-        .or_else(|| ROMAN.iter().position(|&r| r == lower).map(|i| i as u32 + 1))
+    // Asked of every word of a line, and most are no number: one lookup.
+    NUMBER_WORDS.get(lower).copied()
 }
+
+/// The number words, their ordinals and the roman numerals, by the number they name.
+static NUMBER_WORDS: std::sync::LazyLock<rustc_hash::FxHashMap<&'static str, u32>> = std::sync::LazyLock::new(|| {
+    let mut words = rustc_hash::FxHashMap::default();
+    // Roman first, so that a word that is both keeps its English reading.
+    for (i, r) in ROMAN.iter().enumerate() {
+        words.insert(*r, i as u32 + 1);
+    }
+    for (i, [cardinal, ordinal]) in WORDS.iter().enumerate() {
+        words.insert(*cardinal, i as u32 + 1);
+        words.insert(*ordinal, i as u32 + 1);
+    }
+    words
+});
 
 /// Roman numerals, from one: a list's steps after a marker ("objective iii"). Read only after a
 /// step marker, where the tagger still takes "step i think" for the speaker.
@@ -1043,6 +1056,9 @@ const WORDS: [[&str; 2]; 10] = [
 pub fn ordinal(lower: &str) -> Option<u32> {
     if let Some(i) = WORDS.iter().position(|w| w[1] == lower) {
         return Some(i as u32 + 1);
+    }
+    if !lower.starts_with(|c: char| c.is_ascii_digit()) {
+        return None;
     }
     let digits = lower.strip_suffix("st").or_else(|| lower.strip_suffix("nd")).or_else(|| lower.strip_suffix("rd")).or_else(|| lower.strip_suffix("th"))?;
     digits.parse().ok()
@@ -1138,8 +1154,7 @@ pub fn is_determiner(lower: &str) -> bool {
 /// "red'll", "mechanic'd" → "blue", "medics", "crew", "red", "mechanic").
 pub fn clitic_host(word: &str) -> Option<&str> {
     let (host, clitic) = word.rsplit_once(['\'', '\u{2019}'])?;
-    let clitic = clitic.to_ascii_lowercase();
-    (["s", "ll", "d", "re", "ve", "m"].contains(&clitic.as_str()) && !host.is_empty()).then_some(host)
+    (["s", "ll", "d", "re", "ve", "m"].iter().any(|c| c.eq_ignore_ascii_case(clitic)) && !host.is_empty()).then_some(host)
 }
 
 pub fn is_pronoun(lower: &str) -> bool {

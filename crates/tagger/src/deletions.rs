@@ -13,6 +13,10 @@ use rustc_hash::FxHashMap;
 #[derive(Debug, Clone, Default)]
 pub(crate) struct DeletionIndex {
     by_deletion: FxHashMap<u64, Vec<usize>>,
+    /// One bit per value of a hash's low bits, set for each indexed deletion: nearly every
+    /// deletion of a word the vocabulary does not hold is turned down by one bit, in a table
+    /// small enough to stay in cache, before the map is asked.
+    seen: Vec<u64>,
     /// Each indexed word's length in letters and the edits it may be misspelt by, by id.
     entries: FxHashMap<usize, (usize, usize)>,
     /// The most edits allowed any word of each length.
@@ -31,7 +35,12 @@ impl DeletionIndex {
         deletions(word, n, allowed, |h| hashes.push(h));
         hashes.sort_unstable();
         hashes.dedup();
+        if self.seen.is_empty() {
+            self.seen = vec![0; SEEN_BITS / 64];
+        }
         for h in hashes {
+            let bit = h as usize % SEEN_BITS;
+            self.seen[bit / 64] |= 1 << (bit % 64);
             self.by_deletion.entry(h).or_default().push(id);
         }
     }
@@ -41,16 +50,23 @@ impl DeletionIndex {
     /// and then id. Whether each is one is for the edit distance to say.
     pub(crate) fn candidates(&self, word: &str) -> Vec<(usize, usize)> {
         let n = word.chars().count();
-        // As many deletions as the most any word of a length it may be misspelt from allows.
-        let most = (n.saturating_sub(2)..=n + 2)
-            .filter_map(|m| self.most_by_len.get(&m).filter(|&&allowed| n.abs_diff(m) <= allowed))
-            .copied()
-            .max();
+        // Within `a` edits of an indexed word of `m` letters, `word` leaves a string both share
+        // with `d` of its letters deleted and `d + m − n` of the other's, each at most `a`. So
+        // `d` deletions are worth looking up only if some length has a word that allows them:
+        // a word under eight letters needs no second deletion, since only words of eight or
+        // more allow two edits and none of them is within two deletions of a shorter word's.
+        let most = (0..=2usize).rev().find(|&d| {
+            (n.saturating_sub(d)..=n - d.min(n) + 2).any(|m| self.most_by_len.get(&m).is_some_and(|&a| d <= a && d + m >= n && d + m - n <= a))
+        });
         let Some(most) = most else { return Vec::new() };
         // Looked up as they are made: a line's every unknown word comes here, so nothing is
         // allocated unless a candidate is found.
         let mut found: Vec<(usize, usize, usize)> = Vec::new();
         deletions(word, n, most, |h| {
+            let bit = h as usize % SEEN_BITS;
+            if self.seen[bit / 64] & (1 << (bit % 64)) == 0 {
+                return;
+            }
             for &id in self.by_deletion.get(&h).map(Vec::as_slice).unwrap_or(&[]) {
                 let (m, allowed) = self.entries[&id];
                 if n.abs_diff(m) <= allowed {
@@ -63,6 +79,10 @@ impl DeletionIndex {
         found.into_iter().map(|(_, id, allowed)| (id, allowed)).collect()
     }
 }
+
+/// The bits of [`DeletionIndex::seen`]: 32 KiB, a few times the deletions a mission's words
+/// and the cues leave.
+const SEEN_BITS: usize = 1 << 18;
 
 /// Calls `f` with the hash of `word` (of `n` letters) with up to `most` (at most two) of its
 /// letters deleted, the word itself included.

@@ -159,8 +159,11 @@ pub struct Tagger {
     by_caps: HashMap<String, usize>,
     /// Phrases, longest (in words) first.
     phrases: Vec<Phrase>,
-    /// Phrases by their first word.
-    starting: HashMap<usize, Vec<usize>>,
+    /// One-word phrases by their word, and longer ones by their first two words (a common
+    /// word starts dozens of phrases, and the word after it rules out nearly all), each list in
+    /// the order of `phrases`.
+    single: HashMap<usize, Vec<usize>>,
+    starting: HashMap<(usize, usize), Vec<usize>>,
     /// Multi-word phrases written as one word ("roomb"), lowercased.
     joined: HashMap<String, usize>,
     /// The words that may match a misspelling.
@@ -214,6 +217,7 @@ impl Tagger {
             by_lower: HashMap::default(),
             by_caps: HashMap::default(),
             phrases: Vec::new(),
+            single: HashMap::default(),
             starting: HashMap::default(),
             joined: HashMap::default(),
             fuzzy: DeletionIndex::default(),
@@ -232,15 +236,22 @@ impl Tagger {
                 t.add(ph, Meaning::Task(name.as_str().into()), VOCABULARY_FUZZY_LEN);
             }
         }
+        // A vocabulary phrase wins over a cue spelled the same ("right" as a place), and the
+        // first of two cues spelled the same over the second.
+        let mut said: FxHashSet<String> = t.phrases.iter().map(|p| t.text_of(p)).collect();
         for (text, cue) in cues::ALL {
-            // A vocabulary phrase wins over a cue spelled the same ("right" as a place).
-            if !t.phrases.iter().any(|p| t.text_of(p) == *text) {
+            let words: Vec<String> = text.unicode_words().map(str::to_lowercase).collect();
+            if said.insert(words.join(" ")) {
                 t.add(text, Meaning::Cue(*cue), CUE_FUZZY_LEN);
             }
         }
         t.phrases.sort_by_key(|p| std::cmp::Reverse(p.words.len()));
         for (i, p) in t.phrases.iter().enumerate() {
-            t.starting.entry(p.words[0]).or_default().push(i);
+            match p.words[..] {
+                [w] => t.single.entry(w).or_default().push(i),
+                [w, next, ..] => t.starting.entry((w, next)).or_default().push(i),
+                [] => unreachable!("a phrase has a word"),
+            }
             if p.words.len() > 1 && !matches!(p.meaning, Meaning::Cue(_)) {
                 let joined: String = p.words.iter().map(|&w| t.words[w].lower.as_str()).collect();
                 t.joined.entry(joined).or_insert(i);
@@ -298,16 +309,25 @@ impl Tagger {
     /// The vocabulary words a line's word (`lower`: lowercased) can be, each with whether it
     /// matched exactly (else it is one or two edits away), added to `out`.
     fn word_matches(&self, word: &str, lower: &str, out: &mut Vec<(usize, bool)>) {
+        self.matches_of(word, lower, self.by_lower.get(lower).copied(), cues::is_filler(lower), out);
+    }
+
+    /// [`Tagger::word_matches`], with the word's lowercase form already looked up (`exact`)
+    /// and whether it is a filler known: every word of a line asks both first.
+    fn matches_of(&self, word: &str, lower: &str, exact: Option<usize>, filler: bool, out: &mut Vec<(usize, bool)>) {
         let before = out.len();
-        if let Some(&id) = self.by_caps.get(word) {
+        // Only a short word can be written in capitals in the vocabulary.
+        if word.len() <= 12
+            && let Some(&id) = self.by_caps.get(word)
+        {
             out.push((id, true));
         }
-        if let Some(&id) = self.by_lower.get(lower)
+        if let Some(id) = exact
             && self.words[id].caps.is_none()
         {
             out.push((id, true));
         }
-        if out.len() > before || cues::is_filler(lower) || lower.chars().count() < 3 {
+        if out.len() > before || filler || lower.chars().count() < 3 {
             return;
         }
         for (id, allowed) in self.fuzzy.candidates(lower) {
@@ -329,8 +349,13 @@ impl Tagger {
         if tokens.is_empty() {
             return Err(Untagged::Empty);
         }
-        // What stands between a word and the one before it.
-        let gap_before = |i: usize| if i > 0 { &line[tokens[i - 1].0 + tokens[i - 1].1.len()..tokens[i].0] } else { "" };
+        // What stands between a word and the one before it, and whether it is only blanks, or
+        // blanks and hyphens (a phrase's words stand so together): asked of every word for every
+        // phrase it may start, so found once.
+        let gaps: Vec<&str> = (0..tokens.len()).map(|i| if i > 0 { &line[tokens[i - 1].0 + tokens[i - 1].1.len()..tokens[i].0] } else { "" }).collect();
+        let gap_before = |i: usize| gaps[i];
+        let blank: Vec<bool> = gaps.iter().map(|g| g.chars().all(char::is_whitespace)).collect();
+        let joined: Vec<bool> = gaps.iter().zip(&blank).map(|(g, &b)| b || g.chars().all(|c| c.is_whitespace() || c == '-')).collect();
         // 1. Words to phrases.
         // Lowercased into one buffer, not a string a word.
         let mut lower_text = String::with_capacity(line.len());
@@ -346,6 +371,8 @@ impl Tagger {
             spans.push(from..lower_text.len());
         }
         let lowers: Vec<&str> = spans.into_iter().map(|span| &lower_text[span]).collect();
+        // Which step of a list each word would number, after a step marker ("step 2").
+        let numbers: Vec<Option<u32>> = lowers.iter().map(|w| cues::step_number(w)).collect();
         // A possessive is its owner ("the blue one's", "medics's"), a contraction its host
         // ("red'll"): English, not the mission's. A word with one is matched as both, the host
         // first ("robots" is one edit from "robot's"; "that's" is a word of its own), and the
@@ -358,7 +385,9 @@ impl Tagger {
         let mut first_said: HashMap<&str, usize> = HashMap::default();
         for (k, ((_, w), lower)) in tokens.iter().zip(&lowers).enumerate() {
             let start = all_candidates.len();
-            let known = lower.len() < 3 || self.by_lower.contains_key(*lower) || cues::is_filler(lower);
+            let exact = self.by_lower.get(*lower).copied();
+            let filler = cues::is_filler(lower);
+            let known = lower.len() < 3 || exact.is_some() || filler;
             if !known && let Some(&j) = first_said.get(w) {
                 all_candidates.extend_from_within(ranges[j].clone());
             } else {
@@ -368,7 +397,7 @@ impl Tagger {
                 if let Some(owner) = cues::clitic_host(w) {
                     self.word_matches(owner, &owner.to_lowercase(), &mut all_candidates);
                 }
-                self.word_matches(w, lower, &mut all_candidates);
+                self.matches_of(w, lower, exact, filler, &mut all_candidates);
             }
             ranges.push(start..all_candidates.len());
         }
@@ -392,9 +421,9 @@ impl Tagger {
             }
             // A list's step marker: "step 2", "phase one", "3rd pass", or a numeral with ")"
             // after it ("2) the medics to B"), or "." or ":" opening a clause.
-            let numbered = |j: usize| cues::step_number(&lowers[j]);
+            let numbered = |j: usize| numbers[j];
             // "step i think…" is the speaker; "objective i: …" a numeral, closed by punctuation.
-            let speaker_after_marker = || lowers[i + 1] == "i" && i + 2 < tokens.len() && gap_before(i + 2).chars().all(char::is_whitespace);
+            let speaker_after_marker = || lowers[i + 1] == "i" && i + 2 < tokens.len() && blank[i + 2];
             let marker = if i + 1 < tokens.len()
                 && let Some(n) = numbered(i + 1)
                 && cues::is_step_marker(&lowers[i])
@@ -407,7 +436,7 @@ impl Tagger {
             } else if i + 1 < tokens.len()
                 && let Some(n) = cues::ordinal(&lowers[i])
                 && cues::is_step_marker(&lowers[i + 1])
-                && gap_before(i + 1).chars().all(char::is_whitespace)
+                && blank[i + 1]
             {
                 // An ordinal before the marker: "3rd pass", "second round".
                 Some((n, 2))
@@ -427,33 +456,49 @@ impl Tagger {
                 continue;
             }
             let mut found: Option<(usize, usize, bool)> = None; // (phrase, words, exact)
+            // "in step 2" is a step marker, not "in step" and a stray number.
+            let swallows_a_marker = |p: &Phrase, k: usize| {
+                matches!(p.meaning, Meaning::Cue(_)) && i + k < tokens.len() && numbered(i + k).is_some() && cues::is_step_marker(&self.words[p.words[k - 1]].lower)
+            };
+            // The longest phrase that fits; of two as long, the one whose first word came first
+            // among the word's candidates, then the one first in `phrases`.
             for &(first, exact_first) in candidates(i) {
-                for &pi in self.starting.get(&first).map(Vec::as_slice).unwrap_or(&[]) {
-                    let p = &self.phrases[pi];
-                    let k = p.words.len();
-                    // A word's phrases come longest first: none after this one is longer.
-                    if found.is_some_and(|(_, fk, _)| fk >= k) {
-                        break;
+                let mut best: Option<(usize, usize, bool)> = None;
+                let mut consider = |pi: usize, exact: bool| {
+                    let k = self.phrases[pi].words.len();
+                    if best.is_none_or(|(bi, bk, _)| k > bk || (k == bk && pi < bi)) {
+                        best = Some((pi, k, exact));
                     }
-                    if i + k > tokens.len() {
+                };
+                let next = if i + 1 < tokens.len() && joined[i + 1] { candidates(i + 1) } else { &[] };
+                for (c, &(second, exact_second)) in next.iter().enumerate() {
+                    // A word's first candidate of an id is the one a phrase takes.
+                    if next[..c].iter().any(|&(w, _)| w == second) {
                         continue;
                     }
-                    let mut exact = exact_first;
-                    // A phrase's words stand together: "A = robot red" holds no "a robot".
-                    let fits = (1..k).all(|j| {
-                        gap_before(i + j).chars().all(|c| c.is_whitespace() || c == '-')
-                            && candidates(i + j).iter().find(|&&(w, _)| w == p.words[j]).map(|&(_, e)| exact &= e).is_some()
-                    });
-                    // "in step 2" is a step marker, not "in step" and a stray number.
-                    let swallows_a_marker = || {
-                        matches!(p.meaning, Meaning::Cue(_))
-                            && i + k < tokens.len()
-                            && numbered(i + k).is_some()
-                            && cues::is_step_marker(&self.words[p.words[k - 1]].lower)
-                    };
-                    if fits && !swallows_a_marker() {
-                        found = Some((pi, k, exact));
+                    for &pi in self.starting.get(&(first, second)).map(Vec::as_slice).unwrap_or(&[]) {
+                        let p = &self.phrases[pi];
+                        let k = p.words.len();
+                        if i + k > tokens.len() {
+                            continue;
+                        }
+                        let mut exact = exact_first && exact_second;
+                        // A phrase's words stand together: "A = robot red" holds no "a robot".
+                        let fits = (2..k).all(|j| joined[i + j] && candidates(i + j).iter().find(|&&(w, _)| w == p.words[j]).map(|&(_, e)| exact &= e).is_some());
+                        if fits && !swallows_a_marker(p, k) {
+                            // Longest first: the first that fits is this list's best.
+                            consider(pi, exact);
+                            break;
+                        }
                     }
+                }
+                if let Some(&pi) = self.single.get(&first).and_then(|l| l.iter().find(|&&pi| !swallows_a_marker(&self.phrases[pi], 1))) {
+                    consider(pi, exact_first);
+                }
+                if let Some(b) = best
+                    && found.is_none_or(|(_, fk, _)| b.1 > fk)
+                {
+                    found = Some(b);
                 }
             }
             if found.is_none()
