@@ -34,7 +34,8 @@
 //! A line with no predicate in it is [`Untagged`], with the words that were not understood;
 //! nothing unknown is ever guessed into a predicate: an unknown word is reported, and read
 //! only as what it can be by its place — a verb after an agent ("rush BR toward D"), a
-//! modifier naming another agent between a determiner and an agent ("the purple robot"). Pronouns ("it", "there", "that room")
+//! modifier naming another agent between a determiner and a kind of agent ("the purple robot",
+//! but "the trusty red robot" is the red robot). Pronouns ("it", "there", "that room")
 //! are not resolved: what they stand for is left out, and said so.
 
 use rustc_hash::{FxHashMap as HashMap, FxHashSet};
@@ -173,6 +174,8 @@ pub struct Tagger {
     fits: HashMap<Name, HashMap<Name, Vec<Name>>>,
     /// The predicate abbreviations, in the mission's order.
     predicates: Vec<String>,
+    /// The wildcards: agents named by their kind.
+    wildcards: FxHashSet<Name>,
 }
 
 /// Edits a vocabulary word of `chars` characters may be misspelt by: two for a long word.
@@ -223,6 +226,7 @@ impl Tagger {
             fuzzy: DeletionIndex::default(),
             fits: HashMap::default(),
             predicates,
+            wildcards: vocabulary.wildcards.iter().map(|(n, _)| n.as_str().into()).collect(),
         };
         for (name, phrases) in vocabulary.objects.iter().chain(&vocabulary.wildcards) {
             let meaning = if agents.contains(name.as_str()) { Meaning::Agent(name.as_str().into()) } else { Meaning::Place(name.as_str().into()) };
@@ -426,7 +430,7 @@ impl Tagger {
             let speaker_after_marker = || lowers[i + 1] == "i" && i + 2 < tokens.len() && blank[i + 2];
             let marker = if i + 1 < tokens.len()
                 && let Some(n) = numbered(i + 1)
-                && cues::is_step_marker(&lowers[i])
+                && (cues::is_step_marker(&lowers[i]) || (cues::abbreviates_number(&lowers[i]) && gap_before(i + 1).trim_start().starts_with('.')))
                 && !speaker_after_marker()
             {
                 // "segment 2 of 6", "tranche 2/5": the count is the marker's too.
@@ -507,6 +511,17 @@ impl Tagger {
                 found = Some((pi, 1, true));
             }
             match found {
+                // A place written as a capital letter glued by a hyphen to a word that names
+                // nothing is part of a compound ("at H-hour", "the A-team"), not the place.
+                Some((pi, 1, _))
+                    if matches!(self.phrases[pi].meaning, Meaning::Place(_))
+                        && word.len() == 1
+                        && i + 1 < tokens.len()
+                        && gap_before(i + 1) == "-"
+                        && candidates(i + 1).is_empty() =>
+                {
+                    i += 1;
+                }
                 Some((pi, k, exact)) => {
                     let (last_start, last) = tokens[i + k - 1];
                     let meaning = self.phrases[pi].meaning.clone();
@@ -582,7 +597,12 @@ impl Tagger {
             let unknown_at = |j: Option<usize>, touching: &dyn Fn(&Item) -> bool| {
                 j.and_then(|j| items.get(j)).filter(|o| o.meaning == Meaning::Unknown && touching(o)).map(|o| o.span)
             };
-            if matches!(item.meaning, Meaning::Agent(_)) {
+            // Only a kind of agent ("robot", "medic") can be made another agent by a word before
+            // it: one the mission names ("red robot", "boat one") stays itself whatever precedes
+            // it ("any chance red robot could …", "the trusty blue one").
+            if let Meaning::Agent(a) = &item.meaning
+                && self.wildcards.contains(a)
+            {
                 // All three in one phrase: "floating this: rush BR" is no "this rush", and "out
                 // of the gate, blue bot" no "gate blue bot".
                 let unbroken = |w: usize| !gap_before(w).contains(|c: char| c.is_ascii_punctuation());
@@ -691,7 +711,9 @@ impl Tagger {
                         reader.separate(self, &mut notes, item.span.0, Boundary::Said);
                         reader.earlier_set();
                     }
-                    Cue::Not => reader.reject = true,
+                    // "…, am I wrong?", "… - or not?": a question about what was said, naming
+                    // nothing of the plan itself, asks; it does not turn it down.
+                    Cue::Not => reader.reject |= !asks_of_what_came(&items, idx, line),
                     Cue::Instead => reader.instead = true,
                     // "…, yes?", "is that fine for all?": a question's tag is no answer.
                     Cue::Accept => reader.accept |= line[item.span.1..].chars().find(|c| CLAUSE_END.contains(c)) != Some('?'),
@@ -744,7 +766,15 @@ impl Tagger {
             let act = (reader.accept || reader.reject || reader.summary).then_some(act);
             return Err(Untagged::NoPredicate { act, unknown, notes });
         }
-        if unknown.len() > understood {
+        // A line that names the mission's agents at its places is read unless its other words
+        // are mostly foreign: twice as many words not understood as understood, each counted
+        // once ("envoyez le robot rouge dans la salle B"). A team's idioms are a few words said
+        // again and again ("… sits within red's remit; … sits within bm's remit"), not a
+        // language.
+        let mut distinct: Vec<String> = unknown.iter().map(|w| w.to_lowercase()).collect();
+        distinct.sort_unstable();
+        distinct.dedup();
+        if distinct.len() > 2 * understood {
             return Err(Untagged::NotUnderstood { unknown });
         }
         let spans: Vec<Vec<(usize, usize)>> = sets.iter().map(|s| s.iter().map(|(_, sp)| *sp).collect()).collect();
@@ -757,6 +787,19 @@ impl Tagger {
         let confidence = share * 0.9f64.powi(corrections as i32) * 0.8f64.powi(notes.len() as i32);
         Ok(Tagged { utterance, spans, confidence, act, unknown, notes })
     }
+}
+
+/// Whether the cue `items[idx]` is in a closing question of its own — after a clause end or a
+/// spaced dash, ended by "?", with no agent or place in it — when an agent or place came before.
+fn asks_of_what_came(items: &[Item], idx: usize, line: &str) -> bool {
+    let (from, to) = items[idx].span;
+    let Some(end) = line[to..].find(CLAUSE_END).map(|k| to + k) else { return false };
+    if !line[end..].starts_with('?') {
+        return false;
+    }
+    let start = line[..from].rfind(CLAUSE_END).into_iter().chain(line[..from].rfind(" - ")).max().unwrap_or(0);
+    let names = |o: &&Item| matches!(o.meaning, Meaning::Agent(_) | Meaning::Place(_));
+    start > 0 && !items.iter().filter(|o| o.span.0 >= start && o.span.0 < end).any(|o| names(&o)) && items.iter().any(|o| o.span.0 < start && names(&o))
 }
 
 /// Punctuation that ends a clause.

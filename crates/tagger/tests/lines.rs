@@ -453,6 +453,37 @@ fn regressions_from_the_twentieth_phrasings() {
     c("cheat sheet: rr to room A; thence, br to room B", "[summary] ({ST(rr,A)}, {ST(br,B)})");
 }
 
+/// Constructions of the `twenty-first` and `twenty-second` phrasings, the second scored blind
+/// before the tagger was corrected on either.
+#[test]
+fn regressions_from_the_twenty_first_and_twenty_second_phrasings() {
+    let t = tagger("rescue");
+    let c = |line: &str, expected: &str| check(&t, line, expected);
+    // A word before an agent the mission names does not make it another agent; before a kind
+    // of agent it still does.
+    c("the trusty red robot to B", "[propose] ({ST(rr,B)})");
+    c("the purple robot to B", "untagged: no agent and place in it (\"purple robot\" is not one of the mission's agents; B is said of an agent not understood; did not understand: purple)");
+    // A line that names its agents and places is read though it has more words not understood
+    // than understood; a line most of whose words are foreign is not.
+    c("RR to B, quoth the raven nevermore", "[propose] ({ST(rr,B)})");
+    c("envoyez le robot rouge dans la salle B", "untagged: did not understand most of the line: envoyez, le, rouge, dans, la, salle");
+    // A capital letter in a hyphenated compound is no place.
+    c("at H-hour, the red robot to C", "[propose] ({ST(rr,C)})");
+    c("the mechanic to D at H-hour", "[propose] ({ST(mech,D)})");
+    // A closing question about what was said asks; it does not turn it down. A question that
+    // names the plan, or a refusal after it, still does.
+    c("red robot to B - am I wrong?", "[propose] ({ST(rr,B)})");
+    c("not the red robot to B?", "[reject] ({ST(rr,B)})");
+    c("red robot to B? no, that is wrong", "[reject] ({ST(rr,B)})");
+    // "no." before a numeral numbers a step.
+    c("red robot to B; no. 2: blue robot to C", "[propose] ({ST(rr,B)}, {ST(br,C)})");
+    // Connectives that hold a cue word of another kind: the longest phrase wins.
+    c("red robot to B; in short order, blue robot to C", "[propose] ({ST(rr,B)}, {ST(br,C)})");
+    c("red robot to B; last but not least, blue robot to C", "[propose] ({ST(rr,B)}, {ST(br,C)})");
+    c("lap 1: red robot to B; lap 2: red robot to C", "[propose] ({ST(rr,B)}, {ST(rr,C)})");
+    c("room B gets farmed out to the red medic, then the mechanic to E", "[propose] ({ST(rm,B)}, {ST(mech,E)})");
+}
+
 /// Lines a review of this stop's rules found misread, each named by what it guards.
 #[test]
 fn regressions_from_the_review_of_the_structure_rules() {
