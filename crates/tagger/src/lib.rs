@@ -313,12 +313,6 @@ impl Tagger {
     /// The vocabulary words a line's word (`lower`: lowercased) can be, each with whether it
     /// matched exactly (else it is one or two edits away), added to `out`.
     fn word_matches(&self, word: &str, lower: &str, out: &mut Vec<(usize, bool)>) {
-        self.matches_of(word, lower, self.by_lower.get(lower).copied(), cues::is_filler(lower), out);
-    }
-
-    /// [`Tagger::word_matches`], with the word's lowercase form already looked up (`exact`)
-    /// and whether it is a filler known: every word of a line asks both first.
-    fn matches_of(&self, word: &str, lower: &str, exact: Option<usize>, filler: bool, out: &mut Vec<(usize, bool)>) {
         let before = out.len();
         // Only a short word can be written in capitals in the vocabulary.
         if word.len() <= 12
@@ -326,12 +320,12 @@ impl Tagger {
         {
             out.push((id, true));
         }
-        if let Some(id) = exact
+        if let Some(&id) = self.by_lower.get(lower)
             && self.words[id].caps.is_none()
         {
             out.push((id, true));
         }
-        if out.len() > before || filler || lower.chars().count() < 3 {
+        if out.len() > before || cues::is_filler(lower) || lower.chars().count() < 3 {
             return;
         }
         for (id, allowed) in self.fuzzy.candidates(lower) {
@@ -375,33 +369,30 @@ impl Tagger {
             spans.push(from..lower_text.len());
         }
         let lowers: Vec<&str> = spans.into_iter().map(|span| &lower_text[span]).collect();
-        // Which step of a list each word would number, after a step marker ("step 2").
-        let numbers: Vec<Option<u32>> = lowers.iter().map(|w| cues::step_number(w)).collect();
         // A possessive is its owner ("the blue one's", "medics's"), a contraction its host
         // ("red'll"): English, not the mission's. A word with one is matched as both, the host
         // first ("robots" is one edit from "robot's"; "that's" is a word of its own), and the
         // longest phrase decides. One buffer holds every word's candidates.
         let mut all_candidates: Vec<(usize, bool)> = Vec::with_capacity(tokens.len() * 2);
         let mut ranges: Vec<std::ops::Range<usize>> = Vec::with_capacity(tokens.len());
+        // Which step of a list each word would number, after a step marker ("step 2").
+        let mut numbers: Vec<Option<u32>> = Vec::with_capacity(tokens.len());
         // A word the vocabulary does not hold costs dozens of lookups for its misspellings,
-        // and a line says the same words again and again ("as that runs"): each such word is
-        // looked up once a line.
+        // and a line says the same words again and again ("as that runs", "room", "to"): each
+        // word is looked up once a line.
         let mut first_said: HashMap<&str, usize> = HashMap::default();
         for (k, ((_, w), lower)) in tokens.iter().zip(&lowers).enumerate() {
             let start = all_candidates.len();
-            let exact = self.by_lower.get(*lower).copied();
-            let filler = cues::is_filler(lower);
-            let known = lower.len() < 3 || exact.is_some() || filler;
-            if !known && let Some(&j) = first_said.get(w) {
+            if let Some(&j) = first_said.get(w) {
                 all_candidates.extend_from_within(ranges[j].clone());
+                numbers.push(numbers[j]);
             } else {
-                if !known {
-                    first_said.insert(w, k);
-                }
+                first_said.insert(w, k);
+                numbers.push(cues::step_number(lower));
                 if let Some(owner) = cues::clitic_host(w) {
                     self.word_matches(owner, &owner.to_lowercase(), &mut all_candidates);
                 }
-                self.matches_of(w, lower, exact, filler, &mut all_candidates);
+                self.word_matches(w, lower, &mut all_candidates);
             }
             ranges.push(start..all_candidates.len());
         }
