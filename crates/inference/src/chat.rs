@@ -10,8 +10,8 @@
 //! hold, summaries for walkthroughs late in the session, acceptances for some single
 //! mentions of what it does hold.
 //!
-//! The phrasings come in twenty-two families ([`Phrasings`]): `Dev`, the constructions a tagger
-//! may be written against, and twenty-one written apart from it (other clause shapes, other
+//! The phrasings come in twenty-three families ([`Phrasings`]): `Dev`, the constructions a tagger
+//! may be written against, and twenty-two written apart from it (other clause shapes, other
 //! ordering and act words, places before agents, unknown verbs). `Heldout`, `Fresh`, `Blind`,
 //! `Unseen` (arrows and roster shorthand, verb-first calls to an agent, places handed to an agent),
 //! `Sixth` (places that fall to an agent, dispatches, "is to" and "ought to" orders, numbered
@@ -49,12 +49,12 @@
 //! that", "that accomplished", "that behind us", "when that concludes" and segments numbered "n
 //! of k" between sets, and its own act words) and `Fifteenth` (its own assignment verbs,
 //! joiners, order words, step numbering and act words), `Sixteenth`, `Seventeenth`,
-//! `Eighteenth`, `Nineteenth`, `Twentieth` and `TwentyFirst` (likewise their own assignment
-//! verbs, joiners, order words, step numbering and act words) were each scored blind before the
-//! tagger was corrected on what they showed, so the tagger has now been corrected on all twenty.
-//! Only the latest, `TwentySecond` (written without reading the tagger after it was corrected on
-//! `TwentyFirst`, likewise with its own assignment verbs, joiners, order words, step numbering
-//! and act words), is still held out.
+//! `Eighteenth`, `Nineteenth`, `Twentieth`, `TwentyFirst` and `TwentySecond` (likewise their own
+//! assignment verbs, joiners, order words, step numbering and act words) were each scored blind
+//! before the tagger was corrected on what they showed, so the tagger has now been corrected on
+//! all twenty-one. Only the latest, `TwentyThird` (written without reading the tagger after it
+//! was corrected on `TwentySecond`, likewise with its own assignment verbs, joiners, order words,
+//! step numbering and act words), is still held out.
 
 use mission::Mission;
 use protocol::{Act, Predicate, Utterance};
@@ -127,13 +127,17 @@ pub enum Phrasings {
     /// `Twentieth`; scored blind once, the tagger has since been corrected on it too.
     TwentyFirst,
     /// A twenty-second family, written without reading the tagger after it was corrected on
-    /// `TwentyFirst`: the only one held out now.
+    /// `TwentyFirst`; scored blind once, the tagger has since been corrected on it too.
     TwentySecond,
+    /// A twenty-third family, written without reading the tagger after it was corrected on
+    /// `TwentySecond`: the only one held out now.
+    TwentyThird,
 }
 
 impl Phrasings {
     /// Every family by its name on the command line, the one still held out first.
-    pub const ALL: [(&'static str, Phrasings); 22] = [
+    pub const ALL: [(&'static str, Phrasings); 23] = [
+        ("twenty-third", Phrasings::TwentyThird),
         ("twenty-second", Phrasings::TwentySecond),
         ("twenty-first", Phrasings::TwentyFirst),
         ("twentieth", Phrasings::Twentieth),
@@ -571,6 +575,38 @@ fn clause(w: &Words, agent: &str, abbreviation: &str, places: &[String], ph: Phr
             _ if one_task => format!("{who} is booked in for {list}"),
             _ => format!("{who} is booked in to {verb} {list}"),
         },
+        Phrasings::TwentyThird => match rng.random_range(0..15) {
+            0 if one_task => format!("{who}, command here - your AO is {list}"),
+            0 => format!("{who}, command here - {verb} {list}"),
+            1 if one_task => format!("{list} will be seen to by {who}"),
+            1 => format!("on {list}, {who} will {verb}"),
+            2 if one_task => format!("does {who} have capacity for {list}?"),
+            2 => format!("does {who} have capacity to {verb} {list}?"),
+            3 if one_task => format!("{who} will do the needful at {list}"),
+            3 => format!("{who} will do the needful and {verb} {list}"),
+            4 if one_task => format!("{who} is authorised to enter {list}"),
+            4 => format!("{who} is authorised to {verb} {list}"),
+            5 if one_task => format!("{who}, be a star and scoot to {list}"),
+            5 => format!("{who}, be a star and {verb} {list}"),
+            6 if one_task => format!("best bet for {list} is {who}"),
+            6 => format!("best bet to {verb} {list} is {who}"),
+            7 if one_task => format!("{who} can hotfoot it to {list}"),
+            7 => format!("{who} can hotfoot it and {verb} {list}"),
+            8 if one_task => format!("{list} <- {who}"),
+            8 => format!("{verb} {list} <- {who}"),
+            9 if one_task => format!("{list} comes under {who}"),
+            9 => format!("{verb} {list} comes under {who}"),
+            10 if one_task => format!("{who} might look in on {list}"),
+            10 => format!("{who} might {verb} {list}"),
+            11 if one_task => format!("{who} rotates into {list}"),
+            11 => format!("{who} rotates in to {verb} {list}"),
+            12 if one_task => format!("kindly {who} take up {list}"),
+            12 => format!("kindly {who} {verb} {list}"),
+            13 if one_task => format!("if {who} were to tackle {list} we'd be laughing"),
+            13 => format!("if {who} were to {verb} {list} we'd be laughing"),
+            _ if one_task => format!("{list} is on {who}'s plate"),
+            _ => format!("{verb} {list} is on {who}'s plate"),
+        },
     }
 }
 
@@ -629,6 +665,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
             Phrasings::Twentieth => ["; all together now, ", "; parallelly, ", "; as that plays out, ", "; even as that proceeds, ", "; throughout that, ", "; synchronously, "].choose(rng).expect("joiners"),
             Phrasings::TwentyFirst => ["; while all that's happening, ", "; on a parallel track, ", "; at that selfsame time, ", "; synced up with that, ", "; as that's being done, ", "; during all that, ", "; concurrent to that, "].choose(rng).expect("joiners"),
             Phrasings::TwentySecond => ["; twinned with that, ", "; in one hit, ", "; doubling up, ", "; with that on the go, ", "; for the duration, ", "; timed to match, ", "; in harness with that, "].choose(rng).expect("joiners"),
+            Phrasings::TwentyThird => [" (simops) ", "; in conjunction, ", "; pari passu, ", " and, as one, ", ", keeping pace, ", "; dovetailing with that, ", ", abreast of that, "].choose(rng).expect("joiners"),
         };
         let set_text = clauses.join(joiner);
         previous_places = set.iter().map(|p| p.args()[1].clone()).collect();
@@ -653,6 +690,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     Phrasings::Twentieth => ["at the bell, ", "as the overture, ", "primo, ", "job numero uno: ", "at T-zero, ", "to lay the groundwork, "].choose(rng).expect("openers").to_string(),
                     Phrasings::TwentyFirst => ["from the jump, ", "to set things in motion, ", "opening gambit: ", "prior to everything else, ", "to start us off, ", "at tee-off, "].choose(rng).expect("openers").to_string(),
                     Phrasings::TwentySecond => ["off the mark, ", "foremost, ", "from square one, ", "at H-hour, ", "out of the traps, ", "early doors, ", "to break the ice, "].choose(rng).expect("openers").to_string(),
+                    Phrasings::TwentyThird => ["a. ", "out of the chute, ", "at step-off, ", "to crank things up, ", "at the front end, ", "hour one: ", "at daybreak, "].choose(rng).expect("openers").to_string(),
                     _ => "first ".to_string(),
                 }
             } else {
@@ -682,6 +720,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                 Phrasings::Twentieth => "; as the coda, ".into(),
                 Phrasings::TwentyFirst => "; last but not least, ".into(),
                 Phrasings::TwentySecond => "; and to put a bow on it, ".into(),
+                Phrasings::TwentyThird => "; and to land the plane, ".into(),
             }
         } else {
             match ph {
@@ -852,6 +891,22 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     7 => "; in short order, ".to_string(),
                     8 => "; in a bit, ".to_string(),
                     _ => "; from here on in, ".to_string(),
+                },
+                Phrasings::TwentyThird => match rng.random_range(0..11) {
+                    0 => "; no sooner is that done than ".to_string(),
+                    1 => "; on the all-clear, ".to_string(),
+                    2 => "; back-to-back with that, ".to_string(),
+                    3 => match "abcdefghijklmnopqrstuvwxyz".chars().nth(j) {
+                        Some(c) => format!("; {c}. "),
+                        None => format!("; {}. ", j + 1),
+                    },
+                    4 => "; hold till that's complete, ".to_string(),
+                    5 => "; afterwhile, ".to_string(),
+                    6 => "; knock that over and ".to_string(),
+                    7 => "; this one finish already, ".to_string(),
+                    8 => "; on the far side of that, ".to_string(),
+                    9 => "; at handover, ".to_string(),
+                    _ => "; this being done, ".to_string(),
                 },
             }
         };
@@ -1096,6 +1151,25 @@ fn line(w: &Words, u: &Utterance, act: Act, ph: Phrasings, rng: &mut Pcg64) -> S
             8 => format!("not gospel, but {body}"),
             9 => format!("{body} - does that land?"),
             10 => format!("putting it to the room: {body}"),
+            _ => body,
+        },
+        (Act::Reject, Phrasings::TwentyThird) => [format!("{body}? that dog won't hunt"), format!("{body}? no, that's backwards"), format!("{body} won't cut it"), format!("{body} - we'd regret that"), format!("{body} - respectfully, no"), format!("{body}? think again"), format!("{body} - for me this is not possible"), format!("{body}? that's bonkers"), format!("{body} - don't even go there"), format!("{body}: inadvisable"), format!("I'd vote down {body}")].choose(rng).expect("x").clone(),
+        (Act::Summary, Phrasings::TwentyThird) => [format!("our game plan: {body}"), format!("for those just joining: {body}"), format!("minuting it: {body}"), format!("{body} - and we're square"), format!("condensed: {body}"), format!("abridged: {body}"), format!("the ORBAT: {body}"), format!("put simply: {body}"), format!("resume of plan: {body}"), format!("the works: {body}"), format!("{body} - that's about the size of it")].choose(rng).expect("x").clone(),
+        (Act::Accept, Phrasings::TwentyThird) => [format!("righto, {body}"), format!("okey-doke, {body}"), format!("{body} - tidy"), format!("{body} - golden"), format!("deffo, {body}"), format!("{body} - my thoughts exactly"), format!("{body} - love it"), format!("choice, {body}"), format!("just so, {body}"), format!("can lah, {body}"), format!("{body} - is good, we do this")].choose(rng).expect("x").clone(),
+        (Act::Propose, Phrasings::TwentyThird) => match rng.random_range(0..16) {
+            0 => format!("{body} - any red flags?"),
+            1 => format!("here's my play: {body}"),
+            2 => format!("laying this on the table: {body}"),
+            3 => format!("{body} - does that gel?"),
+            4 => format!("{body} - agree or no?"),
+            5 => format!("would it work if {body}?"),
+            6 => format!("my bid: {body}"),
+            7 => format!("{body} - does it stack up?"),
+            8 => format!("suppose {body}"),
+            9 => format!("half-baked, but {body}"),
+            10 => format!("{body} - who's with me?"),
+            11 => format!("on balance, {body}"),
+            12 => format!("{body}, no?"),
             _ => body,
         },
         (Act::Propose, _) => {
