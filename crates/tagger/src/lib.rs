@@ -21,7 +21,9 @@
 //!    subject of the places that follow it, places said before any agent wait for one ("B and C
 //!    for the red robot", "room C is the blue one's responsibility": a possessive or a
 //!    contraction is its host), and go to the next agent that takes no place of its own, even
-//!    across punctuation ("who's up for room H? the blue medic"); "then" and its kin open the
+//!    across punctuation ("who's up for room H? the blue medic"), as do places after a comma
+//!    once the agent before has one ("mech crew to G, keeping pace, F <- rm": else they are
+//!    still that agent's, "red robot to B, C and D"); "then" and its kin open the
 //!    next set, "after" puts what follows before what came (unless it is said of what came:
 //!    "after they finish"), "meanwhile" and "and" stay in the same set, and one agent twice in
 //!    a set with nothing said to make it the same time is two steps; the task is the one its
@@ -440,6 +442,14 @@ impl Tagger {
                 // "2)" is a list's wherever it stands; "2." and "2:" only opening a clause.
                 let opens = (i == 0 || gap.contains([',', ';', '.', ':', '?', '!'])) && after.contains(['.', ':']);
                 (after.contains(')') || opens).then(|| numbered(i)).flatten().map(|n| (n, 1))
+            } else if let [letter @ b'a'..=b'z'] = word.as_bytes()
+                && i + 1 < tokens.len()
+            {
+                // So is a small letter ("b. …", "c) …"), where the list is lettered; a capital
+                // may be a place ("B. then C").
+                let after = &line[start + 1..tokens[i + 1].0];
+                let opens = (i == 0 || gap.contains([',', ';', '.', ':', '?', '!'])) && after.starts_with(['.', ')']);
+                opens.then(|| (u32::from(letter - b'a') + 1, 1))
             } else {
                 None
             };
@@ -681,8 +691,15 @@ impl Tagger {
                     } else if reader.agents.is_empty() {
                         reader.ensure_a_set();
                         reader.waiting.push((x.clone(), item.span, reader.cursor, reader.stale.clone()));
+                    } else if reader.placed && reader.placed_until.is_some_and(|end| line[end..item.span.0].contains(',')) {
+                        // A place after a comma, once the agent has one, waits with it for its
+                        // subject: an agent after it that takes no place of its own ("mech crew
+                        // into room G, keeping pace, room F <- rm"), else the agent before ("red
+                        // robot to B, C and D"), when the clause ends.
+                        reader.waiting.push((x.clone(), item.span, reader.cursor, reader.agents.clone()));
                     } else {
                         reader.placed = true;
+                        reader.placed_until = Some(item.span.1);
                         reader.emit_for(self, x, item.span, &mut notes, false);
                     }
                 }
@@ -862,8 +879,9 @@ struct Reader {
     closed: bool,
     /// The clause opened with a task word, before any agent.
     verb_first: bool,
-    /// The current agent has a place said after it.
+    /// The current agent has a place said after it, the last ending at this byte of the line.
     placed: bool,
+    placed_until: Option<usize>,
     /// A word since the last subject said that what follows is at the same time ("and",
     /// "meanwhile"), not punctuation alone.
     said_same: bool,

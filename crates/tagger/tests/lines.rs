@@ -484,6 +484,25 @@ fn regressions_from_the_twenty_first_and_twenty_second_phrasings() {
     c("room B gets farmed out to the red medic, then the mechanic to E", "[propose] ({ST(rm,B)}, {ST(mech,E)})");
 }
 
+/// Constructions of the `twenty-third` phrasings, scored blind before the tagger was corrected
+/// on them.
+#[test]
+fn regressions_from_the_twenty_third_phrasings() {
+    let t = tagger("rescue");
+    let c = |line: &str, expected: &str| check(&t, line, expected);
+    // A place after a comma, once the agent has one, is the next agent's when that agent takes
+    // no place of its own ("room F <- rm"); else it is still the agent's before.
+    c("mech crew into room G, keeping pace, room F <- rm", "[propose] ({ST(mech,G), ST(rm,F)})");
+    c("red robot to B, C and D", "[propose] ({ST(rr,B), ST(rr,C), ST(rr,D)})");
+    c("the blue robot inspects B, C and the red one D", "[propose] ({ST(br,B), ST(rr,D), ST(br,C)})");
+    // The same agent again, so, is its next step.
+    c("rr to A, room B is rr's", "[propose] ({ST(rr,A)}, {ST(rr,B)})");
+    // A small letter with a full stop, opening a clause, numbers a step.
+    c("a. red robot to B; b. blue robot to C; c. the medics to B", "[propose] ({ST(rr,B)}, {ST(br,C)}, {ST(m,B)})");
+    // The longest phrase from the left wins: "will do the needful" holds no "will do".
+    c("mechanic will do the needful at room D", "[propose] ({ST(mech,D)})");
+}
+
 /// Lines a review of this stop's rules found misread, each named by what it guards.
 #[test]
 fn regressions_from_the_review_of_the_structure_rules() {
