@@ -10,8 +10,8 @@
 //! hold, summaries for walkthroughs late in the session, acceptances for some single
 //! mentions of what it does hold.
 //!
-//! The phrasings come in twenty-three families ([`Phrasings`]): `Dev`, the constructions a tagger
-//! may be written against, and twenty-two written apart from it (other clause shapes, other
+//! The phrasings come in twenty-four families ([`Phrasings`]): `Dev`, the constructions a tagger
+//! may be written against, and twenty-three written apart from it (other clause shapes, other
 //! ordering and act words, places before agents, unknown verbs). `Heldout`, `Fresh`, `Blind`,
 //! `Unseen` (arrows and roster shorthand, verb-first calls to an agent, places handed to an agent),
 //! `Sixth` (places that fall to an agent, dispatches, "is to" and "ought to" orders, numbered
@@ -49,12 +49,12 @@
 //! that", "that accomplished", "that behind us", "when that concludes" and segments numbered "n
 //! of k" between sets, and its own act words) and `Fifteenth` (its own assignment verbs,
 //! joiners, order words, step numbering and act words), `Sixteenth`, `Seventeenth`,
-//! `Eighteenth`, `Nineteenth`, `Twentieth`, `TwentyFirst` and `TwentySecond` (likewise their own
-//! assignment verbs, joiners, order words, step numbering and act words) were each scored blind
-//! before the tagger was corrected on what they showed, so the tagger has now been corrected on
-//! all twenty-one. Only the latest, `TwentyThird` (written without reading the tagger after it
-//! was corrected on `TwentySecond`, likewise with its own assignment verbs, joiners, order words,
-//! step numbering and act words), is still held out.
+//! `Eighteenth`, `Nineteenth`, `Twentieth`, `TwentyFirst`, `TwentySecond` and `TwentyThird`
+//! (likewise their own assignment verbs, joiners, order words, step numbering and act words)
+//! were each scored blind before the tagger was corrected on what they showed, so the tagger has
+//! now been corrected on all twenty-two. Only the latest, `TwentyFourth` (written without reading
+//! the tagger after it was corrected on `TwentyThird`, likewise with its own assignment verbs,
+//! joiners, order words, step numbering and act words), is still held out.
 
 use mission::Mission;
 use protocol::{Act, Predicate, Utterance};
@@ -130,13 +130,17 @@ pub enum Phrasings {
     /// `TwentyFirst`; scored blind once, the tagger has since been corrected on it too.
     TwentySecond,
     /// A twenty-third family, written without reading the tagger after it was corrected on
-    /// `TwentySecond`: the only one held out now.
+    /// `TwentySecond`; scored blind once, the tagger has since been corrected on it too.
     TwentyThird,
+    /// A twenty-fourth family, written without reading the tagger after it was corrected on
+    /// `TwentyThird`: the only one held out now.
+    TwentyFourth,
 }
 
 impl Phrasings {
     /// Every family by its name on the command line, the one still held out first.
-    pub const ALL: [(&'static str, Phrasings); 23] = [
+    pub const ALL: [(&'static str, Phrasings); 24] = [
+        ("twenty-fourth", Phrasings::TwentyFourth),
         ("twenty-third", Phrasings::TwentyThird),
         ("twenty-second", Phrasings::TwentySecond),
         ("twenty-first", Phrasings::TwentyFirst),
@@ -607,6 +611,40 @@ fn clause(w: &Words, agent: &str, abbreviation: &str, places: &[String], ph: Phr
             _ if one_task => format!("{list} is on {who}'s plate"),
             _ => format!("{verb} {list} is on {who}'s plate"),
         },
+        Phrasings::TwentyFourth => match rng.random_range(0..16) {
+            0 if one_task => format!("{who} this is base, displace to {list}, break"),
+            0 => format!("{who} this is base, {verb} {list}, break"),
+            1 if one_task => format!("{list} is being picked up by {who}"),
+            1 => format!("{verb} {list} is being picked up by {who}"),
+            2 if one_task => format!("who better for {list} than {who}?"),
+            2 => format!("who better to {verb} {list} than {who}?"),
+            3 if one_task => format!("is possible for {who} being in {list}?"),
+            3 => format!("is possible for {who} to {verb} {list}?"),
+            4 if one_task => format!("yo {who}, ur turn 4 {list}"),
+            4 => format!("yo {who}, ur turn 2 {verb} {list}"),
+            5 if one_task => format!("{who}, would you ever run up to {list}?"),
+            5 => format!("{who}, would you ever {verb} {list}?"),
+            6 if one_task => format!("{who} is hereby charged with {list}"),
+            6 => format!("{who} is hereby charged to {verb} {list}"),
+            7 if one_task => format!("as for {list}, {who} has it in hand"),
+            7 => format!("as for {verb} {list}, {who} has it in hand"),
+            8 if one_task => format!("borrow {who} for {list}"),
+            8 => format!("borrow {who} to {verb} {list}"),
+            9 if one_task => format!("throw {who} at {list}"),
+            9 => format!("throw {who} at the job: {verb} {list}"),
+            10 if one_task => format!("{who} drew {list}"),
+            10 => format!("{who} drew the straw to {verb} {list}"),
+            11 if one_task => format!("shall we say {who} for {list}?"),
+            11 => format!("shall we say {who} to {verb} {list}?"),
+            12 if one_task => format!("all call signs, {who} inherits {list}"),
+            12 => format!("all call signs, {who} inherits the order to {verb} {list}"),
+            13 if one_task => format!("it'll be {who} turning up at {list}"),
+            13 => format!("it'll be {who} turning up to {verb} {list}"),
+            14 if one_task => format!("in {list} I am seeing {who}"),
+            14 => format!("to {verb} {list} I am seeing {who}"),
+            _ if one_task => format!("{list} is entrusted to {who}"),
+            _ => format!("{verb} {list} is entrusted to {who}"),
+        },
     }
 }
 
@@ -666,6 +704,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
             Phrasings::TwentyFirst => ["; while all that's happening, ", "; on a parallel track, ", "; at that selfsame time, ", "; synced up with that, ", "; as that's being done, ", "; during all that, ", "; concurrent to that, "].choose(rng).expect("joiners"),
             Phrasings::TwentySecond => ["; twinned with that, ", "; in one hit, ", "; doubling up, ", "; with that on the go, ", "; for the duration, ", "; timed to match, ", "; in harness with that, "].choose(rng).expect("joiners"),
             Phrasings::TwentyThird => [" (simops) ", "; in conjunction, ", "; pari passu, ", " and, as one, ", ", keeping pace, ", "; dovetailing with that, ", ", abreast of that, "].choose(rng).expect("joiners"),
+            Phrasings::TwentyFourth => [" ~ ", "; in chorus, ", "; split-screen, ", "; time-aligned, ", "; no stagger, ", "; off a shared start, ", "; smack in the middle of that, "].choose(rng).expect("joiners"),
         };
         let set_text = clauses.join(joiner);
         previous_places = set.iter().map(|p| p.args()[1].clone()).collect();
@@ -691,6 +730,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     Phrasings::TwentyFirst => ["from the jump, ", "to set things in motion, ", "opening gambit: ", "prior to everything else, ", "to start us off, ", "at tee-off, "].choose(rng).expect("openers").to_string(),
                     Phrasings::TwentySecond => ["off the mark, ", "foremost, ", "from square one, ", "at H-hour, ", "out of the traps, ", "early doors, ", "to break the ice, "].choose(rng).expect("openers").to_string(),
                     Phrasings::TwentyThird => ["a. ", "out of the chute, ", "at step-off, ", "to crank things up, ", "at the front end, ", "hour one: ", "at daybreak, "].choose(rng).expect("openers").to_string(),
+                    Phrasings::TwentyFourth => ["pt.1 - ", "fresh off the truck, ", "under starter's orders, ", "when the balloon goes up, ", "stat, ", "as the inaugural task, ", "for the appetiser, "].choose(rng).expect("openers").to_string(),
                     _ => "first ".to_string(),
                 }
             } else {
@@ -721,6 +761,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                 Phrasings::TwentyFirst => "; last but not least, ".into(),
                 Phrasings::TwentySecond => "; and to put a bow on it, ".into(),
                 Phrasings::TwentyThird => "; and to land the plane, ".into(),
+                Phrasings::TwentyFourth => "; and to polish it off, ".into(),
             }
         } else {
             match ph {
@@ -907,6 +948,20 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     8 => "; on the far side of that, ".to_string(),
                     9 => "; at handover, ".to_string(),
                     _ => "; this being done, ".to_string(),
+                },
+                Phrasings::TwentyFourth => match rng.random_range(0..12) {
+                    0 => "; in continuation, ".to_string(),
+                    1 => "; in what ensues, ".to_string(),
+                    2 => "; that feeds into ".to_string(),
+                    3 => format!("; pt.{} - ", j + 1),
+                    4 => "; syne, ".to_string(),
+                    5 => "; relay-style, ".to_string(),
+                    6 => "; on release from that, ".to_string(),
+                    7 => "; for the encore, ".to_string(),
+                    8 => "; at its termination, ".to_string(),
+                    9 => "; hot off that, ".to_string(),
+                    10 => "; home and dry on that, ".to_string(),
+                    _ => "; as a chaser, ".to_string(),
                 },
             }
         };
@@ -1170,6 +1225,26 @@ fn line(w: &Words, u: &Utterance, act: Act, ph: Phrasings, rng: &mut Pcg64) -> S
             10 => format!("{body} - who's with me?"),
             11 => format!("on balance, {body}"),
             12 => format!("{body}, no?"),
+            _ => body,
+        },
+        (Act::Reject, Phrasings::TwentyFourth) => [format!("{body} - that'll end in tears"), format!("{body} - no bueno"), format!("{body}? not feasible"), format!("{body}? that's a stretch"), format!("{body} - that's nuts"), format!("{body} - not supported"), format!("{body}? this we cannot"), format!("{body} - that's a no-no"), format!("{body} - looks dodgy to me"), format!("pull the plug on {body}"), format!("{body} - that's a howler")].choose(rng).expect("x").clone(),
+        (Act::Summary, Phrasings::TwentyFourth) => [format!("distilled: {body}"), format!("the battle rhythm: {body}"), format!("IAP: {body}"), format!("so where that leaves us: {body}"), format!("{body} - full stop"), format!("action replay: {body}"), format!("the schedule: {body}"), format!("whiteboard version: {body}"), format!("so, we make like this: {body}"), format!("fyi all, {body}"), format!("{body} - all present and correct")].choose(rng).expect("x").clone(),
+        (Act::Accept, Phrasings::TwentyFourth) => [format!("{body} - legit"), format!("kk, {body}"), format!("{body} - bonzer"), format!("yass, {body}"), format!("{body} - class"), format!("{body} - magic"), format!("{body} - that suits"), format!("so ordered: {body}"), format!("{body} - very correct"), format!("{body} - lekker"), format!("can't fault it: {body}")].choose(rng).expect("x").clone(),
+        (Act::Propose, Phrasings::TwentyFourth) => match rng.random_range(0..17) {
+            0 => format!("kite-flying here: {body}"),
+            1 => format!("{body} - amirite?"),
+            2 => format!("{body} - game?"),
+            3 => format!("my inclination: {body}"),
+            4 => format!("{body} - how you find this?"),
+            5 => format!("{body}, ja?"),
+            6 => format!("provisionally, {body}"),
+            7 => format!("one for the group: {body}"),
+            8 => format!("{body} - your call, folks"),
+            9 => format!("a sketch: {body}"),
+            10 => format!("to my mind, {body}"),
+            11 => format!("{body} - we good?"),
+            12 => format!("{body} - does that compute?"),
+            13 => format!("{body}, eh?"),
             _ => body,
         },
         (Act::Propose, _) => {
