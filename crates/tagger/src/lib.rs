@@ -400,6 +400,17 @@ impl Tagger {
         }
         let mut misspelt_filler: HashMap<&str, bool> = HashMap::default();
         let candidates = |i: usize| &all_candidates[ranges[i].clone()];
+        // Whether word `j` begins one of the mission's names of two words or more: then a
+        // number word there is the name's ("in the next go-round, first diver, …"), not a step's.
+        let starts_a_name = |j: usize| {
+            j + 1 < tokens.len()
+                && joined[j + 1]
+                && candidates(j).iter().any(|&(first, _)| {
+                    candidates(j + 1).iter().any(|&(second, _)| {
+                        self.starting.get(&(first, second)).is_some_and(|l| l.iter().any(|&pi| !matches!(self.phrases[pi].meaning, Meaning::Cue(_))))
+                    })
+                })
+        };
         let mut items: Vec<Item> = Vec::new();
         let mut unknown: Vec<String> = Vec::new();
         let mut notes: Vec<String> = Vec::new();
@@ -425,6 +436,7 @@ impl Tagger {
                 && let Some(n) = numbered(i + 1)
                 && (cues::is_step_marker(&lowers[i]) || (cues::abbreviates_number(&lowers[i]) && gap_before(i + 1).trim_start().starts_with('.')))
                 && !speaker_after_marker()
+                && !starts_a_name(i + 1)
             {
                 // "segment 2 of 6", "tranche 2/5": the count is the marker's too.
                 let of_count = i + 3 < tokens.len() && lowers[i + 2] == "of" && numbered(i + 3).is_some();
@@ -463,7 +475,7 @@ impl Tagger {
             let mut found: Option<(usize, usize, bool)> = None; // (phrase, words, exact)
             // "in step 2" is a step marker, not "in step" and a stray number.
             let swallows_a_marker = |p: &Phrase, k: usize| {
-                matches!(p.meaning, Meaning::Cue(_)) && i + k < tokens.len() && numbered(i + k).is_some() && cues::is_step_marker(&self.words[p.words[k - 1]].lower)
+                matches!(p.meaning, Meaning::Cue(_)) && i + k < tokens.len() && numbered(i + k).is_some() && cues::is_step_marker(&self.words[p.words[k - 1]].lower) && !starts_a_name(i + k)
             };
             // The longest phrase that fits; of two as long, the one whose first word came first
             // among the word's candidates, then the one first in `phrases`.

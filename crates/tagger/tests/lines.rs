@@ -503,6 +503,16 @@ fn regressions_from_the_twenty_third_phrasings() {
     c("mechanic will do the needful at room D", "[propose] ({ST(mech,D)})");
 }
 
+/// A number word that begins one of the mission's names is the name's, not a step marker's
+/// number (found in the `twenty-first` phrasings, once corrected on).
+#[test]
+fn a_number_word_that_begins_a_name_is_no_step_number() {
+    let t = tagger("flood");
+    let c = |line: &str, expected: &str| check(&t, line, expected);
+    c("boat one scouts the mill, next round first diver evacuates the school", "[propose] ({SC(b1,M)}, {EV(d1,K)})");
+    c("boat one scouts the mill; round 2: diver one evacuates the school", "[propose] ({SC(b1,M)}, {EV(d1,K)})");
+}
+
 /// Lines a review of this stop's rules found misread, each named by what it guards.
 #[test]
 fn regressions_from_the_review_of_the_structure_rules() {
