@@ -754,8 +754,15 @@ async fn what_a_client_sent_is_echoed_in_an_error_only_as_an_excerpt() {
     tokio::time::sleep(Duration::from_millis(300)).await;
     let attachment = "x".repeat(1 << 20);
     let name = "Q".repeat(10_000);
-    s.put("huddle/alpha/utterance", format!("({{ST({name},B)}})")).attachment(attachment.as_str()).await.unwrap();
-    let e = errors.wait_for("the refusal", Duration::from_secs(10), |e| e.key == "huddle/alpha/utterance").await;
+    // A megabyte goes out in many fragments, and Zenoh's default drops a message whose queue is
+    // full: on a loaded machine (the suite's other daemons sampling) that lost this one. The
+    // test is of the daemon's excerpt, not of the transport, so the put waits for the queue.
+    s.put("huddle/alpha/utterance", format!("({{ST({name},B)}})"))
+        .attachment(attachment.as_str())
+        .congestion_control(zenoh::qos::CongestionControl::Block)
+        .await
+        .unwrap();
+    let e = errors.wait_for("the refusal", Duration::from_secs(30), |e| e.key == "huddle/alpha/utterance").await;
     let source = e.source.expect("the attachment is named");
     assert!(source.chars().count() <= 201 && source.starts_with("xxx"), "{} characters of attachment echoed", source.len());
     assert!(e.payload.chars().count() <= 201, "{} characters of payload echoed", e.payload.len());
