@@ -261,7 +261,7 @@ async fn crash_campaign(kills: usize, seed: u64) {
     let endpoint = format!("tcp/127.0.0.1:{}", bus::free_loopback_port());
     let s = Arc::new(bus::open(&bus::BusConfig::peer_connecting(&endpoint)).await.unwrap());
     let (rx, _sub) = summaries(&s, "huddle/*/posterior").await;
-    // Per mission: utterances acknowledged (a prefix of the sends), commits acknowledged.
+    // Per mission: how many utterances a summary reflected, and the commits acknowledged.
     let mut acked: Vec<(usize, std::collections::BTreeSet<String>)> = Vec::new();
     let (mut total_utterances, mut total_commits, mut killed_mid_stream) = (0, 0, 0);
     let stream = |s: Arc<zenoh::Session>, m: String, utterances: Arc<Vec<String>>| {
@@ -308,9 +308,14 @@ async fn crash_campaign(kills: usize, seed: u64) {
             for id in &ids {
                 assert!(seen.insert(id), "after kill {round}: oscar-{r}: {id} journalled twice: {ids:?}");
             }
-            for i in 0..*utterances_acked {
-                assert!(seen.contains(&format!("u{i}")), "after kill {round}: oscar-{r}: u{i} was reflected in a summary but is not in the journal");
-            }
+            // A summary counts the utterances it reflects; which ones is not said, and a put
+            // sent before the new daemon's subscription reached the client is lost unheard (no
+            // acknowledgement, so no loss), so they need not be a prefix of the sends.
+            let journalled = ids.iter().filter(|id| id.starts_with('u')).count();
+            assert!(
+                journalled >= *utterances_acked,
+                "after kill {round}: oscar-{r}: a summary reflected {utterances_acked} utterances but the journal holds {journalled}: {ids:?}"
+            );
             for c in commits_acked {
                 assert!(seen.contains(c), "after kill {round}: oscar-{r}: commit {c} was answered but is not in the journal");
             }
