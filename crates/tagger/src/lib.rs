@@ -430,6 +430,7 @@ impl Tagger {
             // A list's step marker: "step 2", "phase one", "3rd pass", or a numeral with ")"
             // after it ("2) the medics to B"), or "." or ":" opening a clause.
             let numbered = |j: usize| numbers[j];
+            let opens_a_clause = i == 0 || gap.contains(CLAUSE_END);
             // "step i think…" is the speaker; "objective i: …" a numeral, closed by punctuation.
             let speaker_after_marker = || lowers[i + 1] == "i" && i + 2 < tokens.len() && blank[i + 2];
             let marker = if i + 1 < tokens.len()
@@ -452,7 +453,7 @@ impl Tagger {
             } else if word.chars().all(|c| c.is_ascii_digit()) && i + 1 < tokens.len() {
                 let after = &line[start + word.len()..tokens[i + 1].0];
                 // "2)" is a list's wherever it stands; "2." and "2:" only opening a clause.
-                let opens = (i == 0 || gap.contains([',', ';', '.', ':', '?', '!'])) && after.contains(['.', ':']);
+                let opens = opens_a_clause && after.contains(['.', ':']);
                 (after.contains(')') || opens).then(|| numbered(i)).flatten().map(|n| (n, 1))
             } else if let [letter @ b'a'..=b'z'] = word.as_bytes()
                 && i + 1 < tokens.len()
@@ -460,8 +461,7 @@ impl Tagger {
                 // So is a small letter ("b. …", "c) …"), where the list is lettered; a capital
                 // may be a place ("B. then C").
                 let after = &line[start + 1..tokens[i + 1].0];
-                let opens = (i == 0 || gap.contains([',', ';', '.', ':', '?', '!'])) && after.starts_with(['.', ')']);
-                opens.then(|| (u32::from(letter - b'a') + 1, 1))
+                (opens_a_clause && after.starts_with(['.', ')'])).then(|| (u32::from(letter - b'a') + 1, 1))
             } else {
                 None
             };
@@ -655,7 +655,7 @@ impl Tagger {
                         reader.finish_pending(self, &mut notes);
                         reader.clause_start = item.span.0;
                         reader.agents.clear();
-                        reader.placed = false;
+                        reader.placed_until = None;
                         // An agent does one thing at a time: the same agent again in the set,
                         // with no word saying it is the same time ("and", "meanwhile"), is the
                         // next step ("red robot to B; red robot to C"), whatever unknown words
@@ -703,14 +703,13 @@ impl Tagger {
                     } else if reader.agents.is_empty() {
                         reader.ensure_a_set();
                         reader.waiting.push((x.clone(), item.span, reader.cursor, reader.stale.clone()));
-                    } else if reader.placed && reader.placed_until.is_some_and(|end| line[end..item.span.0].contains(',')) {
+                    } else if reader.placed_until.is_some_and(|end| line[end..item.span.0].contains(',')) {
                         // A place after a comma, once the agent has one, waits with it for its
                         // subject: an agent after it that takes no place of its own ("mech crew
                         // into room G, keeping pace, room F <- rm"), else the agent before ("red
                         // robot to B, C and D"), when the clause ends.
                         reader.waiting.push((x.clone(), item.span, reader.cursor, reader.agents.clone()));
                     } else {
-                        reader.placed = true;
                         reader.placed_until = Some(item.span.1);
                         reader.emit_for(self, x, item.span, &mut notes, false);
                     }
@@ -752,7 +751,7 @@ impl Tagger {
                         // A colon after an agent with no place yet introduces its places, or
                         // its task ("RR: B and C", "engineer's patch: room D", "B1 takes
                         // point: scouts the west"): its clause goes on.
-                        let introduces = !said && !reader.agents.is_empty() && !reader.placed && line[..item.span.0].trim_end().ends_with(':');
+                        let introduces = !said && !reader.agents.is_empty() && reader.placed_until.is_none() && line[..item.span.0].trim_end().ends_with(':');
                         if !introduces {
                             reader.separate(self, &mut notes, item.span.0, if said { Boundary::Said } else { Boundary::Punctuation });
                             reader.said_same |= said;
@@ -891,8 +890,8 @@ struct Reader {
     closed: bool,
     /// The clause opened with a task word, before any agent.
     verb_first: bool,
-    /// The current agent has a place said after it, the last ending at this byte of the line.
-    placed: bool,
+    /// Where the last place said after the current agent ends (a byte of the line): `None`
+    /// until it has one.
     placed_until: Option<usize>,
     /// A word since the last subject said that what follows is at the same time ("and",
     /// "meanwhile"), not punctuation alone.
@@ -930,7 +929,7 @@ impl Reader {
         let (fall_back, keep): (Vec<_>, Vec<_>) = std::mem::take(&mut self.waiting).into_iter().partition(|w| !w.3.is_empty() && !defer);
         self.waiting = keep;
         let (agents, cursor) = (std::mem::take(&mut self.agents), self.cursor);
-        let owns_them = !agents.is_empty() && !self.placed;
+        let owns_them = !agents.is_empty() && self.placed_until.is_none();
         for (place, span, set, subject) in fall_back {
             // Owned, they are in their owner's set (which the agent may have moved on: "red
             // robot to B; room C is red robot's").
