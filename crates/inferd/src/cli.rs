@@ -274,6 +274,10 @@ pub struct SamplingArgs {
     /// Log prior weight of each task beyond an agent's first in one step.
     #[arg(long)]
     pub overlap_weight: Option<f64>,
+    /// The schedule prior's weight where no domain with the mission's rules is known (PDDL-2,
+    /// No PDDL): each action that shares an object with none in the step just before its own.
+    #[arg(long)]
+    pub shared_late_weight: Option<f64>,
     /// How a wildcard mention counts a step holding several of its groundings: summed, as the
     /// paper (default), or once.
     #[arg(long, default_value = "sum", value_parser = wildcard())]
@@ -329,6 +333,7 @@ impl SamplingArgs {
             step_weight: self.step_weight.unwrap_or(d.step_weight),
             late_weight: self.late_weight.unwrap_or(d.late_weight),
             overlap_weight: self.overlap_weight.unwrap_or(d.overlap_weight),
+            shared_late_weight: self.shared_late_weight.unwrap_or(d.shared_late_weight),
         }
     }
 
@@ -669,11 +674,11 @@ fn eval_cmd(a: EvalArgs, out: &mut impl Write) -> Result<()> {
     let mut tables = Vec::new();
     for params in models {
         let mut rows = Vec::new();
-        for (ci, condition) in conditions.iter().enumerate() {
+        for condition in &conditions {
             bar.set_message(format!("{} {condition}", params.model));
             let mut outcomes = Vec::new();
             for (si, session) in sessions.iter().map(|(i, s)| (*i, s)) {
-                let seed = a.sampling.seed.wrapping_mul(1_000_003).wrapping_add((ci * 10_000 + si) as u64);
+                let seed = condition.seed(a.sampling.seed, si);
                 let o = eval::evaluate(&mission, session, condition, a.sampling.sampler, &schedule, params, seed).map_err(anyhow::Error::msg)?;
                 if a.json {
                     writeln!(out, "{}", serde_json::to_string(&o)?)?;
@@ -1026,8 +1031,8 @@ fn tag_eval(a: TagEvalArgs, out: &mut impl Write) -> Result<()> {
             std::fs::write(dir.join(format!("{}.gold.dialogue", session.name)), gold)?;
         }
         let fed = chat::with_dialogue(session, utterances);
-        for (ci, (condition, gold, tagged)) in plans.iter_mut().enumerate() {
-            let seed = a.sampling.seed.wrapping_mul(1_000_003).wrapping_add((ci * 10_000 + si) as u64);
+        for (condition, gold, tagged) in plans.iter_mut() {
+            let seed = condition.seed(a.sampling.seed, si);
             gold.push(eval::evaluate(&mission, session, condition, a.sampling.sampler, &schedule, params, seed).map_err(anyhow::Error::msg)?);
             if fed.dialogue.is_empty() {
                 continue;

@@ -70,3 +70,28 @@ fn eval_prints_the_four_conditions_with_the_papers_figures() {
     let alone = cmd(&["inferd", "eval", "--mission", &m, "--corpus", d, "--budget", "0.01", "--json", "--conditions", "pddl", "--alone"]);
     assert_eq!(alone.lines().count(), 2, "--alone: the default model only");
 }
+
+/// A condition's runs are seeded by the condition itself, not by its place in `--conditions`:
+/// asking for No PDDL alone gives what it gave beside PDDL (it did not until stop 27).
+#[test]
+fn a_conditions_figures_do_not_depend_on_the_other_conditions_asked_for() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = mission();
+    let d = dir.path().to_str().unwrap();
+    cmd(&["inferd", "corpus", "--mission", &m, "--sessions", "2", "--seed", "4", "--out", d]);
+    let run = |conditions: &str| -> Vec<String> {
+        let json = cmd(&["inferd", "eval", "--mission", &m, "--corpus", d, "--budget", "0.01", "--json", "--alone", "--conditions", conditions]);
+        json.lines()
+            .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap())
+            .filter(|l| l["condition"] == "No PDDL")
+            .map(|mut l| {
+                // Wall-clock time is the one field a rerun may change.
+                l["seconds"] = serde_json::Value::Null;
+                l.to_string()
+            })
+            .collect()
+    };
+    let alone = run("none");
+    assert_eq!(alone.len(), 2, "one line per session");
+    assert_eq!(alone, run("pddl,none"));
+}

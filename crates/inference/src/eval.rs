@@ -70,6 +70,27 @@ impl Condition {
         ]
     }
 
+    /// The condition's own number, for seeding: the paper's four are 0 to 3 in the paper's
+    /// order, any other degraded specification a number from its name. A run's seed then does
+    /// not depend on which other conditions were asked for with it.
+    pub fn number(&self) -> u64 {
+        match self {
+            Condition::Pddl => 0,
+            Condition::Degraded(n) if n == "pddl-1" => 1,
+            Condition::Degraded(n) if n == "pddl-2" => 2,
+            Condition::NoPddl => 3,
+            // FNV-1a, fixed across builds and platforms, unlike the standard library's hasher.
+            Condition::Degraded(n) => 4 + n.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3)) % 1_000,
+        }
+    }
+
+    /// The seed of one session's run under this condition, from the run's seed and the
+    /// session's index in its whole corpus: the same whichever split and whichever other
+    /// conditions are asked for.
+    pub fn seed(&self, seed: u64, session: usize) -> u64 {
+        seed.wrapping_mul(1_000_003).wrapping_add(self.number() * 10_000 + session as u64)
+    }
+
     pub fn prior(&self, mission: &Mission) -> Result<Prior, String> {
         Ok(match self {
             Condition::Pddl => Prior::Pddl(mission.task().clone()),

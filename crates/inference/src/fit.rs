@@ -33,6 +33,7 @@ pub fn mixture_grid() -> Vec<Axis> {
     vec![
         Axis { name: "late_weight", values: vec![0.0, -0.5, -1.0, -2.0, -3.0, -5.0] },
         Axis { name: "overlap_weight", values: vec![0.0, -0.5, -1.0, -2.0, -3.0, -5.0] },
+        Axis { name: "shared_late_weight", values: vec![0.0, -0.5, -1.0, -2.0, -3.0, -5.0] },
         Axis { name: "step_weight", values: vec![0.0, -0.25, -0.5, -1.0, -1.5, -2.5] },
         Axis { name: "relevance_last", values: vec![-1.0, 0.0, 1.0, 2.0, 3.0, 5.0] },
         Axis { name: "relevance_first", values: vec![-4.0, -3.0, -2.0, -1.0, 0.0, 1.0, 2.0] },
@@ -53,6 +54,7 @@ fn constant<'a>(params: &'a mut Params, name: &str) -> &'a mut f64 {
         "step_weight" => &mut params.step_weight,
         "late_weight" => &mut params.late_weight,
         "overlap_weight" => &mut params.overlap_weight,
+        "shared_late_weight" => &mut params.shared_late_weight,
         other => panic!("no constant {other}"),
     }
 }

@@ -72,9 +72,10 @@ pub struct Params {
     pub step_weight: f64,
     /// Log prior weight of each action that starts later than its preconditions allow: none
     /// of its enablers (see [`Schedule`]) is in the step just before its own. Negative: plans
-    /// whose agents work in parallel and start each task as soon as they can. Only a
-    /// specification's domain knows what enables what, so under a uniform prior this does
-    /// nothing; nor under a replaced domain, which may lack the rules that order a plan.
+    /// whose agents work in parallel and start each task as soon as they can. Only a domain
+    /// that holds the mission's rules says what enables what this way; a replaced domain may
+    /// lack some, and is scheduled by `shared_late_weight` instead. Under a uniform prior
+    /// neither acts.
     #[serde(default)]
     pub late_weight: f64,
     /// Log prior weight of each task beyond an agent's first in one step (an agent is a
@@ -83,6 +84,11 @@ pub struct Params {
     /// one (No PDDL) nothing else says so. Negative: each agent's tasks in steps of their own.
     #[serde(default)]
     pub overlap_weight: f64,
+    /// The schedule prior's weight under a replaced domain (PDDL-2), which may lack the rules
+    /// that order a plan: each action none of the actions it shares an object with is in the
+    /// step just before its own ([`Enablers::SharedObjects`]).
+    #[serde(default)]
+    pub shared_late_weight: f64,
 }
 
 impl Default for Params {
@@ -106,6 +112,7 @@ impl Params {
             step_weight: 0.0,
             late_weight: 0.0,
             overlap_weight: 0.0,
+            shared_late_weight: 0.0,
         }
     }
 
@@ -123,6 +130,12 @@ impl Params {
     /// The overlap prior (`overlap_weight`, fitted last under No PDDL, where no validator
     /// keeps an agent to one task per step) took that condition's training score from 87.4 to
     /// 89.7 at −2.
+    /// The shared-object schedule prior (`shared_late_weight`, fitted under PDDL-2, the one
+    /// condition it acts in) took that condition's training Avg from 91.1 / 88.6 / 91.4
+    /// (paper-rescue, teams-rescue, teams-flood) to 91.2 / 90.5 / 93.5 at −3, on a plateau
+    /// from −1 to −5; but on paper-rescue's test split it lost (87.8 → 87.5, and 86.1–88.0
+    /// over six seeds against 87.8–87.9), so it is off by default: a model change is kept
+    /// only if it wins on every corpus.
     pub fn mixture() -> Params {
         Params {
             w_p: 0.7,
@@ -135,6 +148,7 @@ impl Params {
             step_weight: 0.0,
             late_weight: -2.0,
             overlap_weight: -2.0,
+            shared_late_weight: 0.0,
         }
     }
 
@@ -256,7 +270,8 @@ pub enum Prior {
     /// - A kept domain holds every rule that orders a plan, so the schedule prior reads what
     ///   enables what from it. A replaced domain may lack them (PDDL-2 has no
     ///   inspect-before-enter, and scheduled against it crews were pulled ahead of their
-    ///   inspections), so the schedule prior does not act.
+    ///   inspections), so there the schedule prior reads only which actions share an object
+    ///   ([`Enablers::SharedObjects`]), with a weight of its own.
     Partial { task: Task, domain: Part, problem: Part },
     /// Every plan equally likely (the paper's "No PDDL").
     Uniform,
@@ -313,43 +328,77 @@ pub struct Model {
     agents: Vec<String>,
 }
 
-/// The enablers of each universe element under the specification ([`GroundTask::enables`]):
-/// element `y` enables `x` when `y`'s action adds a fact that `x`'s action requires. The
-/// schedule prior calls `x` *late* in a plan when it is not in the first step and none of its
-/// enablers is in the step just before it — it could have started a step earlier, as far as
-/// its preconditions go. (An element the specification cannot ground has no enablers.)
+/// What enables what, for the schedule prior. Element `y` enables `x` when `x` could have had
+/// to wait for it. The schedule prior calls `x` *late* in a plan when it is not in the first
+/// step and none of its enablers is in the step just before it — it could have started a step
+/// earlier, as far as anything it might wait for goes. (An element the specification cannot
+/// ground has no enablers under [`Enablers::Domain`].)
 #[derive(Debug, Clone)]
 pub struct Schedule {
-    ground: GroundTask,
-    ids: Vec<Option<ActionId>>,
+    enablers_from: Enablers,
     enablers: Vec<Vec<u32>>,
 }
 
+/// Where a [`Schedule`] reads what enables what.
+#[derive(Debug, Clone)]
+pub enum Enablers {
+    /// From a domain that holds every rule ordering a plan ([`GroundTask::enables`]): `y`'s
+    /// action adds a fact that `x`'s requires — an agent's `(free ?a)` at the end of each of
+    /// its tasks, a room's `(inspected ?x)` after its inspection.
+    Domain { ground: GroundTask, ids: Vec<Option<ActionId>> },
+    /// Without a domain to trust, from the actions' arguments alone: `y` enables `x` when they
+    /// share an object — the same agent, or the same room. It is all an action may wait for
+    /// without the specification saying which: its agent's previous task, or another task in
+    /// the same place (a crew waits for the room's inspection). Unlike a replaced domain's
+    /// enablers it does not call a crew late for following its room's inspection, so it does
+    /// not pull the crew ahead of it; nor does it keep the crew from going first or alongside.
+    SharedObjects { objects: Vec<Vec<String>> },
+}
+
 impl Schedule {
-    fn new(task: &Task) -> Schedule {
-        Schedule { ground: task.ground(), ids: Vec::new(), enablers: Vec::new() }
+    fn from_domain(task: &Task) -> Schedule {
+        Schedule { enablers_from: Enablers::Domain { ground: task.ground(), ids: Vec::new() }, enablers: Vec::new() }
+    }
+
+    fn from_shared_objects() -> Schedule {
+        Schedule { enablers_from: Enablers::SharedObjects { objects: Vec::new() }, enablers: Vec::new() }
+    }
+
+    /// Where this schedule reads what enables what.
+    pub fn enablers_from(&self) -> &Enablers {
+        &self.enablers_from
     }
 
     /// Takes in the universe elements added since the last call.
     fn grow(&mut self, universe: &[ActionCall]) {
-        let old = self.ids.len();
-        for call in &universe[old..] {
-            let id = self.ground.action(call).ok();
-            self.ids.push(id);
-            self.enablers.push(Vec::new());
-        }
-        for x in 0..universe.len() {
-            let Some(ax) = self.ids[x] else { continue };
-            // New elements may enable old ones and be enabled by any.
-            let from = if x >= old { 0 } else { old };
-            for y in from..universe.len() {
-                if y == x {
-                    continue;
+        let old = self.enablers.len();
+        self.enablers.resize_with(universe.len(), Vec::new);
+        match &mut self.enablers_from {
+            Enablers::Domain { ground, ids } => {
+                ids.extend(universe[old..].iter().map(|call| ground.action(call).ok()));
+                for x in 0..universe.len() {
+                    let Some(ax) = ids[x] else { continue };
+                    // New elements may enable old ones and be enabled by any.
+                    let from = if x >= old { 0 } else { old };
+                    for y in from..universe.len() {
+                        if y != x
+                            && let Some(ay) = ids[y]
+                            && ground.enables(ay, ax)
+                        {
+                            self.enablers[x].push(y as u32);
+                        }
+                    }
                 }
-                if let Some(ay) = self.ids[y]
-                    && self.ground.enables(ay, ax)
-                {
-                    self.enablers[x].push(y as u32);
+            }
+            Enablers::SharedObjects { objects } => {
+                objects.extend(universe[old..].iter().map(|call| call.args().to_vec()));
+                for x in 0..universe.len() {
+                    let from = if x >= old { 0 } else { old };
+                    for y in from..universe.len() {
+                        if y != x && objects[x].iter().any(|o| objects[y].contains(o)) {
+                            self.enablers[x].push(y as u32);
+                        }
+                    }
                 }
             }
         }
@@ -363,6 +412,37 @@ impl Schedule {
             .enumerate()
             .filter(|&(x, &s)| s > 0 && !self.enablers[x].iter().any(|&y| steps[y as usize] == s - 1))
             .count()
+    }
+
+    /// `plan` with every element as early as the elements it shares an object with allow,
+    /// keeping their order: each goes one step after the latest of those in earlier steps
+    /// (first if there is none), and elements of one step stay together where nothing
+    /// separates them. Under [`Enablers::SharedObjects`] no element of the result is late;
+    /// it is the climb's rescheduling there, as list scheduling by the validator is under a
+    /// domain. `None` under [`Enablers::Domain`].
+    pub fn compact(&self, plan: &PlanState) -> Option<PlanState> {
+        if !matches!(self.enablers_from, Enablers::SharedObjects { .. }) {
+            return None;
+        }
+        let steps = plan.to_steps();
+        let mut new_step = vec![0usize; plan.universe_len()];
+        let mut out: Vec<Vec<usize>> = Vec::new();
+        for (j, step) in steps.iter().enumerate() {
+            for &x in step {
+                let at = self.enablers[x]
+                    .iter()
+                    .filter(|&&y| plan.step_of(y as usize).is_some_and(|sy| sy < j))
+                    .map(|&y| new_step[y as usize] + 1)
+                    .max()
+                    .unwrap_or(0);
+                new_step[x] = at;
+                if at >= out.len() {
+                    out.resize_with(at + 1, Vec::new);
+                }
+                out[at].push(x);
+            }
+        }
+        Some(PlanState::from_steps(plan.universe_len(), &out))
     }
 }
 
@@ -452,14 +532,16 @@ impl Model {
             max_level: 0,
             e_beta_1: params.beta.exp() - 1.0,
             flat: Flat::default(),
-            // The schedule prior reads what enables what from the domain, so it needs the
-            // mission's own (see `Prior::Partial`). Without a late weight (the paper's model)
-            // there is nothing to schedule against.
+            // The schedule prior reads what enables what from the domain where it holds the
+            // mission's own rules, and from the objects the actions share where a replaced
+            // domain may lack some (see `Prior::Partial`). Without its weight (the paper's
+            // model) there is nothing to schedule against.
             schedule: match &prior {
-                Prior::Pddl(task) | Prior::Partial { task, domain: Part::Kept, .. } if params.late_weight != 0.0 => {
-                    Some(Schedule::new(task))
+                Prior::Pddl(task) | Prior::Partial { task, domain: Part::Kept, .. } => {
+                    (params.late_weight != 0.0).then(|| Schedule::from_domain(task))
                 }
-                _ => None,
+                Prior::Partial { domain: Part::Replaced, .. } => (params.shared_late_weight != 0.0).then(Schedule::from_shared_objects),
+                Prior::Uniform => None,
             },
             prior,
             agent_of: Vec::new(),
@@ -531,7 +613,11 @@ impl Model {
     pub fn log_shape_prior(&self, plan: &PlanState) -> f64 {
         let mut shape = self.params.step_weight * plan.num_steps() as f64;
         if let Some(schedule) = &self.schedule {
-            shape += self.params.late_weight * schedule.late(plan) as f64;
+            let weight = match schedule.enablers_from {
+                Enablers::Domain { .. } => self.params.late_weight,
+                Enablers::SharedObjects { .. } => self.params.shared_late_weight,
+            };
+            shape += weight * schedule.late(plan) as f64;
         }
         if self.params.overlap_weight != 0.0 {
             shape += self.params.overlap_weight * self.overlaps(plan) as f64;

@@ -45,7 +45,7 @@ pub fn climb(
         candidates.clear();
         neighbours(&current, &groups, &mut candidates);
         if rescheduling {
-            route_neighbours(&current, &groups, checker, &mut candidates);
+            route_neighbours(model, &current, &groups, checker, &mut candidates);
         }
         checker.set_current(&current);
         let mut best: Option<(usize, f64)> = None;
@@ -209,8 +209,13 @@ pub fn neighbours(plan: &PlanState, groups: &[Vec<usize>], out: &mut Vec<PlanSta
 /// waited on a robot's inspection follow it to its new place; and the plan itself so
 /// rescheduled. The schedule prior's neighbourhood: under it a plan whose tasks all start as
 /// early as they can is a local top that no single element's move leaves.
-pub fn route_neighbours(plan: &PlanState, groups: &[Vec<usize>], checker: &mut PlanChecker, out: &mut Vec<PlanState>) {
-    if let Some(p) = checker.repair(plan, &[]) {
+pub fn route_neighbours(model: &Model, plan: &PlanState, groups: &[Vec<usize>], checker: &mut PlanChecker, out: &mut Vec<PlanState>) {
+    // Without a domain to schedule by, the shared objects say what may wait for what.
+    let mut reschedule = |p: &PlanState| match model.schedule().and_then(|s| s.compact(p)) {
+        Some(compact) => Some(compact),
+        None => checker.repair(p, &[]),
+    };
+    if let Some(p) = reschedule(plan) {
         push_new(out, plan, p);
     }
     let steps = plan.to_steps();
@@ -245,7 +250,7 @@ pub fn route_neighbours(plan: &PlanState, groups: &[Vec<usize>], checker: &mut P
                 moved[s].push(x);
             }
             let p = PlanState::from_steps(plan.universe_len(), &moved);
-            if let Some(r) = checker.repair(&p, &[]) {
+            if let Some(r) = reschedule(&p) {
                 push_new(out, plan, r);
             }
         }

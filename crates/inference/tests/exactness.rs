@@ -16,11 +16,11 @@ use std::path::Path;
 use std::sync::Arc;
 
 use inference::diagnostics::ess;
-use inference::model::{LikelihoodBuf, Model, ModelKind, Params, PlanChecker, Prior, Wildcard};
+use inference::model::{Enablers, LikelihoodBuf, Model, ModelKind, Params, PlanChecker, Prior, Wildcard};
 use inference::plan_state::PlanState;
 use inference::moves::{Exchange, MergeSplit, Move, MoveMix, PaperPredicate, PaperSwap, Ratio, Relocate, Substitute};
 use inference::sampler::{self, Run, SamplerKind, Schedule};
-use mission::Mission;
+use mission::{Mission, Part};
 use protocol::{Dialogue, Plan};
 
 fn tiny(prior_pddl: bool, params: Params) -> Model {
@@ -44,6 +44,14 @@ fn tiny_degraded(params: Params) -> Model {
         problem: degraded.problem,
     };
     tiny_with(mission.clone(), prior, params)
+}
+
+/// The tiny mission as under a replaced domain (the paper's PDDL-2), which may lack the rules
+/// that order a plan: its own files, taken as a degraded specification that replaced the domain.
+fn tiny_replaced_domain(params: Params) -> Model {
+    let mission = tiny_mission();
+    let prior = Prior::Partial { task: mission.task().clone(), domain: Part::Replaced, problem: Part::Kept };
+    tiny_with(mission, prior, params)
 }
 
 fn tiny_with(mission: Arc<Mission>, prior: Prior, params: Params) -> Model {
@@ -157,6 +165,71 @@ fn marginal_sampler_matches_the_mixture_model_under_a_degraded_problem() {
     let model = tiny_degraded(Params { late_weight: -1.5, ..Params::mixture() });
     assert!(model.schedule().is_some(), "a degraded problem keeps the domain's rules, and the schedule prior with them");
     check(SamplerKind::Marginal, &model, marginal_schedule(), 19);
+}
+
+#[test]
+fn marginal_sampler_matches_the_mixture_model_with_the_shared_object_schedule_prior() {
+    let model = tiny_replaced_domain(Params { shared_late_weight: -1.5, ..Params::mixture() });
+    assert!(
+        matches!(model.schedule().map(|s| s.enablers_from()), Some(Enablers::SharedObjects { .. })),
+        "under a replaced domain the schedule prior reads the shared objects"
+    );
+    check(SamplerKind::Marginal, &model, marginal_schedule(), 20);
+}
+
+/// Without a domain, what may wait for what is what shares an object: the agent's previous
+/// task, or another task in the same room. `(late, compacted)` for each plan.
+#[test]
+fn shared_objects_say_which_tasks_start_late_and_how_early_they_could() {
+    let model = tiny_replaced_domain(Params { shared_late_weight: -1.0, ..Params::mixture() });
+    let schedule = model.schedule().expect("the shared-object schedule acts under a replaced domain");
+    let plan = |text: &str| model.from_plan(&text.parse::<Plan>().unwrap()).unwrap();
+    let check = |text: &str, late: usize, compact: &str| {
+        let p = plan(text);
+        assert_eq!(schedule.late(&p), late, "late tasks in {text}");
+        let c = schedule.compact(&p).expect("shared objects compact");
+        assert_eq!(c, plan(compact), "{text} compacted");
+        assert_eq!(schedule.late(&c), 0, "{compact} has no late task");
+    };
+    // The medic waits for the inspection of its room, in the step before: on time.
+    check("({ST(r1,A)}, {ST(m1,A)})", 0, "({ST(r1,A)}, {ST(m1,A)})");
+    // r2's inspection of B waits for nothing it shares an object with, nor does the medic's
+    // visit a step after it: both could start a step earlier.
+    check("({ST(r1,A)}, {ST(r2,B)}, {ST(m1,A)})", 2, "({ST(r1,A), ST(r2,B)}, {ST(m1,A)})");
+    // r1's second room follows its first; the medic follows r1 into A.
+    check("({ST(r1,A)}, {ST(r1,B), ST(m1,A)})", 0, "({ST(r1,A)}, {ST(r1,B), ST(m1,A)})");
+    // r2 inspects B late; r1 then waits on r2's room B, not on its own route, and keeps its
+    // place after both.
+    check("({ST(r1,A)}, {ST(r2,B)}, {ST(r1,B)})", 1, "({ST(r1,A), ST(r2,B)}, {ST(r1,B)})");
+    check("({ST(r1,A), ST(m1,A)})", 0, "({ST(r1,A), ST(m1,A)})");
+    // Under a specification the domain says what enables what, and the validator reschedules.
+    let full = tiny(true, Params { late_weight: -1.0, shared_late_weight: -1.0, ..Params::mixture() });
+    let domain = full.schedule().expect("the domain's schedule acts under a specification");
+    assert!(matches!(domain.enablers_from(), Enablers::Domain { .. }));
+    assert!(domain.compact(&plan("({ST(r1,A)}, {ST(m1,A)})")).is_none());
+    // Without any specification the schedule prior does not act.
+    assert!(tiny(false, Params { late_weight: -1.0, shared_late_weight: -1.0, ..Params::mixture() }).schedule().is_none());
+}
+
+/// The shared-object schedule prior is exactly `shared_late_weight` per late task, counted
+/// here from the plan's steps and the actions' arguments, for every plan of the tiny mission.
+#[test]
+fn the_shared_object_schedule_prior_is_its_weight_per_late_task() {
+    let weight = -1.3;
+    let with = tiny_replaced_domain(Params { shared_late_weight: weight, ..Params::mixture() });
+    let without = tiny_replaced_domain(Params::mixture());
+    assert!(without.schedule().is_none());
+    let mut buf = LikelihoodBuf::default();
+    let mut late_plans = 0;
+    for plan in PlanState::enumerate(with.universe_len()).into_iter().filter(|p| !p.is_empty()) {
+        let steps = plan.to_steps();
+        let shares = |x: usize, y: usize| with.universe()[x].args().iter().any(|a| with.universe()[y].args().contains(a));
+        let late = (1..steps.len()).flat_map(|j| steps[j].iter().map(move |&x| (j, x))).filter(|&(j, x)| !steps[j - 1].iter().any(|&y| shares(x, y))).count();
+        late_plans += usize::from(late > 0);
+        let difference = with.log_marginal(&plan, &mut buf) - without.log_marginal(&plan, &mut buf);
+        assert!((difference - weight * late as f64).abs() < 1e-9, "{plan:?}: {difference} for {late} late tasks");
+    }
+    assert!(late_plans > 100, "the tiny mission has plans with late tasks ({late_plans})");
 }
 
 /// What the degraded problem still checks. It knows no patient in A, so the medic's visit to A
