@@ -10,8 +10,8 @@
 //! hold, summaries for walkthroughs late in the session, acceptances for some single
 //! mentions of what it does hold.
 //!
-//! The phrasings come in twenty-four families ([`Phrasings`]): `Dev`, the constructions a tagger
-//! may be written against, and twenty-three written apart from it (other clause shapes, other
+//! The phrasings come in twenty-five families ([`Phrasings`]): `Dev`, the constructions a tagger
+//! may be written against, and twenty-four written apart from it (other clause shapes, other
 //! ordering and act words, places before agents, unknown verbs). `Heldout`, `Fresh`, `Blind`,
 //! `Unseen` (arrows and roster shorthand, verb-first calls to an agent, places handed to an agent),
 //! `Sixth` (places that fall to an agent, dispatches, "is to" and "ought to" orders, numbered
@@ -49,12 +49,12 @@
 //! that", "that accomplished", "that behind us", "when that concludes" and segments numbered "n
 //! of k" between sets, and its own act words) and `Fifteenth` (its own assignment verbs,
 //! joiners, order words, step numbering and act words), `Sixteenth`, `Seventeenth`,
-//! `Eighteenth`, `Nineteenth`, `Twentieth`, `TwentyFirst`, `TwentySecond` and `TwentyThird`
-//! (likewise their own assignment verbs, joiners, order words, step numbering and act words)
-//! were each scored blind before the tagger was corrected on what they showed, so the tagger has
-//! now been corrected on all twenty-two. Only the latest, `TwentyFourth` (written without reading
-//! the tagger after it was corrected on `TwentyThird`, likewise with its own assignment verbs,
-//! joiners, order words, step numbering and act words), is still held out.
+//! `Eighteenth`, `Nineteenth`, `Twentieth`, `TwentyFirst`, `TwentySecond`, `TwentyThird` and
+//! `TwentyFourth` (likewise their own assignment verbs, joiners, order words, step numbering and
+//! act words) were each scored blind before the tagger was corrected on what they showed, so the
+//! tagger has now been corrected on all twenty-three. Only the latest, `TwentyFifth` (written
+//! without reading the tagger after it was corrected on `TwentyFourth`, likewise with its own
+//! assignment verbs, joiners, order words, step numbering and act words), is still held out.
 
 use mission::Mission;
 use protocol::{Act, Predicate, Utterance};
@@ -133,13 +133,17 @@ pub enum Phrasings {
     /// `TwentySecond`; scored blind once, the tagger has since been corrected on it too.
     TwentyThird,
     /// A twenty-fourth family, written without reading the tagger after it was corrected on
-    /// `TwentyThird`: the only one held out now.
+    /// `TwentyThird`; scored blind once, the tagger has since been corrected on it too.
     TwentyFourth,
+    /// A twenty-fifth family, written without reading the tagger after it was corrected on
+    /// `TwentyFourth`: the only one held out now.
+    TwentyFifth,
 }
 
 impl Phrasings {
     /// Every family by its name on the command line, the one still held out first.
-    pub const ALL: [(&'static str, Phrasings); 24] = [
+    pub const ALL: [(&'static str, Phrasings); 25] = [
+        ("twenty-fifth", Phrasings::TwentyFifth),
         ("twenty-fourth", Phrasings::TwentyFourth),
         ("twenty-third", Phrasings::TwentyThird),
         ("twenty-second", Phrasings::TwentySecond),
@@ -645,6 +649,42 @@ fn clause(w: &Words, agent: &str, abbreviation: &str, places: &[String], ph: Phr
             _ if one_task => format!("{list} is entrusted to {who}"),
             _ => format!("{verb} {list} is entrusted to {who}"),
         },
+        Phrasings::TwentyFifth => match rng.random_range(0..17) {
+            0 if one_task => format!("{list} ({who})"),
+            0 => format!("{verb} {list} ({who})"),
+            1 if one_task => format!("the smart money's on {who} for {list}"),
+            1 => format!("the smart money's on {who} to {verb} {list}"),
+            2 if one_task => format!("{list} has {who}'s name on it"),
+            2 => format!("{verb} {list} has {who}'s name on it"),
+            3 if one_task => format!("{who} it is, for {list}"),
+            3 => format!("{who} it is, to {verb} {list}"),
+            4 if one_task => format!("{list}, courtesy of {who}"),
+            4 => format!("{verb} {list}, courtesy of {who}"),
+            5 if one_task => format!("({who} crosses to {list})"),
+            5 => format!("({who} crosses upstage to {verb} {list})"),
+            6 if one_task => format!("{who} is welcome to mosey on to {list}"),
+            6 => format!("{who} is welcome to {verb} {list}"),
+            7 if one_task => format!("{who}, gonnae get yersel doon tae {list}"),
+            7 => format!("{who}, gonnae {verb} {list}"),
+            8 if one_task => format!("sharp-sharp, {who} pitches up at {list}"),
+            8 => format!("sharp-sharp, {who} pitches up to {verb} {list}"),
+            9 if one_task => format!("{who} quarterbacks {list}"),
+            9 => format!("{who} quarterbacks the effort to {verb} {list}"),
+            10 if one_task => format!("{who} is consigned to {list}"),
+            10 => format!("{who} is consigned to {verb} {list}"),
+            11 if one_task => format!("pair {who} with {list}"),
+            11 => format!("pair {who} with {verb} {list}"),
+            12 if one_task => format!("load {list} onto {who}"),
+            12 => format!("load {verb} {list} onto {who}"),
+            13 if one_task => format!("parachuting {who} into {list} is a slam dunk"),
+            13 => format!("parachuting {who} in to {verb} {list} is a slam dunk"),
+            14 if one_task => format!("unleash {who} on {list}"),
+            14 => format!("unleash {who} to {verb} {list}"),
+            15 if one_task => format!("bung {who} on {list}"),
+            15 => format!("bung {who} in to {verb} {list}"),
+            _ if one_task => format!("{list}? {who}'s cup of tea, that"),
+            _ => format!("{verb} {list}? {who}'s cup of tea, that"),
+        },
     }
 }
 
@@ -705,6 +745,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
             Phrasings::TwentySecond => ["; twinned with that, ", "; in one hit, ", "; doubling up, ", "; with that on the go, ", "; for the duration, ", "; timed to match, ", "; in harness with that, "].choose(rng).expect("joiners"),
             Phrasings::TwentyThird => [" (simops) ", "; in conjunction, ", "; pari passu, ", " and, as one, ", ", keeping pace, ", "; dovetailing with that, ", ", abreast of that, "].choose(rng).expect("joiners"),
             Phrasings::TwentyFourth => [" ~ ", "; in chorus, ", "; split-screen, ", "; time-aligned, ", "; no stagger, ", "; off a shared start, ", "; smack in the middle of that, "].choose(rng).expect("joiners"),
+            Phrasings::TwentyFifth => ["; neck and neck, ", "; in formation, ", "; duetting, ", "; pincer-fashion, ", "; that still humming, ", "; coterminously, "].choose(rng).expect("joiners"),
         };
         let set_text = clauses.join(joiner);
         previous_places = set.iter().map(|p| p.args()[1].clone()).collect();
@@ -731,6 +772,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     Phrasings::TwentySecond => ["off the mark, ", "foremost, ", "from square one, ", "at H-hour, ", "out of the traps, ", "early doors, ", "to break the ice, "].choose(rng).expect("openers").to_string(),
                     Phrasings::TwentyThird => ["a. ", "out of the chute, ", "at step-off, ", "to crank things up, ", "at the front end, ", "hour one: ", "at daybreak, "].choose(rng).expect("openers").to_string(),
                     Phrasings::TwentyFourth => ["pt.1 - ", "fresh off the truck, ", "under starter's orders, ", "when the balloon goes up, ", "stat, ", "as the inaugural task, ", "for the appetiser, "].choose(rng).expect("openers").to_string(),
+                    Phrasings::TwentyFifth => ["in sprint 1, ", "at the downbeat, ", "at the face-off, ", "on takeoff, ", "in the vanguard, ", "warm-up act: "].choose(rng).expect("openers").to_string(),
                     _ => "first ".to_string(),
                 }
             } else {
@@ -762,6 +804,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                 Phrasings::TwentySecond => "; and to put a bow on it, ".into(),
                 Phrasings::TwentyThird => "; and to land the plane, ".into(),
                 Phrasings::TwentyFourth => "; and to polish it off, ".into(),
+                Phrasings::TwentyFifth => "; and for dessert, ".into(),
             }
         } else {
             match ph {
@@ -962,6 +1005,20 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     9 => "; hot off that, ".to_string(),
                     10 => "; home and dry on that, ".to_string(),
                     _ => "; as a chaser, ".to_string(),
+                },
+                Phrasings::TwentyFifth => match rng.random_range(0..12) {
+                    0 => "; segue: ".to_string(),
+                    1 => "; dissolve to: ".to_string(),
+                    2 => "; that unblocks: ".to_string(),
+                    3 => format!("; in sprint {}, ", j + 1),
+                    4 => "; that paves the way for: ".to_string(),
+                    5 => "; après ça, ".to_string(),
+                    6 => "; in its slipstream, ".to_string(),
+                    7 => "; that's the precursor to: ".to_string(),
+                    8 => "; changeover: ".to_string(),
+                    9 => "; baton change: ".to_string(),
+                    10 => "; that precedes: ".to_string(),
+                    _ => "; anon, ".to_string(),
                 },
             }
         };
@@ -1245,6 +1302,28 @@ fn line(w: &Words, u: &Utterance, act: Act, ph: Phrasings, rng: &mut Pcg64) -> S
             11 => format!("{body} - we good?"),
             12 => format!("{body} - does that compute?"),
             13 => format!("{body}, eh?"),
+            _ => body,
+        },
+        (Act::Reject, Phrasings::TwentyFifth) => [format!("86 {body}"), format!("deep-six {body}"), format!("{body} - that's offside"), format!("abort {body}"), format!("{body} - that's a dud"), format!("{body} - DOA"), format!("{body}? on yer bike"), format!("{body} - total write-off"), format!("kibosh {body}"), format!("spike {body}"), format!("{body}? that'd be carnage")].choose(rng).expect("x").clone(),
+        (Act::Summary, Phrasings::TwentyFifth) => [format!("the setlist: {body}"), format!("the docket: {body}"), format!("itinerary: {body}"), format!("dramatis personae: {body}"), format!("storyboard: {body}"), format!("highlights reel: {body}"), format!("loadsheet: {body}"), format!("warts and all: {body}"), format!("{body} - chapter and verse"), format!("the muster: {body}"), format!("{body} - that's the menu")].choose(rng).expect("x").clone(),
+        (Act::Accept, Phrasings::TwentyFifth) => [format!("{body} - chef's kiss"), format!("heard, chef: {body}"), format!("{body} - merge it"), format!("LGTM, {body}"), format!("{body} - mint"), format!("{body} - wizard"), format!("yebo, {body}"), format!("{body} - ka pai"), format!("bravo, {body}"), format!("{body} - five by five"), format!("{body} - tickety-boo"), format!("{body} - shipshape")].choose(rng).expect("x").clone(),
+        (Act::Propose, Phrasings::TwentyFifth) => match rng.random_range(0..19) {
+            0 => format!("curveball: {body}"),
+            1 => format!("{body} - sniff test?"),
+            2 => format!("into the mix: {body}"),
+            3 => format!("{body} - answers on a postcard"),
+            4 => format!("{body} - vibes?"),
+            5 => format!("wild card: {body}"),
+            6 => format!("speculative punt: {body}"),
+            7 => format!("brainstorming: {body}"),
+            8 => format!("{body} - gauging interest"),
+            9 => format!("riff: {body}"),
+            10 => format!("out on a limb: {body}"),
+            11 => format!("{body} - roast me"),
+            12 => format!("from the cheap seats: {body}"),
+            13 => format!("{body} - verdict?"),
+            14 => format!("test drive: {body}"),
+            15 => format!("{body} - chime in, y'all"),
             _ => body,
         },
         (Act::Propose, _) => {

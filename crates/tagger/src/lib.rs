@@ -650,6 +650,8 @@ impl Tagger {
                             || matches!((previous, before_previous), (Some(Meaning::Cue(Cue::And)), Some(Meaning::Agent(_)))));
                     reader.doubtful = false;
                     reader.closed = false;
+                    // The set the agent was moved on from, as its next step.
+                    let mut moved_from = None;
                     if !joins {
                         // A new subject: the last one's clause is over.
                         reader.finish_pending(self, &mut notes);
@@ -660,6 +662,7 @@ impl Tagger {
                         // with no word saying it is the same time ("and", "meanwhile"), is the
                         // next step ("red robot to B; red robot to C"), whatever unknown words
                         // joined the two.
+                        let was = reader.cursor;
                         if !reader.said_same && reader.sets.get(reader.cursor).is_some_and(|s| s.iter().any(|(p, _)| p.agent == *a)) {
                             reader.next_set();
                         }
@@ -667,6 +670,7 @@ impl Tagger {
                             reader.then_after_clause = false;
                             reader.next_set();
                         }
+                        moved_from = (reader.cursor != was).then_some(was);
                     }
                     reader.agents.push((a.clone(), item.span));
                     // Places said before it are its own when nothing came before them ("room D
@@ -688,7 +692,10 @@ impl Tagger {
                     }
                     // Emitted when its clause ends, so that a task word after the agent counts
                     // ("the mill for the first boat to scout").
-                    reader.claimed = mine.into_iter().map(|(place, span, set, _)| (place, span, set)).collect();
+                    // The places it takes from before it go with it to its next step ("red is
+                    // charged with E; room A is entrusted to RR").
+                    let cursor = reader.cursor;
+                    reader.claimed = mine.into_iter().map(|(place, span, set, _)| (place, span, if Some(set) == moved_from { cursor } else { set })).collect();
                 }
                 Meaning::Place(x) => {
                     if reader.doubtful {
@@ -751,13 +758,32 @@ impl Tagger {
                         // A colon after an agent with no place yet introduces its places, or
                         // its task ("RR: B and C", "engineer's patch: room D", "B1 takes
                         // point: scouts the west"): its clause goes on.
-                        let introduces = !said && !reader.agents.is_empty() && reader.placed_until.is_none() && line[..item.span.0].trim_end().ends_with(':');
+                        // So does a "with" right before the agent's first place ("BR is
+                        // charged with room B"): "with" joins a clause only to another agent
+                        // ("red robot to B with the blue one to C").
+                        let first_place = !reader.agents.is_empty() && reader.placed_until.is_none();
+                        let with_its_place = said
+                            && lowers[item.words.0] == "with"
+                            && item.words.1 - item.words.0 == 1
+                            && items.get(idx + 1).is_some_and(|o| matches!(o.meaning, Meaning::Place(_)));
+                        let introduces = first_place && ((!said && line[..item.span.0].trim_end().ends_with(':')) || with_its_place);
                         if !introduces {
                             reader.separate(self, &mut notes, item.span.0, if said { Boundary::Said } else { Boundary::Punctuation });
                             reader.said_same |= said;
                         }
                     }
-                    Cue::And => reader.said_same = true,
+                    // An "and" inside a phrase the tagger does not know, between two of its
+                    // words ("home and dry on that", "rough and ready"), joins nothing of the
+                    // plan; one between two places lists them ("room B and room C for rr").
+                    // Neither says two clauses are at the same time.
+                    Cue::And => {
+                        let unbroken = |w: usize| !gap_before(w).contains(|c: char| c.is_ascii_punctuation());
+                        let before = idx.checked_sub(1).map(|j| &items[j]).filter(|o| o.words.1 == item.words.0 && unbroken(item.words.0));
+                        let after = items.get(idx + 1).filter(|o| o.words.0 == item.words.1 && unbroken(item.words.1));
+                        let joins = |want: fn(&Meaning) -> bool| before.is_some_and(|o| want(&o.meaning)) && after.is_some_and(|o| want(&o.meaning));
+                        let lists = joins(|m| *m == Meaning::Unknown) || joins(|m| matches!(m, Meaning::Place(_)));
+                        reader.said_same |= !lists;
+                    }
                     Cue::For | Cue::First | Cue::Filler => {}
                 },
             }

@@ -503,6 +503,30 @@ fn regressions_from_the_twenty_third_phrasings() {
     c("mechanic will do the needful at room D", "[propose] ({ST(mech,D)})");
 }
 
+/// What the `twenty-fourth` phrasings showed, once scored blind. Each rule is checked with words
+/// the tagger does not know, so that it is the rule and not the family's vocabulary that reads
+/// the line.
+#[test]
+fn regressions_from_the_twenty_fourth_phrasings() {
+    let t = tagger("rescue");
+    let c = |line: &str, expected: &str| check(&t, line, expected);
+    // "with" right before an agent's first place introduces it: the places are the agent's, not
+    // the next clause's agent's.
+    c("BR is zorbly wumped with room B and room G; in room A and room H I am glimbing RR", "[propose] ({ST(br,B), ST(br,G), ST(rr,A), ST(rr,H)})");
+    c("BR wumped with room B", "[propose] ({ST(br,B)})");
+    // "with" before another agent still joins the two at the same time.
+    c("red robot to B with the blue one to C", "[propose] ({ST(rr,B), ST(br,C)})");
+    // The same agent again is its next step, and takes the places said before it there.
+    c("red robot wumps room E; zorb, room A is glimbed to RR", "[propose] ({ST(rr,E)}, {ST(rr,A)})");
+    c("rr to A; zorb, room B and room C for rr", "[propose] ({ST(rr,A)}, {ST(rr,B), ST(rr,C)})");
+    // An "and" between two words the tagger does not know is part of their phrase, not a
+    // same-time joiner.
+    c("red robot to E; zorb and glimb, red robot to A", "[propose] ({ST(rr,E)}, {ST(rr,A)})");
+    c("red robot to E and red robot to A", "[propose] ({ST(rr,E), ST(rr,A)})");
+    // "pt." and a number mark a step.
+    c("pt.1 - red robot to B; pt.2 - blue robot to C", "[propose] ({ST(rr,B)}, {ST(br,C)})");
+}
+
 /// A number word that begins one of the mission's names is the name's, not a step marker's
 /// number (found in the `twenty-first` phrasings, once corrected on).
 #[test]
