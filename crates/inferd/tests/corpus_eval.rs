@@ -95,3 +95,14 @@ fn a_conditions_figures_do_not_depend_on_the_other_conditions_asked_for() {
     assert_eq!(alone.len(), 2, "one line per session");
     assert_eq!(alone, run("pddl,none"));
 }
+
+/// A mission that cannot be read is reported with its reason once (it was said twice, once by
+/// the message and once more as the error's source, until stop 27).
+#[test]
+fn a_mission_that_cannot_be_read_is_reported_with_its_reason_once() {
+    let mut out = Vec::new();
+    let err = run(Cli::parse_from(["inferd", "eval", "--mission", "/nonexistent/mission", "--corpus", "/nonexistent/corpus"]), &mut out).unwrap_err();
+    let text = format!("{err:#}");
+    assert!(text.starts_with("cannot load the mission in /nonexistent/mission: cannot read /nonexistent/mission/mission.toml"), "{text}");
+    assert_eq!(text.matches("No such file or directory").count(), 1, "{text}");
+}

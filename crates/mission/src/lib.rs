@@ -96,22 +96,16 @@ struct PredicateFile {
 /// Why a mission could not be loaded.
 #[derive(Debug, thiserror::Error)]
 pub enum MissionError {
-    #[error("cannot read {path}: {source}")]
-    Io {
-        path: String,
-        #[source]
-        source: std::io::Error,
-    },
+    // The reason is part of the message, not a `source`: a chain printed whole (`{:#}`) would
+    // say it twice.
+    #[error("cannot read {path}: {reason}")]
+    Io { path: String, reason: std::io::Error },
     /// Every problem found in `mission.toml`, with its position.
     #[error("{}", .diagnostics.iter().map(|d| d.in_file(.path)).collect::<Vec<_>>().join("\n"))]
     Invalid { path: String, diagnostics: Vec<Diagnostic> },
     /// A PDDL file of the mission (for the named condition) does not load.
-    #[error("condition {condition}: {source}")]
-    Task {
-        condition: String,
-        #[source]
-        source: LoadError,
-    },
+    #[error("condition {condition}: {reason}")]
+    Task { condition: String, reason: LoadError },
 }
 
 /// An abbreviation and the schemas it can stand for.
@@ -194,7 +188,7 @@ impl Mission {
         let path = dir.join(MISSION_FILE);
         let shown = path.display().to_string();
         let text = std::fs::read_to_string(&path)
-            .map_err(|source| MissionError::Io { path: shown.clone(), source })?;
+            .map_err(|reason| MissionError::Io { path: shown.clone(), reason })?;
         let file: MissionFile = toml::from_str(&text).map_err(|e| MissionError::Invalid {
             path: shown.clone(),
             diagnostics: vec![Diagnostic::new(
@@ -211,7 +205,7 @@ impl Mission {
 
         let load_task = |domain: &Spanned<String>, problem: &Spanned<String>, condition: &str| {
             Task::load(dir.join(domain.get_ref()), dir.join(problem.get_ref()))
-                .map_err(|source| MissionError::Task { condition: condition.to_string(), source })
+                .map_err(|reason| MissionError::Task { condition: condition.to_string(), reason })
         };
         let task = load_task(&file.domain, &file.problem, "pddl")?;
         let mut conditions = Vec::new();

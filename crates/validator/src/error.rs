@@ -25,12 +25,10 @@ fn lines(d: &[FileDiagnostic]) -> String {
 /// Why a domain, problem or plan could not be read.
 #[derive(Debug, thiserror::Error)]
 pub enum LoadError {
-    #[error("cannot read {path}: {source}")]
-    Io {
-        path: String,
-        #[source]
-        source: std::io::Error,
-    },
+    // The reason is part of the message, not a `source`: a chain printed whole (`{:#}`) would
+    // say it twice.
+    #[error("cannot read {path}: {reason}")]
+    Io { path: String, reason: std::io::Error },
     /// Syntax or meaning errors: every one found, each with file, line and column.
     #[error("{}", lines(.diagnostics))]
     Invalid { diagnostics: Vec<FileDiagnostic> },

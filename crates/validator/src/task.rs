@@ -30,7 +30,7 @@ impl Task {
     pub fn load(domain: impl AsRef<Path>, problem: impl AsRef<Path>) -> Result<Task, LoadError> {
         let read = |p: &Path| {
             std::fs::read_to_string(p)
-                .map_err(|source| LoadError::Io { path: p.display().to_string(), source })
+                .map_err(|reason| LoadError::Io { path: p.display().to_string(), reason })
         };
         let (d, p) = (domain.as_ref(), problem.as_ref());
         Task::from_text(&d.display().to_string(), &read(d)?, &p.display().to_string(), &read(p)?)
