@@ -851,12 +851,19 @@ fn asks_of_what_came(items: &[Item], idx: usize, line: &str) -> bool {
 const CLAUSE_END: [char; 6] = [',', ';', ':', '.', '?', '!'];
 
 /// Whether an unknown word at `word` carries on the same-time word said last, with nothing but
-/// fillers and pronouns between them and no punctuation ("as a sequel", not "in sync, tell").
+/// fillers and pronouns between them and no punctuation ("as a sequel", not "in sync, tell"):
+/// a same-time cue, or an "and" that opens a clause ("; and for dessert, …"; a "for" between
+/// them is the connective's too).
 fn opens_an_unknown_connective<'a>(before: &[Item], word: usize, gap_before: &dyn Fn(usize) -> &'a str) -> bool {
-    let Some(cue) = before.iter().rev().find(|o| !matches!(o.meaning, Meaning::Cue(Cue::Filler | Cue::Pronoun))) else {
+    let Some(cue) = before.iter().rev().find(|o| !matches!(o.meaning, Meaning::Cue(Cue::Filler | Cue::Pronoun | Cue::For))) else {
         return false;
     };
-    matches!(cue.meaning, Meaning::Cue(Cue::Same)) && cue.span.0 < cue.span.1 && (cue.words.1..=word).all(|w| !gap_before(w).contains(|c: char| c.is_ascii_punctuation()))
+    let same_time = match cue.meaning {
+        Meaning::Cue(Cue::Same) => true,
+        Meaning::Cue(Cue::And) => cue.words.0 > 0 && gap_before(cue.words.0).contains(CLAUSE_END),
+        _ => false,
+    };
+    same_time && cue.span.0 < cue.span.1 && (cue.words.1..=word).all(|w| !gap_before(w).contains(|c: char| c.is_ascii_punctuation()))
 }
 
 /// How a clause ended.

@@ -527,6 +527,23 @@ fn regressions_from_the_twenty_fourth_phrasings() {
     c("pt.1 - red robot to B; pt.2 - blue robot to C", "[propose] ({ST(rr,B)}, {ST(br,C)})");
 }
 
+/// What the `twenty-fifth` phrasings showed, once scored blind, checked with words the tagger
+/// does not know.
+#[test]
+fn regressions_from_the_twenty_fifth_phrasings() {
+    let t = tagger("rescue");
+    let c = |line: &str, expected: &str| check(&t, line, expected);
+    // An "and" opening a clause, followed by words the tagger does not know (a "for" among
+    // them), opens a connective: it does not say the same time, so the same agent again is its
+    // next step.
+    c("red robot to B; and for zorbing, red robot to C", "[propose] ({ST(rr,B)}, {ST(rr,C)})");
+    c("red robot to B; and zorbly, red robot to C", "[propose] ({ST(rr,B)}, {ST(rr,C)})");
+    // Between clauses with no unknown words, "and" still says the same time.
+    c("red robot to B, and blue robot to C", "[propose] ({ST(rr,B), ST(br,C)})");
+    // "sprint" numbers a step.
+    c("in sprint 1, red robot to B; in sprint 2, blue robot to C", "[propose] ({ST(rr,B)}, {ST(br,C)})");
+}
+
 /// A number word that begins one of the mission's names is the name's, not a step marker's
 /// number (found in the `twenty-first` phrasings, once corrected on).
 #[test]
