@@ -10,8 +10,8 @@
 //! hold, summaries for walkthroughs late in the session, acceptances for some single
 //! mentions of what it does hold.
 //!
-//! The phrasings come in twenty-five families ([`Phrasings`]): `Dev`, the constructions a tagger
-//! may be written against, and twenty-four written apart from it (other clause shapes, other
+//! The phrasings come in twenty-six families ([`Phrasings`]): `Dev`, the constructions a tagger
+//! may be written against, and twenty-five written apart from it (other clause shapes, other
 //! ordering and act words, places before agents, unknown verbs). `Heldout`, `Fresh`, `Blind`,
 //! `Unseen` (arrows and roster shorthand, verb-first calls to an agent, places handed to an agent),
 //! `Sixth` (places that fall to an agent, dispatches, "is to" and "ought to" orders, numbered
@@ -49,12 +49,13 @@
 //! that", "that accomplished", "that behind us", "when that concludes" and segments numbered "n
 //! of k" between sets, and its own act words) and `Fifteenth` (its own assignment verbs,
 //! joiners, order words, step numbering and act words), `Sixteenth`, `Seventeenth`,
-//! `Eighteenth`, `Nineteenth`, `Twentieth`, `TwentyFirst`, `TwentySecond`, `TwentyThird` and
-//! `TwentyFourth` (likewise their own assignment verbs, joiners, order words, step numbering and
-//! act words) were each scored blind before the tagger was corrected on what they showed, so the
-//! tagger has now been corrected on all twenty-three. Only the latest, `TwentyFifth` (written
-//! without reading the tagger after it was corrected on `TwentyFourth`, likewise with its own
-//! assignment verbs, joiners, order words, step numbering and act words), is still held out.
+//! `Eighteenth`, `Nineteenth`, `Twentieth`, `TwentyFirst`, `TwentySecond`, `TwentyThird`,
+//! `TwentyFourth` and `TwentyFifth` (likewise their own assignment verbs, joiners, order words,
+//! step numbering and act words) were each scored blind before the tagger was corrected on what
+//! they showed, so the tagger has now been corrected on all twenty-four. Only the latest,
+//! `TwentySixth` (written without reading the tagger after it was corrected on `TwentyFifth`,
+//! likewise with its own assignment verbs, joiners, order words, step numbering and act words),
+//! is still held out.
 
 use mission::Mission;
 use protocol::{Act, Predicate, Utterance};
@@ -136,13 +137,17 @@ pub enum Phrasings {
     /// `TwentyThird`; scored blind once, the tagger has since been corrected on it too.
     TwentyFourth,
     /// A twenty-fifth family, written without reading the tagger after it was corrected on
-    /// `TwentyFourth`: the only one held out now.
+    /// `TwentyFourth`; scored blind once, the tagger has since been corrected on it too.
     TwentyFifth,
+    /// A twenty-sixth family, written without reading the tagger after it was corrected on
+    /// `TwentyFifth`: the only one held out now.
+    TwentySixth,
 }
 
 impl Phrasings {
     /// Every family by its name on the command line, the one still held out first.
-    pub const ALL: [(&'static str, Phrasings); 25] = [
+    pub const ALL: [(&'static str, Phrasings); 26] = [
+        ("twenty-sixth", Phrasings::TwentySixth),
         ("twenty-fifth", Phrasings::TwentyFifth),
         ("twenty-fourth", Phrasings::TwentyFourth),
         ("twenty-third", Phrasings::TwentyThird),
@@ -685,6 +690,40 @@ fn clause(w: &Words, agent: &str, abbreviation: &str, places: &[String], ph: Phr
             _ if one_task => format!("{list}? {who}'s cup of tea, that"),
             _ => format!("{verb} {list}? {who}'s cup of tea, that"),
         },
+        Phrasings::TwentySixth => match rng.random_range(0..16) {
+            0 if one_task => format!("{list} has been claimed by {who}"),
+            0 => format!("{verb} {list} has been claimed by {who}"),
+            1 if one_task => format!("{who} finna slide to {list}"),
+            1 => format!("{who} finna {verb} {list}"),
+            2 if one_task => format!("{who} :: {list}"),
+            2 => format!("{who} :: {verb} {list}"),
+            3 if one_task => format!("{who}'s ETA to {list}?"),
+            3 => format!("{who}'s ETA to {verb} {list}?"),
+            4 if one_task => format!("field {who} at {list}"),
+            4 => format!("field {who} to {verb} {list}"),
+            5 if one_task => format!("{list} - cue {who}"),
+            5 => format!("{verb} {list} - cue {who}"),
+            6 if one_task => format!("chalk up {who} for {list}"),
+            6 => format!("chalk up {who} to {verb} {list}"),
+            7 if one_task => format!("{who} receives {list}"),
+            7 => format!("{who} receives instruction to {verb} {list}"),
+            8 if one_task => format!("re {list}: DRI is {who}"),
+            8 => format!("re {verb} {list}: DRI is {who}"),
+            9 if one_task => format!("{list} is crying out for {who}"),
+            9 => format!("{verb} {list} is crying out for {who}"),
+            10 if one_task => format!("{who} snagged {list}"),
+            10 => format!("{who} snagged the gig to {verb} {list}"),
+            11 if one_task => format!("{list}, {who} - vamos"),
+            11 => format!("{verb} {list}, {who} - vamos"),
+            12 if one_task => format!("embed {who} at {list}"),
+            12 => format!("embed {who} to {verb} {list}"),
+            13 if one_task => format!("tagging in {who} for {list}"),
+            13 => format!("tagging in {who} to {verb} {list}"),
+            14 if one_task => format!("**{who}** {list}"),
+            14 => format!("**{who}** {verb} {list}"),
+            _ if one_task => format!("{list} - you able, {who}?"),
+            _ => format!("{verb} {list} - you able, {who}?"),
+        },
     }
 }
 
@@ -746,6 +785,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
             Phrasings::TwentyThird => [" (simops) ", "; in conjunction, ", "; pari passu, ", " and, as one, ", ", keeping pace, ", "; dovetailing with that, ", ", abreast of that, "].choose(rng).expect("joiners"),
             Phrasings::TwentyFourth => [" ~ ", "; in chorus, ", "; split-screen, ", "; time-aligned, ", "; no stagger, ", "; off a shared start, ", "; smack in the middle of that, "].choose(rng).expect("joiners"),
             Phrasings::TwentyFifth => ["; neck and neck, ", "; in formation, ", "; duetting, ", "; pincer-fashion, ", "; that still humming, ", "; coterminously, "].choose(rng).expect("joiners"),
+            Phrasings::TwentySixth => [" -- and in tempo with that -- ", "; full-duplex, ", ", tick-for-tick with that, ", "; dual-running: ", "; overlaid on that, "].choose(rng).expect("joiners"),
         };
         let set_text = clauses.join(joiner);
         previous_places = set.iter().map(|p| p.args()[1].clone()).collect();
@@ -773,6 +813,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     Phrasings::TwentyThird => ["a. ", "out of the chute, ", "at step-off, ", "to crank things up, ", "at the front end, ", "hour one: ", "at daybreak, "].choose(rng).expect("openers").to_string(),
                     Phrasings::TwentyFourth => ["pt.1 - ", "fresh off the truck, ", "under starter's orders, ", "when the balloon goes up, ", "stat, ", "as the inaugural task, ", "for the appetiser, "].choose(rng).expect("openers").to_string(),
                     Phrasings::TwentyFifth => ["in sprint 1, ", "at the downbeat, ", "at the face-off, ", "on takeoff, ", "in the vanguard, ", "warm-up act: "].choose(rng).expect("openers").to_string(),
+                    Phrasings::TwentySixth => ["chunk 1: ", "at the tip-off, ", "on activation, ", "tout de suite, ", "prologue: ", "at inception, ", "spearheading: "].choose(rng).expect("openers").to_string(),
                     _ => "first ".to_string(),
                 }
             } else {
@@ -805,6 +846,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                 Phrasings::TwentyThird => "; and to land the plane, ".into(),
                 Phrasings::TwentyFourth => "; and to polish it off, ".into(),
                 Phrasings::TwentyFifth => "; and for dessert, ".into(),
+                Phrasings::TwentySixth => ". Epilogue: ".into(),
             }
         } else {
             match ph {
@@ -1019,6 +1061,20 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     9 => "; baton change: ".to_string(),
                     10 => "; that precedes: ".to_string(),
                     _ => "; anon, ".to_string(),
+                },
+                Phrasings::TwentySixth => match rng.random_range(0..12) {
+                    0 => ", yielding to ".to_string(),
+                    1 => "; gated on that, ".to_string(),
+                    2 => "; prereq met, ".to_string(),
+                    3 => format!("; chunk {}: ", j + 1),
+                    4 => ", which sets up ".to_string(),
+                    5 => "; freed up by that, ".to_string(),
+                    6 => "; beyond that? ".to_string(),
+                    7 => ", in advance of ".to_string(),
+                    8 => "; daisy-chained to that, ".to_string(),
+                    9 => "; passed this, ".to_string(),
+                    10 => "; in series, ".to_string(),
+                    _ => "; pivot, ".to_string(),
                 },
             }
         };
@@ -1324,6 +1380,28 @@ fn line(w: &Words, u: &Utterance, act: Act, ph: Phrasings, rng: &mut Pcg64) -> S
             13 => format!("{body} - verdict?"),
             14 => format!("test drive: {body}"),
             15 => format!("{body} - chime in, y'all"),
+            _ => body,
+        },
+        (Act::Reject, Phrasings::TwentySixth) => [format!("nuke {body}"), format!("torpedo {body}"), format!("{body}? get real"), format!("{body} - utter nonsense"), format!("{body} - unviable"), format!("{body} would backfire"), format!("trash {body}"), format!("{body} - nein"), format!("{body} - contraindicated"), format!("unsound: {body}"), format!("bury {body}")].choose(rng).expect("x").clone(),
+        (Act::Summary, Phrasings::TwentySixth) => [format!("the CONOPS: {body}"), format!("in review: {body}"), format!("the outline: {body}"), format!("the roadmap: {body}"), format!("synthesis: {body}"), format!("snapshot: {body}"), format!("status report: {body}"), format!("the manifest: {body}"), format!("in essence: {body}"), format!("collating: {body}"), format!("{body} - that encapsulates it")].choose(rng).expect("x").clone(),
+        (Act::Accept, Phrasings::TwentySixth) => [format!("{body} - based"), format!("{body} - rubber-stamped"), format!("parfait, {body}"), format!("claro, {body}"), format!("{body} - ratified"), format!("{body} - sterling"), format!("{body} - peachy"), format!("jawohl, {body}"), format!("{body} - oorah"), format!("{body} - valid"), format!("{body} - rad"), format!("superb, {body}")].choose(rng).expect("x").clone(),
+        (Act::Propose, Phrasings::TwentySixth) => match rng.random_range(0..19) {
+            0 => format!("conjecture: {body}"),
+            1 => format!("{body} - RFC"),
+            2 => format!("tbh {body}"),
+            3 => format!("lowkey {body}"),
+            4 => format!("musing: {body}"),
+            5 => format!("scenario: {body}"),
+            6 => format!("conceivably, {body}"),
+            7 => format!("polling: {body}"),
+            8 => format!("ballpark: {body}"),
+            9 => format!("{body} - opinions?"),
+            10 => format!("hunch: {body}"),
+            11 => format!("perchance {body}"),
+            12 => format!("{body} - pros and cons?"),
+            13 => format!("{body}, innit?"),
+            14 => format!("{body} - critiques invited"),
+            15 => format!("{body} - input?"),
             _ => body,
         },
         (Act::Propose, _) => {
