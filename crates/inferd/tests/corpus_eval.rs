@@ -15,6 +15,13 @@ fn mission() -> String {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../missions/rescue").display().to_string()
 }
 
+/// A corpus of two sessions of the rescue mission in a fresh directory, and the mission's path.
+fn two_sessions() -> (tempfile::TempDir, String) {
+    let (dir, m) = (tempfile::tempdir().unwrap(), mission());
+    cmd(&["inferd", "corpus", "--mission", &m, "--sessions", "2", "--seed", "4", "--out", dir.path().to_str().unwrap()]);
+    (dir, m)
+}
+
 #[test]
 fn the_corpus_is_reproducible_from_its_seed_and_reads_back() {
     let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
@@ -45,10 +52,8 @@ fn the_corpus_is_reproducible_from_its_seed_and_reads_back() {
 
 #[test]
 fn eval_prints_the_four_conditions_with_the_papers_figures() {
-    let dir = tempfile::tempdir().unwrap();
-    let m = mission();
+    let (dir, m) = two_sessions();
     let d = dir.path().to_str().unwrap();
-    cmd(&["inferd", "corpus", "--mission", &m, "--sessions", "2", "--seed", "4", "--out", d]);
     for sampler in ["marginal", "paper"] {
         let table = cmd(&["inferd", "eval", "--mission", &m, "--corpus", d, "--sampler", sampler, "--budget", "0.01", "--quiet"]);
         assert!(table.contains(&format!("sampler: {sampler}, 2 sessions")), "{table}");
@@ -75,10 +80,8 @@ fn eval_prints_the_four_conditions_with_the_papers_figures() {
 /// asking for No PDDL alone gives what it gave beside PDDL (it did not until stop 27).
 #[test]
 fn a_conditions_figures_do_not_depend_on_the_other_conditions_asked_for() {
-    let dir = tempfile::tempdir().unwrap();
-    let m = mission();
+    let (dir, m) = two_sessions();
     let d = dir.path().to_str().unwrap();
-    cmd(&["inferd", "corpus", "--mission", &m, "--sessions", "2", "--seed", "4", "--out", d]);
     let run = |conditions: &str| -> Vec<String> {
         let json = cmd(&["inferd", "eval", "--mission", &m, "--corpus", d, "--budget", "0.01", "--json", "--alone", "--conditions", conditions]);
         json.lines()

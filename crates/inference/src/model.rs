@@ -371,34 +371,23 @@ impl Schedule {
 
     /// Takes in the universe elements added since the last call.
     fn grow(&mut self, universe: &[ActionCall]) {
-        let old = self.enablers.len();
-        self.enablers.resize_with(universe.len(), Vec::new);
-        match &mut self.enablers_from {
-            Enablers::Domain { ground, ids } => {
-                ids.extend(universe[old..].iter().map(|call| ground.action(call).ok()));
-                for x in 0..universe.len() {
-                    let Some(ax) = ids[x] else { continue };
-                    // New elements may enable old ones and be enabled by any.
-                    let from = if x >= old { 0 } else { old };
-                    for y in from..universe.len() {
-                        if y != x
-                            && let Some(ay) = ids[y]
-                            && ground.enables(ay, ax)
-                        {
-                            self.enablers[x].push(y as u32);
-                        }
-                    }
-                }
-            }
-            Enablers::SharedObjects { objects } => {
-                objects.extend(universe[old..].iter().map(|call| call.args().to_vec()));
-                for x in 0..universe.len() {
-                    let from = if x >= old { 0 } else { old };
-                    for y in from..universe.len() {
-                        if y != x && objects[x].iter().any(|o| objects[y].contains(o)) {
-                            self.enablers[x].push(y as u32);
-                        }
-                    }
+        let Schedule { enablers_from, enablers } = self;
+        let old = enablers.len();
+        enablers.resize_with(universe.len(), Vec::new);
+        match enablers_from {
+            Enablers::Domain { ground, ids } => ids.extend(universe[old..].iter().map(|call| ground.action(call).ok())),
+            Enablers::SharedObjects { objects } => objects.extend(universe[old..].iter().map(|call| call.args().to_vec())),
+        }
+        let enables = |y: usize, x: usize| match &*enablers_from {
+            Enablers::Domain { ground, ids } => matches!((ids[y], ids[x]), (Some(ay), Some(ax)) if ground.enables(ay, ax)),
+            Enablers::SharedObjects { objects } => objects[x].iter().any(|o| objects[y].contains(o)),
+        };
+        for x in 0..universe.len() {
+            // New elements may enable old ones and be enabled by any.
+            let from = if x >= old { 0 } else { old };
+            for y in from..universe.len() {
+                if y != x && enables(y, x) {
+                    enablers[x].push(y as u32);
                 }
             }
         }

@@ -597,6 +597,8 @@ impl Tagger {
             }
         }
         // 2. Matches to predicates.
+        // No punctuation between word `w` and the one before it: they stand in one phrase.
+        let unbroken = |w: usize| !gap_before(w).contains(|c: char| c.is_ascii_punctuation());
         let mut reader = Reader::default();
         for (idx, item) in items.iter().enumerate() {
             let previous = idx.checked_sub(1).map(|j| &items[j].meaning);
@@ -618,7 +620,6 @@ impl Tagger {
             {
                 // All three in one phrase: "floating this: rush BR" is no "this rush", and "out
                 // of the gate, blue bot" no "gate blue bot".
-                let unbroken = |w: usize| !gap_before(w).contains(|c: char| c.is_ascii_punctuation());
                 let modifies = |o: &Item| {
                     let w = o.words.0;
                     o.words.1 == item.words.0 && w > 0 && cues::is_determiner(&lowers[w - 1]) && unbroken(w) && unbroken(item.words.0)
@@ -777,7 +778,6 @@ impl Tagger {
                     // plan; one between two places lists them ("room B and room C for rr").
                     // Neither says two clauses are at the same time.
                     Cue::And => {
-                        let unbroken = |w: usize| !gap_before(w).contains(|c: char| c.is_ascii_punctuation());
                         let before = idx.checked_sub(1).map(|j| &items[j]).filter(|o| o.words.1 == item.words.0 && unbroken(item.words.0));
                         let after = items.get(idx + 1).filter(|o| o.words.0 == item.words.1 && unbroken(item.words.1));
                         let joins = |want: fn(&Meaning) -> bool| before.is_some_and(|o| want(&o.meaning)) && after.is_some_and(|o| want(&o.meaning));
