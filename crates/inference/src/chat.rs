@@ -10,8 +10,8 @@
 //! hold, summaries for walkthroughs late in the session, acceptances for some single
 //! mentions of what it does hold.
 //!
-//! The phrasings come in twenty-six families ([`Phrasings`]): `Dev`, the constructions a tagger
-//! may be written against, and twenty-five written apart from it (other clause shapes, other
+//! The phrasings come in twenty-seven families ([`Phrasings`]): `Dev`, the constructions a tagger
+//! may be written against, and twenty-six written apart from it (other clause shapes, other
 //! ordering and act words, places before agents, unknown verbs). `Heldout`, `Fresh`, `Blind`,
 //! `Unseen` (arrows and roster shorthand, verb-first calls to an agent, places handed to an agent),
 //! `Sixth` (places that fall to an agent, dispatches, "is to" and "ought to" orders, numbered
@@ -50,12 +50,12 @@
 //! of k" between sets, and its own act words) and `Fifteenth` (its own assignment verbs,
 //! joiners, order words, step numbering and act words), `Sixteenth`, `Seventeenth`,
 //! `Eighteenth`, `Nineteenth`, `Twentieth`, `TwentyFirst`, `TwentySecond`, `TwentyThird`,
-//! `TwentyFourth` and `TwentyFifth` (likewise their own assignment verbs, joiners, order words,
-//! step numbering and act words) were each scored blind before the tagger was corrected on what
-//! they showed, so the tagger has now been corrected on all twenty-four. Only the latest,
-//! `TwentySixth` (written without reading the tagger after it was corrected on `TwentyFifth`,
-//! likewise with its own assignment verbs, joiners, order words, step numbering and act words),
-//! is still held out.
+//! `TwentyFourth`, `TwentyFifth` and `TwentySixth` (likewise their own assignment verbs,
+//! joiners, order words, step numbering and act words) were each scored blind before the tagger
+//! was corrected on what they showed, so the tagger has now been corrected on all twenty-five.
+//! Only the latest, `TwentySeventh` (written without reading the tagger after it was corrected
+//! on `TwentySixth`, likewise with its own assignment verbs, joiners, order words, step
+//! numbering and act words), is still held out.
 
 use mission::Mission;
 use protocol::{Act, Predicate, Utterance};
@@ -140,13 +140,17 @@ pub enum Phrasings {
     /// `TwentyFourth`; scored blind once, the tagger has since been corrected on it too.
     TwentyFifth,
     /// A twenty-sixth family, written without reading the tagger after it was corrected on
-    /// `TwentyFifth`: the only one held out now.
+    /// `TwentyFifth`; scored blind once, the tagger has since been corrected on it too.
     TwentySixth,
+    /// A twenty-seventh family, written without reading the tagger after it was corrected on
+    /// `TwentySixth`: the only one held out now.
+    TwentySeventh,
 }
 
 impl Phrasings {
     /// Every family by its name on the command line, the one still held out first.
-    pub const ALL: [(&'static str, Phrasings); 26] = [
+    pub const ALL: [(&'static str, Phrasings); 27] = [
+        ("twenty-seventh", Phrasings::TwentySeventh),
         ("twenty-sixth", Phrasings::TwentySixth),
         ("twenty-fifth", Phrasings::TwentyFifth),
         ("twenty-fourth", Phrasings::TwentyFourth),
@@ -724,6 +728,46 @@ fn clause(w: &Words, agent: &str, abbreviation: &str, places: &[String], ph: Phr
             _ if one_task => format!("{list} - you able, {who}?"),
             _ => format!("{verb} {list} - you able, {who}?"),
         },
+        Phrasings::TwentySeventh => match rng.random_range(0..19) {
+            0 if one_task => format!("{list} awaits {who}"),
+            0 => format!("{verb} {list} awaits {who}"),
+            1 if one_task => format!("insert {who} at {list}"),
+            1 => format!("insert {who} to {verb} {list}"),
+            2 if one_task => format!("how soon can {who} get to {list}?"),
+            2 => format!("how soon can {who} {verb} {list}?"),
+            3 if one_task => format!("{who} tasked w/ {list}"),
+            3 => format!("{who} tasked to {verb} {list}"),
+            4 if one_task => format!("with {who} in {list}, we're covered"),
+            4 => format!("with {who} set to {verb} {list}, we're covered"),
+            5 if one_task => format!("{who} is who we want in {list}"),
+            5 => format!("{who} is who we want to {verb} {list}"),
+            6 if one_task => format!("{who} sweeps {list}"),
+            6 => format!("{who} sweeps in to {verb} {list}"),
+            7 if one_task => format!("{list}: over to you, {who}"),
+            7 => format!("{verb} {list}: over to you, {who}"),
+            8 if one_task => format!("any reason {who} can't take {list}?"),
+            8 => format!("any reason {who} can't {verb} {list}?"),
+            9 if one_task => format!("{who}, you're up - {list}"),
+            9 => format!("{who}, you're up - {verb} {list}"),
+            10 if one_task => format!("{who} gets routed to {list}"),
+            10 => format!("{who} gets routed to {verb} {list}"),
+            11 if one_task => format!("allot {list} to {who}"),
+            11 => format!("allot {verb} {list} to {who}"),
+            12 if one_task => format!("{who} may as well take {list}"),
+            12 => format!("{who} may as well {verb} {list}"),
+            13 if one_task => format!("{who}, I need you in {list}"),
+            13 => format!("{who}, I need you to {verb} {list}"),
+            14 if one_task => format!("{who}'s been given {list}"),
+            14 => format!("{who}'s been asked to {verb} {list}"),
+            15 if one_task => format!("{who} can u do {list} plz"),
+            15 => format!("{who} can u {verb} {list} plz"),
+            16 if one_task => format!("{list}, that's a job for {who}"),
+            16 => format!("{verb} {list}, that's a job for {who}"),
+            17 if one_task => format!("nobody but {who} on {list}"),
+            17 => format!("nobody but {who} should {verb} {list}"),
+            _ if one_task => format!("best if {who} heads into {list}"),
+            _ => format!("best if {who} can {verb} {list}"),
+        },
     }
 }
 
@@ -786,6 +830,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
             Phrasings::TwentyFourth => [" ~ ", "; in chorus, ", "; split-screen, ", "; time-aligned, ", "; no stagger, ", "; off a shared start, ", "; smack in the middle of that, "].choose(rng).expect("joiners"),
             Phrasings::TwentyFifth => ["; neck and neck, ", "; in formation, ", "; duetting, ", "; pincer-fashion, ", "; that still humming, ", "; coterminously, "].choose(rng).expect("joiners"),
             Phrasings::TwentySixth => [" -- and in tempo with that -- ", "; full-duplex, ", ", tick-for-tick with that, ", "; dual-running: ", "; overlaid on that, "].choose(rng).expect("joiners"),
+            Phrasings::TwentySeventh => ["; while they're at it, ", "; meantime, ", " (same time) ", "; while that's in hand, ", "; across that same span, "].choose(rng).expect("joiners"),
         };
         let set_text = clauses.join(joiner);
         previous_places = set.iter().map(|p| p.args()[1].clone()).collect();
@@ -814,6 +859,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     Phrasings::TwentyFourth => ["pt.1 - ", "fresh off the truck, ", "under starter's orders, ", "when the balloon goes up, ", "stat, ", "as the inaugural task, ", "for the appetiser, "].choose(rng).expect("openers").to_string(),
                     Phrasings::TwentyFifth => ["in sprint 1, ", "at the downbeat, ", "at the face-off, ", "on takeoff, ", "in the vanguard, ", "warm-up act: "].choose(rng).expect("openers").to_string(),
                     Phrasings::TwentySixth => ["chunk 1: ", "at the tip-off, ", "on activation, ", "tout de suite, ", "prologue: ", "at inception, ", "spearheading: "].choose(rng).expect("openers").to_string(),
+                    Phrasings::TwentySeventh => ["window 1: ", "opening salvo: ", "at the jump-off, ", "from minute zero, ", "for openers, ", "as the lead item, "].choose(rng).expect("openers").to_string(),
                     _ => "first ".to_string(),
                 }
             } else {
@@ -847,6 +893,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                 Phrasings::TwentyFourth => "; and to polish it off, ".into(),
                 Phrasings::TwentyFifth => "; and for dessert, ".into(),
                 Phrasings::TwentySixth => ". Epilogue: ".into(),
+                Phrasings::TwentySeventh => "; and the closer: ".into(),
             }
         } else {
             match ph {
@@ -1075,6 +1122,20 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     9 => "; passed this, ".to_string(),
                     10 => "; in series, ".to_string(),
                     _ => "; pivot, ".to_string(),
+                },
+                Phrasings::TwentySeventh => match rng.random_range(0..12) {
+                    0 => "; once that's finito, ".to_string(),
+                    1 => "; queued behind that, ".to_string(),
+                    2 => "; past that milestone, ".to_string(),
+                    3 => format!("; window {}: ", j + 1),
+                    4 => "; in the next breath, ".to_string(),
+                    5 => "; that tidied up, ".to_string(),
+                    6 => "; once that's in the rear-view, ".to_string(),
+                    7 => "; in the follow-up, ".to_string(),
+                    8 => "; once that lands, ".to_string(),
+                    9 => "; when that's squared off, ".to_string(),
+                    10 => "; once that's tied off, ".to_string(),
+                    _ => "; next cab off the rank: ".to_string(),
                 },
             }
         };
@@ -1402,6 +1463,28 @@ fn line(w: &Words, u: &Utterance, act: Act, ph: Phrasings, rng: &mut Pcg64) -> S
             13 => format!("{body}, innit?"),
             14 => format!("{body} - critiques invited"),
             15 => format!("{body} - input?"),
+            _ => body,
+        },
+        (Act::Reject, Phrasings::TwentySeventh) => [format!("{body} - not a goer"), format!("{body}? pfft, no"), format!("{body} - too dicey"), format!("{body} - no can do"), format!("{body} - dead in the water"), format!("{body}? hell no"), format!("unpick {body}"), format!("can't endorse {body}"), format!("{body} - no sale"), format!("{body} - I'm a no"), format!("rescind {body}")].choose(rng).expect("x").clone(),
+        (Act::Summary, Phrasings::TwentySeventh) => [format!("to reiterate: {body}"), format!("wrap-up: {body}"), format!("as briefed: {body}"), format!("for the handoff: {body}"), format!("the rollup: {body}"), format!("playback: {body}"), format!("briefing notes: {body}"), format!("the agreed order: {body}"), format!("mapping it all out: {body}"), format!("{body} - and that's a wrap"), format!("{body} - that's the plan, end of")].choose(rng).expect("x").clone(),
+        (Act::Accept, Phrasings::TwentySeventh) => [format!("sgtm, {body}"), format!("{body} - gtg"), format!("ack, {body}"), format!("{body} 👍"), format!("{body} - no objection"), format!("{body} - bet"), format!("{body} - that flies"), format!("{body} - easy yes"), format!("{body} - a-ok"), format!("{body} - aight"), format!("{body} - dope"), format!("word, {body}")].choose(rng).expect("x").clone(),
+        (Act::Propose, Phrasings::TwentySeventh) => match rng.random_range(0..19) {
+            0 => format!("shower thought: {body}"),
+            1 => format!("long shot: {body}"),
+            2 => format!("{body} - too crazy?"),
+            3 => format!("wondering about {body}"),
+            4 => format!("in theory, {body}"),
+            5 => format!("{body} - flag if wrong"),
+            6 => format!("candidate plan: {body}"),
+            7 => format!("{body} - reactions?"),
+            8 => format!("would anyone hate {body}?"),
+            9 => format!("{body} - workable?"),
+            10 => format!("thinking we do {body}"),
+            11 => format!("idle thought: {body}"),
+            12 => format!("{body} - happy to iterate"),
+            13 => format!("in principle, {body}"),
+            14 => format!("{body} - y/n?"),
+            15 => format!("how would {body} go down?"),
             _ => body,
         },
         (Act::Propose, _) => {

@@ -544,6 +544,25 @@ fn regressions_from_the_twenty_fifth_phrasings() {
     c("in sprint 1, red robot to B; in sprint 2, blue robot to C", "[propose] ({ST(rr,B)}, {ST(br,C)})");
 }
 
+/// Regressions from the `twenty-sixth` phrasings, once corrected on: words alone, no new rule.
+#[test]
+fn regressions_from_the_twenty_sixth_phrasings() {
+    let t = tagger("rescue");
+    let c = |line: &str, expected: &str| check(&t, line, expected);
+    // A connective of several words, two of them ordinary prepositions, orders the sets: "in"
+    // and "of" are not read apart.
+    c("red robot to B, in advance of blue robot to C", "[propose] ({ST(rr,B)}, {ST(br,C)})");
+    c("red robot to B, yielding to blue robot to C", "[propose] ({ST(rr,B)}, {ST(br,C)})");
+    // A connective after a question mark still orders.
+    c("red robot to B; beyond that? blue robot to C", "[propose] ({ST(rr,B)}, {ST(br,C)})");
+    // A foreign opener is understood and opens the first set.
+    c("tout de suite, red robot to B; dual-running: blue robot to C", "[propose] ({ST(rr,B), ST(br,C)})");
+    // Act words at either end of the line.
+    c("red robot to B - contraindicated", "[reject] ({ST(rr,B)})");
+    c("torpedo red robot to B", "[reject] ({ST(rr,B)})");
+    c("the outline: red robot to B. Epilogue: blue robot to C", "[summary] ({ST(rr,B)}, {ST(br,C)})");
+}
+
 /// A number word that begins one of the mission's names is the name's, not a step marker's
 /// number (found in the `twenty-first` phrasings, once corrected on).
 #[test]
