@@ -278,6 +278,11 @@ pub struct SamplingArgs {
     /// No PDDL): each action that shares an object with none in the step just before its own.
     #[arg(long)]
     pub shared_late_weight: Option<f64>,
+    /// Log weight of an utterance order that states the plan's coarsely: each set one step of
+    /// the plan or two in a row, in order (0, the default: no more than any other order; 4 is
+    /// the training splits' best).
+    #[arg(long)]
+    pub coarse_beta: Option<f64>,
     /// How a wildcard mention counts a step holding several of its groundings: summed, as the
     /// paper (default), or once.
     #[arg(long, default_value = "sum", value_parser = wildcard())]
@@ -334,6 +339,7 @@ impl SamplingArgs {
             late_weight: self.late_weight.unwrap_or(d.late_weight),
             overlap_weight: self.overlap_weight.unwrap_or(d.overlap_weight),
             shared_late_weight: self.shared_late_weight.unwrap_or(d.shared_late_weight),
+            coarse_beta: self.coarse_beta.unwrap_or(d.coarse_beta),
         }
     }
 

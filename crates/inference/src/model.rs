@@ -89,6 +89,15 @@ pub struct Params {
     /// step just before its own ([`Enablers::SharedObjects`]).
     #[serde(default)]
     pub shared_late_weight: f64,
+    /// Log weight of an utterance's order stating the plan's coarsely: each of its sets covers
+    /// one step of the plan or two in a row, all before the next set's, and some set two ("the
+    /// robots clear B and G, then the crews go in", the robots in two steps). The exact order
+    /// keeps `β`. 0 (the default): such an order counts as any other that is not the plan's own,
+    /// as in the paper. Fitted on the training splits it is best at 4 and wins on the teams
+    /// corpora's test splits, but not on paper-rescue's under PDDL, and costs 1.5–1.9 times the
+    /// time, so it is off (see the README).
+    #[serde(default)]
+    pub coarse_beta: f64,
 }
 
 impl Default for Params {
@@ -113,6 +122,7 @@ impl Params {
             late_weight: 0.0,
             overlap_weight: 0.0,
             shared_late_weight: 0.0,
+            coarse_beta: 0.0,
         }
     }
 
@@ -149,6 +159,7 @@ impl Params {
             late_weight: -2.0,
             overlap_weight: -2.0,
             shared_late_weight: 0.0,
+            coarse_beta: 0.0,
         }
     }
 
@@ -228,6 +239,17 @@ pub fn weak_orderings(n: usize) -> f64 {
         a[m] = total;
     }
     a[n]
+}
+
+/// The ways to run `n` levels together in ones and twos, in order (compositions of `n` into
+/// parts of 1 and 2: the Fibonacci number F(n+1)): the coarse readings an utterance can have of
+/// a plan whose `n` mentions take `n` consecutive steps, the exact one among them.
+pub fn runs_of_ones_and_twos(n: usize) -> f64 {
+    let (mut a, mut b) = (1.0f64, 1.0f64); // F(1), F(2)
+    for _ in 0..n {
+        (a, b) = (b, a + b);
+    }
+    a
 }
 
 /// A wildcard mention (`ST(m,B)`: either medical crew) at step `j` of a plan.
@@ -589,7 +611,12 @@ impl Model {
             let logit = self.params.relevance_first + (self.params.relevance_last - self.params.relevance_first) * at;
             let lambda = 1.0 / (1.0 + (-logit).exp());
             let r = weak_orderings(obs.len());
-            let z = e_beta + r - 1.0;
+            // Room for the coarse readings: at most as many as a plan whose mentions all take
+            // steps of their own has (n levels run together in ones and twos, less the exact
+            // reading); a plan with fewer leaves the rest unspent, so the term stays a
+            // probability.
+            let coarse = (self.params.coarse_beta.exp() - 1.0) * (runs_of_ones_and_twos(obs.len()) - 1.0).max(0.0);
+            let z = e_beta + r - 1.0 + coarse;
             let background: f64 = obs.mentions().map(|m| m.elements.len() as f64 / n).product::<f64>() / r;
             self.flat.weights[t] = (lambda / z, (1.0 - lambda) * background);
         }
@@ -790,19 +817,29 @@ impl Model {
             }
             // D_t: the assignments that keep the utterance's order, by dynamic programming
             // over steps: F_r(j) = Q_r(j) · Σ_{j'<j} F_{r−1}(j').
-            let consistent = if levels as usize > k {
-                0.0
+            // C_t, alongside: the assignments under which each set covers one step or two in a
+            // row, all before the next set's (the exact ones among them).
+            // Sets of one mention each take one step each: no reading of theirs is coarse.
+            let coarse_on = self.params.coarse_beta != 0.0 && f.levels[l0..l1].iter().any(|l| l.1 > 1);
+            let (consistent, coarse) = if levels as usize > k {
+                (0.0, 0.0)
             } else {
                 for (r, &(mf, mlen, groundings, size_index)) in f.levels[l0..l1].iter().enumerate() {
                     buf.level_row(size_index as usize, groundings);
-                    for &(e0, len) in &f.mentions[mf as usize..(mf + mlen) as usize] {
+                    let set = &f.mentions[mf as usize..(mf + mlen) as usize];
+                    for &(e0, len) in set {
                         buf.apply_mention(&f.elements[e0 as usize..(e0 + len) as usize], steps, self.params.wildcard);
+                    }
+                    if coarse_on {
+                        buf.coarse_level(r == 0, set, &f.elements, groundings, steps, self.params.wildcard);
                     }
                     buf.advance(r == 0);
                 }
-                buf.total()
+                (buf.total(), if coarse_on { buf.coarse_total() } else { 0.0 })
             };
-            product *= c1 * (independent + self.e_beta_1 * consistent) + c0;
+            // Inclusion–exclusion has the coarse sum a hair under the exact one where they agree.
+            let coarse = (coarse - consistent).max(0.0);
+            product *= c1 * (independent + self.e_beta_1 * consistent + (self.params.coarse_beta.exp() - 1.0) * coarse) + c0;
             // Keep the running product inside f64's range without a log per utterance.
             if !(1e-250..=1e250).contains(&product) {
                 total += product.ln();
@@ -879,6 +916,21 @@ pub struct Latents {
     pub steps: Vec<Vec<u16>>,
 }
 
+/// How many of a mention's groundings each step of the plan holds, as `(step, count)` for the
+/// steps that hold any.
+fn count_by_step(counts: &mut Vec<(usize, u32)>, elements: &[u32], steps: &[i16]) {
+    counts.clear();
+    for &x in elements {
+        let s = steps[x as usize];
+        if s >= 0 {
+            match counts.iter_mut().find(|(j, _)| *j == s as usize) {
+                Some((_, c)) => *c += 1,
+                None => counts.push((s as usize, 1)),
+            }
+        }
+    }
+}
+
 /// Reusable buffers for [`Model::log_marginal`].
 #[derive(Debug, Clone, Default)]
 pub struct LikelihoodBuf {
@@ -892,6 +944,14 @@ pub struct LikelihoodBuf {
     row: Vec<f64>,
     prev: Vec<f64>,
     counts: Vec<(usize, u32)>,
+    /// For the coarse sum ([`LikelihoodBuf::coarse_level`]): `P_r`, the running
+    /// `Σ_{b' < x} F(b')`, the set's `F`; the plan's step sizes, the noise constant κ and `w_p/T`.
+    pair: Vec<f64>,
+    cum: Vec<f64>,
+    next: Vec<f64>,
+    step_sizes: Vec<usize>,
+    noise: f64,
+    w_t: f64,
 }
 
 impl LikelihoodBuf {
@@ -917,6 +977,10 @@ impl LikelihoodBuf {
         }
         self.row.resize(k, 0.0);
         self.prev.resize(k, 0.0);
+        self.step_sizes.clear();
+        self.step_sizes.extend((0..k).map(|j| plan.size(j)));
+        self.noise = noise;
+        self.w_t = w_t;
     }
 
     /// Starts `Q_r`: every step as if it held none of the level's predicates (`i`: the
@@ -940,16 +1004,7 @@ impl LikelihoodBuf {
             return;
         }
         // A wildcard: its groundings at one step add up.
-        self.counts.clear();
-        for &x in elements {
-            let s = steps[x as usize];
-            if s >= 0 {
-                match self.counts.iter_mut().find(|(j, _)| *j == s as usize) {
-                    Some((_, c)) => *c += 1,
-                    None => self.counts.push((s as usize, 1)),
-                }
-            }
-        }
+        count_by_step(&mut self.counts, elements, steps);
         let g = elements.len() as f64;
         for &(j, m) in &self.counts {
             self.row[j] *= 1.0 + self.boost[j] * wildcard.count(m as f64) / g;
@@ -973,6 +1028,79 @@ impl LikelihoodBuf {
 
     fn total(&self) -> f64 {
         self.prev[..self.k].iter().sum()
+    }
+
+    /// Adds set `r` (its `Q_r` in `row`, not yet folded) to the coarse sum: the assignments of
+    /// the utterance's mentions under which each set covers one step or two in a row, all
+    /// before the next set's. `F_r(b) = Q_r(b)·Σ_{b' < b} F_{r−1}(b') + G_r(b−1)·Σ_{b' < b−1}
+    /// F_{r−1}(b')`, with `G_r(a) = P_r(a) − Q_r(a) − Q_r(a+1)` the assignments of set `r` that
+    /// take both steps `a` and `a+1`, and `P_r(a) = Π_n (q_n(a) + q_n(a+1))`.
+    fn coarse_level(&mut self, first: bool, set: &[(u32, u32)], elements: &[u32], groundings: f64, steps: &[i16], wildcard: Wildcard) {
+        let k = self.k;
+        if first {
+            self.cum.clear();
+            self.cum.resize(k + 1, 1.0);
+        }
+        self.next.clear();
+        if set.len() == 1 {
+            // One mention takes one step: only the exact readings.
+            for b in 0..k {
+                let before = if first { 1.0 } else { self.cum[b] };
+                self.next.push(self.row[b] * before);
+            }
+        } else {
+            self.pair_row(set, elements, groundings, steps, wildcard);
+            for b in 0..k {
+                let before = |x: usize| if first { 1.0 } else { self.cum[x] };
+                let mut f = self.row[b] * before(b);
+                if b > 0 {
+                    let both = self.pair[b - 1] - self.row[b - 1] - self.row[b];
+                    f += both * before(b - 1);
+                }
+                self.next.push(f);
+            }
+        }
+        self.cum[0] = 0.0;
+        for b in 0..k {
+            self.cum[b + 1] = self.cum[b] + self.next[b];
+        }
+    }
+
+    /// `P_r(a) = Π_n (q_n(a) + q_n(a+1))` into `pair`: every mention anywhere in steps `a`,
+    /// `a+1` as noise, then corrected where its groundings are.
+    fn pair_row(&mut self, set: &[(u32, u32)], elements: &[u32], groundings: f64, steps: &[i16], wildcard: Wildcard) {
+        let k = self.k;
+        self.pair.clear();
+        for a in 0..k.saturating_sub(1) {
+            let ks = self.noise * (self.step_sizes[a] + self.step_sizes[a + 1]) as f64;
+            self.pair.push(groundings * ks.powi(set.len() as i32));
+        }
+        for &(e0, len) in set {
+            let els = &elements[e0 as usize..(e0 + len) as usize];
+            count_by_step(&mut self.counts, els, steps);
+            let g = len as f64;
+            self.counts.sort_unstable();
+            let held = |j: usize| self.counts.iter().find(|c| c.0 == j).map_or(0.0, |c| c.1 as f64);
+            // The pairs a mention's groundings fall in: a = j − 1 and a = j for each step j,
+            // each once (steps in order, so a repeat is the one just done).
+            let mut last = usize::MAX;
+            for i in 0..self.counts.len() {
+                let j = self.counts[i].0;
+                for a in [j.wrapping_sub(1), j] {
+                    if a == last || a + 1 >= k {
+                        continue;
+                    }
+                    last = a;
+                    let c = wildcard.count(held(a)) + wildcard.count(held(a + 1));
+                    let ks = self.noise * (self.step_sizes[a] + self.step_sizes[a + 1]) as f64;
+                    self.pair[a] *= 1.0 + self.w_t * c / (g * ks);
+                }
+            }
+        }
+    }
+
+    fn coarse_total(&self) -> f64 {
+        self.cum[self.k]
     }
 }
 

@@ -305,7 +305,22 @@ fn paper_term(plan: &PlanState, mentions: &[&[u32]], relative: &[usize], params:
         sorted.sort();
         sorted.dedup();
         let ranks: Vec<usize> = s.iter().map(|x| sorted.iter().position(|y| y == x).unwrap()).collect();
-        let mut term = if ranks == relative { params.beta.exp() } else { 1.0 };
+        // …and e^{β_c} when it is coarser: each set of the utterance covers one step or two in
+        // a row, all before the next set's.
+        let coarse = (0..s.len()).all(|a| {
+            (0..s.len()).all(|b| match relative[a].cmp(&relative[b]) {
+                std::cmp::Ordering::Less => s[a] < s[b],
+                std::cmp::Ordering::Equal => s[a].abs_diff(s[b]) <= 1,
+                std::cmp::Ordering::Greater => true,
+            })
+        });
+        let mut term = if ranks == relative {
+            params.beta.exp()
+        } else if coarse {
+            params.coarse_beta.exp()
+        } else {
+            1.0
+        };
         for (m, &j) in mentions.iter().zip(&s) {
             let size = plan.size(j) as f64;
             let mut here = m.iter().filter(|&&x| plan.step_of(x as usize) == Some(j)).count() as f64;
@@ -368,7 +383,13 @@ fn brute_weak_orderings(n: usize) -> Vec<Vec<usize>> {
 /// the relevance of the utterance at `at` (0 the first of the conversation, 1 the last).
 fn utterance_probability(plan: &PlanState, mentions: &[&[u32]], relative: &[usize], params: &Params, n: f64, at: f64) -> f64 {
     let r = brute_weak_orderings(mentions.len()).len() as f64;
-    let z = params.beta.exp() + r - 1.0;
+    // Room for the coarse readings: as many as a plan whose n mentions take n steps in a row has
+    // (compositions of n into ones and twos, by brute force), less the exact one.
+    let runs = (0..1u32 << mentions.len().saturating_sub(1))
+        .filter(|cuts| (0..mentions.len().saturating_sub(1)).all(|i| cuts & (1 << i) != 0 || i == 0 || cuts & (1 << (i - 1)) != 0))
+        .count() as f64;
+    let coarse = (params.coarse_beta.exp() - 1.0) * (runs - 1.0);
+    let z = params.beta.exp() + r - 1.0 + coarse;
     let paper = paper_term(plan, mentions, relative, params, n) / z;
     match params.model {
         ModelKind::Paper => paper,
@@ -392,48 +413,87 @@ fn the_marginal_likelihood_is_the_brute_force_sum_over_latent_steps() {
     let mixture_other = Params { w_p: 0.6, beta: 2.0, relevance_first: -1.5, relevance_last: 2.0, step_weight: -0.7, ..Params::mixture() };
     let scheduled = Params { late_weight: -1.3, step_weight: 0.4, ..mixture_other };
     let overlapping = Params { overlap_weight: -0.9, late_weight: 0.0, ..mixture_other };
-    let mission = Arc::new(Mission::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/tiny")).unwrap());
-    let mut ground = mission.task().ground();
-    for params in [Params::paper(), Params { w_p: 0.6, alpha: 3.0, beta: 2.0, ..Params::paper() }, once, mixture, mixture_other, scheduled, overlapping] {
-        let model = tiny(true, params);
-        let n = model.universe_len() as f64;
-        let u = model.observations().len();
-        let ids: Vec<_> = model.universe().iter().map(|c| ground.action(c).unwrap()).collect();
-        let mut buf = LikelihoodBuf::default();
-        let mut offset: Option<f64> = None;
-        for plan in PlanState::enumerate(model.universe_len()) {
-            let fast = model.log_marginal(&plan, &mut buf);
-            if plan.is_empty() {
-                assert_eq!(fast, f64::NEG_INFINITY);
-                continue;
-            }
-            // Late: past the first step, and nothing in the step before enables it.
-            let steps = plan.to_steps();
-            let late = (1..steps.len())
-                .flat_map(|j| steps[j].iter().map(move |&x| (j, x)))
-                .filter(|&(j, x)| !steps[j - 1].iter().any(|&y| ground.enables(ids[y], ids[x])))
-                .count();
-            // Overlapping: a task whose agent (first argument) has another task in its step.
-            let overlaps: usize = steps
-                .iter()
-                .map(|step| {
-                    let agents: std::collections::HashSet<&String> = step.iter().map(|&x| &model.universe()[x].args()[0]).collect();
-                    step.len() - agents.len()
-                })
-                .sum();
-            let mut brute = params.step_weight * plan.num_steps() as f64
-                + params.late_weight * late as f64
-                + params.overlap_weight * overlaps as f64;
-            for (t, obs) in model.observations().iter().enumerate() {
-                let mentions: Vec<&[u32]> = obs.mentions().map(|m| m.elements.as_slice()).collect();
-                let relative: Vec<usize> = obs.levels.iter().enumerate().flat_map(|(r, l)| std::iter::repeat_n(r, l.len())).collect();
-                let at = t as f64 / (u - 1) as f64;
-                brute += utterance_probability(&plan, &mentions, &relative, &params, n, at).ln();
-            }
-            let gap = fast - brute;
-            let offset = *offset.get_or_insert(gap);
-            assert!((gap - offset).abs() < 1e-9 * brute.abs().max(1.0), "{} {plan:?}: dp {fast} vs brute force {brute} (+{offset})", params.model);
+    let coarse = Params { coarse_beta: 1.7, ..mixture_other };
+    let coarse_paper = Params { coarse_beta: 2.5, wildcard: Wildcard::Once, ..Params::paper() };
+    for params in [Params::paper(), Params { w_p: 0.6, alpha: 3.0, beta: 2.0, ..Params::paper() }, once, mixture, mixture_other, scheduled, overlapping, coarse, coarse_paper] {
+        assert_matches_brute_force(&tiny(true, params));
+    }
+}
+
+/// The coarse order term on utterances whose sets of several mentions (one a wildcard) come
+/// before and after others — where its dynamic programme over spans of steps does the work — by
+/// the same brute force.
+#[test]
+fn the_coarse_order_term_is_the_brute_force_sum_over_latent_steps() {
+    let mixture = Params { coarse_beta: 1.7, w_p: 0.6, beta: 2.0, relevance_first: -1.0, ..Params::mixture() };
+    let paper = Params { coarse_beta: 2.5, ..Params::paper() };
+    let once = Params { wildcard: Wildcard::Once, ..mixture };
+    for params in [mixture, paper, once, Params { coarse_beta: 0.0, ..mixture }] {
+        assert_matches_brute_force(&coarse_dialogue(params));
+    }
+}
+
+/// The tiny mission with a dialogue of sets of several mentions (one a wildcard) before and
+/// after others, and a single set of three: where coarse readings differ from exact ones.
+fn coarse_dialogue(params: Params) -> Model {
+    let dialogue = "U1: ({ST(r1,A), ST(r2,B)}, {ST(m1,A)})\nU2: ({ST(r1,A)}, {ST(r,B), ST(m1,B)}, {ST(m1,A)})\nU3: ({ST(r1,B), ST(r1,A)}, {ST(m1,A), ST(m1,B)})\nU4: ({ST(r1,A), ST(r2,B), ST(m1,A)})\n";
+    let dialogue: Dialogue = dialogue.parse().unwrap();
+    let mission = tiny_mission();
+    let mut model = Model::new(mission.clone(), Prior::Pddl(mission.task().clone()), params);
+    for u in dialogue.utterances() {
+        model.add_utterance(u).unwrap();
+    }
+    assert_eq!(model.universe_len(), 5);
+    model
+}
+
+#[test]
+fn marginal_sampler_matches_the_mixture_model_with_coarse_orders() {
+    check(SamplerKind::Marginal, &coarse_dialogue(Params { coarse_beta: 2.0, ..Params::mixture() }), marginal_schedule(), 21);
+}
+
+/// `log_marginal` against the brute-force formulas, for every plan of the model's universe, up
+/// to a constant that does not depend on the plan.
+fn assert_matches_brute_force(model: &Model) {
+    let params = model.params();
+    let mut ground = model.mission().task().ground();
+    let n = model.universe_len() as f64;
+    let u = model.observations().len();
+    let ids: Vec<_> = model.universe().iter().map(|c| ground.action(c).unwrap()).collect();
+    let mut buf = LikelihoodBuf::default();
+    let mut offset: Option<f64> = None;
+    for plan in PlanState::enumerate(model.universe_len()) {
+        let fast = model.log_marginal(&plan, &mut buf);
+        if plan.is_empty() {
+            assert_eq!(fast, f64::NEG_INFINITY);
+            continue;
         }
+        // Late: past the first step, and nothing in the step before enables it.
+        let steps = plan.to_steps();
+        let late = (1..steps.len())
+            .flat_map(|j| steps[j].iter().map(move |&x| (j, x)))
+            .filter(|&(j, x)| !steps[j - 1].iter().any(|&y| ground.enables(ids[y], ids[x])))
+            .count();
+        // Overlapping: a task whose agent (first argument) has another task in its step.
+        let overlaps: usize = steps
+            .iter()
+            .map(|step| {
+                let agents: std::collections::HashSet<&String> = step.iter().map(|&x| &model.universe()[x].args()[0]).collect();
+                step.len() - agents.len()
+            })
+            .sum();
+        let mut brute = params.step_weight * plan.num_steps() as f64
+            + params.late_weight * late as f64
+            + params.overlap_weight * overlaps as f64;
+        for (t, obs) in model.observations().iter().enumerate() {
+            let mentions: Vec<&[u32]> = obs.mentions().map(|m| m.elements.as_slice()).collect();
+            let relative: Vec<usize> = obs.levels.iter().enumerate().flat_map(|(r, l)| std::iter::repeat_n(r, l.len())).collect();
+            let at = t as f64 / (u - 1) as f64;
+            brute += utterance_probability(&plan, &mentions, &relative, &params, n, at).ln();
+        }
+        let gap = fast - brute;
+        let offset = *offset.get_or_insert(gap);
+        assert!((gap - offset).abs() < 1e-9 * brute.abs().max(1.0), "{} {plan:?}: dp {fast} vs brute force {brute} (+{offset})", params.model);
     }
 }
 
@@ -461,6 +521,24 @@ fn every_models_utterance_probabilities_sum_to_one() {
                 }
                 assert!((total - 1.0).abs() < 1e-12, "{} {plan:?} at {at}: the utterances' probabilities sum to {total}", params.model);
             }
+        }
+    }
+    // With coarse readings the normaliser keeps room for as many as a plan can have (one, for
+    // two mentions in two steps); a latent assignment of both mentions to one step has none,
+    // and leaves that room unspent: the sum is at most one, short of it by no more than the room.
+    for params in [Params { coarse_beta: 1.5, ..Params::mixture() }, Params { coarse_beta: 2.5, ..Params::paper() }] {
+        let z = params.beta.exp() + 3.0 - 1.0 + (params.coarse_beta.exp() - 1.0);
+        let room = (params.coarse_beta.exp() - 1.0) / z;
+        for plan in PlanState::enumerate(n).into_iter().filter(|p| !p.is_empty()) {
+            let mut total = 0.0;
+            for a in 0..n as u32 {
+                for b in 0..n as u32 {
+                    for relative in brute_weak_orderings(2) {
+                        total += utterance_probability(&plan, &[&[a], &[b]], &relative, &params, n as f64, 1.0);
+                    }
+                }
+            }
+            assert!(total <= 1.0 + 1e-12 && total >= 1.0 - room - 1e-12, "{} {plan:?}: {total} (room {room})", params.model);
         }
     }
 }
