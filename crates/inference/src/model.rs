@@ -837,7 +837,8 @@ impl Model {
                 }
                 (buf.total(), if coarse_on { buf.coarse_total() } else { 0.0 })
             };
-            // Inclusion–exclusion has the coarse sum a hair under the exact one where they agree.
+            // The subtraction in `G_r` can leave the coarse sum a hair under the exact one where
+            // the two agree.
             let coarse = (coarse - consistent).max(0.0);
             product *= c1 * (independent + self.e_beta_1 * consistent + (self.params.coarse_beta.exp() - 1.0) * coarse) + c0;
             // Keep the running product inside f64's range without a log per utterance.
@@ -1083,14 +1084,14 @@ impl LikelihoodBuf {
             let held = |j: usize| self.counts.iter().find(|c| c.0 == j).map_or(0.0, |c| c.1 as f64);
             // The pairs a mention's groundings fall in: a = j − 1 and a = j for each step j,
             // each once (steps in order, so a repeat is the one just done).
-            let mut last = usize::MAX;
+            let mut last = None;
             for i in 0..self.counts.len() {
                 let j = self.counts[i].0;
-                for a in [j.wrapping_sub(1), j] {
-                    if a == last || a + 1 >= k {
+                for a in [j.checked_sub(1), Some(j)].into_iter().flatten() {
+                    if last == Some(a) || a + 1 >= k {
                         continue;
                     }
-                    last = a;
+                    last = Some(a);
                     let c = wildcard.count(held(a)) + wildcard.count(held(a + 1));
                     let ks = self.noise * (self.step_sizes[a] + self.step_sizes[a + 1]) as f64;
                     self.pair[a] *= 1.0 + self.w_t * c / (g * ks);
