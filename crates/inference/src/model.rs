@@ -340,6 +340,8 @@ pub struct Model {
     max_level: usize,
     /// `e^β − 1`, used in every likelihood.
     e_beta_1: f64,
+    /// `e^{β_c} − 1`, likewise (0 with the coarse term off).
+    e_coarse_1: f64,
     /// The observations flattened for [`Model::log_marginal`]'s inner loops.
     flat: Flat,
     /// What enables what, for the schedule prior; `None` where it does not act.
@@ -542,6 +544,7 @@ impl Model {
             aliases: AliasUse::default(),
             max_level: 0,
             e_beta_1: params.beta.exp() - 1.0,
+            e_coarse_1: params.coarse_beta.exp() - 1.0,
             flat: Flat::default(),
             // The schedule prior reads what enables what from the domain where it holds the
             // mission's own rules, and from the objects the actions share where a replaced
@@ -615,7 +618,7 @@ impl Model {
             // steps of their own has (n levels run together in ones and twos, less the exact
             // reading); a plan with fewer leaves the rest unspent, so the term stays a
             // probability.
-            let coarse = (self.params.coarse_beta.exp() - 1.0) * (runs_of_ones_and_twos(obs.len()) - 1.0).max(0.0);
+            let coarse = self.e_coarse_1 * (runs_of_ones_and_twos(obs.len()) - 1.0).max(0.0);
             let z = e_beta + r - 1.0 + coarse;
             let background: f64 = obs.mentions().map(|m| m.elements.len() as f64 / n).product::<f64>() / r;
             self.flat.weights[t] = (lambda / z, (1.0 - lambda) * background);
@@ -831,7 +834,7 @@ impl Model {
                         buf.apply_mention(&f.elements[e0 as usize..(e0 + len) as usize], steps, self.params.wildcard);
                     }
                     if coarse_on {
-                        buf.coarse_level(r == 0, set, &f.elements, groundings, steps, self.params.wildcard);
+                        buf.coarse_level(r == 0, set, &f.elements, groundings, plan, steps, self.params.wildcard);
                     }
                     buf.advance(r == 0);
                 }
@@ -840,7 +843,7 @@ impl Model {
             // The subtraction in `G_r` can leave the coarse sum a hair under the exact one where
             // the two agree.
             let coarse = (coarse - consistent).max(0.0);
-            product *= c1 * (independent + self.e_beta_1 * consistent + (self.params.coarse_beta.exp() - 1.0) * coarse) + c0;
+            product *= c1 * (independent + self.e_beta_1 * consistent + self.e_coarse_1 * coarse) + c0;
             // Keep the running product inside f64's range without a log per utterance.
             if !(1e-250..=1e250).contains(&product) {
                 total += product.ln();
@@ -946,11 +949,10 @@ pub struct LikelihoodBuf {
     prev: Vec<f64>,
     counts: Vec<(usize, u32)>,
     /// For the coarse sum ([`LikelihoodBuf::coarse_level`]): `P_r`, the running
-    /// `Σ_{b' < x} F(b')`, the set's `F`; the plan's step sizes, the noise constant κ and `w_p/T`.
+    /// `Σ_{b' < x} F(b')`, the set's `F`; the noise constant κ and `w_p/T`.
     pair: Vec<f64>,
     cum: Vec<f64>,
     next: Vec<f64>,
-    step_sizes: Vec<usize>,
     noise: f64,
     w_t: f64,
 }
@@ -978,8 +980,6 @@ impl LikelihoodBuf {
         }
         self.row.resize(k, 0.0);
         self.prev.resize(k, 0.0);
-        self.step_sizes.clear();
-        self.step_sizes.extend((0..k).map(|j| plan.size(j)));
         self.noise = noise;
         self.w_t = w_t;
     }
@@ -1036,7 +1036,8 @@ impl LikelihoodBuf {
     /// before the next set's. `F_r(b) = Q_r(b)·Σ_{b' < b} F_{r−1}(b') + G_r(b−1)·Σ_{b' < b−1}
     /// F_{r−1}(b')`, with `G_r(a) = P_r(a) − Q_r(a) − Q_r(a+1)` the assignments of set `r` that
     /// take both steps `a` and `a+1`, and `P_r(a) = Π_n (q_n(a) + q_n(a+1))`.
-    fn coarse_level(&mut self, first: bool, set: &[(u32, u32)], elements: &[u32], groundings: f64, steps: &[i16], wildcard: Wildcard) {
+    #[allow(clippy::too_many_arguments)]
+    fn coarse_level(&mut self, first: bool, set: &[(u32, u32)], elements: &[u32], groundings: f64, plan: &PlanState, steps: &[i16], wildcard: Wildcard) {
         let k = self.k;
         if first {
             self.cum.clear();
@@ -1050,7 +1051,7 @@ impl LikelihoodBuf {
                 self.next.push(self.row[b] * before);
             }
         } else {
-            self.pair_row(set, elements, groundings, steps, wildcard);
+            self.pair_row(set, elements, groundings, plan, steps, wildcard);
             for b in 0..k {
                 let before = |x: usize| if first { 1.0 } else { self.cum[x] };
                 let mut f = self.row[b] * before(b);
@@ -1069,11 +1070,11 @@ impl LikelihoodBuf {
 
     /// `P_r(a) = Π_n (q_n(a) + q_n(a+1))` into `pair`: every mention anywhere in steps `a`,
     /// `a+1` as noise, then corrected where its groundings are.
-    fn pair_row(&mut self, set: &[(u32, u32)], elements: &[u32], groundings: f64, steps: &[i16], wildcard: Wildcard) {
+    fn pair_row(&mut self, set: &[(u32, u32)], elements: &[u32], groundings: f64, plan: &PlanState, steps: &[i16], wildcard: Wildcard) {
         let k = self.k;
         self.pair.clear();
         for a in 0..k.saturating_sub(1) {
-            let ks = self.noise * (self.step_sizes[a] + self.step_sizes[a + 1]) as f64;
+            let ks = self.noise * (plan.size(a) + plan.size(a + 1)) as f64;
             self.pair.push(groundings * ks.powi(set.len() as i32));
         }
         for &(e0, len) in set {
@@ -1093,7 +1094,7 @@ impl LikelihoodBuf {
                     }
                     last = Some(a);
                     let c = wildcard.count(held(a)) + wildcard.count(held(a + 1));
-                    let ks = self.noise * (self.step_sizes[a] + self.step_sizes[a + 1]) as f64;
+                    let ks = self.noise * (plan.size(a) + plan.size(a + 1)) as f64;
                     self.pair[a] *= 1.0 + self.w_t * c / (g * ks);
                 }
             }
