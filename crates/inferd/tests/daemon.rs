@@ -87,8 +87,12 @@ impl<T> Inbox<T> {
     }
 }
 
-async fn put(s: &Session, key: &str, payload: &str) {
-    s.put(key, payload.as_bytes().to_vec()).await.unwrap();
+/// Puts as a client that must not lose its input would: Zenoh's default drops a message whose
+/// transmission queue stays full for a millisecond, which on a loaded machine (the suite's
+/// other daemons sampling) lost the lines sent right behind a large one. The tests are of the
+/// daemon, not of the transport's drop policy.
+async fn put(s: &Session, key: &str, payload: impl Into<zenoh::bytes::ZBytes>) {
+    s.put(key, payload).congestion_control(zenoh::qos::CongestionControl::Block).await.unwrap();
 }
 
 fn corpus_session() -> (Dialogue, protocol::Plan) {
@@ -366,7 +370,7 @@ async fn every_kind_of_bad_input_gets_an_error_and_changes_nothing() {
         ("huddle/alpha/commit", "({ST(rm,B)})", "invalid_plan"),
     ];
     for (key, payload, reason) in cases {
-        put(&s, key, payload).await;
+        put(&s, key, *payload).await;
         let e = errors.wait_for(reason, Duration::from_secs(5), |e| e.reason == *reason).await;
         assert_eq!(e.key, *key);
         assert!(!e.detail.is_empty());
@@ -405,7 +409,7 @@ async fn every_limit_is_enforced_with_an_error_that_names_it_and_keeps_what_was_
         ("huddle/beta/utterance", "({ST(rr,B)})", None),
     ];
     for (key, payload, refusal) in cases {
-        put(&s, key, payload).await;
+        put(&s, key, *payload).await;
         let mission = protocol::keys::parse(key).unwrap().0.to_string();
         match refusal {
             Some(want) => {
@@ -852,10 +856,10 @@ async fn bad_chat_lines_get_an_error_naming_what_was_wrong_and_lose_nothing() {
     tokio::time::sleep(Duration::from_millis(300)).await;
     put(&s, "huddle/alpha/chat", "send the red robot to B").await;
     query_until(&s, "alpha", 30, |x| x.utterances == 1).await;
-    s.put("huddle/alpha/chat", vec![0x73, 0x65, 0xff, 0xfe]).await.unwrap();
-    put(&s, "huddle/alpha/chat", &"red robot to B ".repeat(64 * 1024 / 15 + 1)).await;
+    put(&s, "huddle/alpha/chat", vec![0x73, 0x65, 0xff, 0xfe]).await;
+    put(&s, "huddle/alpha/chat", "red robot to B ".repeat(64 * 1024 / 15 + 1)).await;
     put(&s, "huddle/alpha/chat", "envoyez le robot rouge dans la salle C").await;
-    s.delete("huddle/alpha/chat").await.unwrap();
+    s.delete("huddle/alpha/chat").congestion_control(zenoh::qos::CongestionControl::Block).await.unwrap();
     // The delete is refused on arrival; the lines after the ingest thread has read them.
     let mut seen = std::collections::BTreeMap::new();
     errors.wait_for("four errors", Duration::from_secs(10), |e| {
