@@ -278,9 +278,9 @@ pub struct SamplingArgs {
     /// No PDDL): each action that shares an object with none in the step just before its own.
     #[arg(long)]
     pub shared_late_weight: Option<f64>,
-    /// Log weight of an utterance order that states the plan's coarsely: each set one step of
-    /// the plan or two in a row, in order (0, the default: no more than any other order; 4 is
-    /// the training splits' best).
+    /// Log weight of an utterance order that states the plan's coarsely: each of its sets (two
+    /// or more) one step of the plan or two in a row, in order (0, the default: no more than any
+    /// other order; 4 is the training splits' best).
     #[arg(long)]
     pub coarse_beta: Option<f64>,
     /// How a wildcard mention counts a step holding several of its groundings: summed, as the

@@ -34,7 +34,7 @@ pub fn mixture_grid() -> Vec<Axis> {
         Axis { name: "late_weight", values: vec![0.0, -0.5, -1.0, -2.0, -3.0, -5.0] },
         Axis { name: "overlap_weight", values: vec![0.0, -0.5, -1.0, -2.0, -3.0, -5.0] },
         Axis { name: "shared_late_weight", values: vec![0.0, -0.5, -1.0, -2.0, -3.0, -5.0] },
-        Axis { name: "coarse_beta", values: vec![0.0, 1.0, 2.0, 3.0, 4.0] },
+        Axis { name: "coarse_beta", values: vec![0.0, 1.0, 2.0, 3.0, 4.0, 5.0] },
         Axis { name: "step_weight", values: vec![0.0, -0.25, -0.5, -1.0, -1.5, -2.5] },
         Axis { name: "relevance_last", values: vec![-1.0, 0.0, 1.0, 2.0, 3.0, 5.0] },
         Axis { name: "relevance_first", values: vec![-4.0, -3.0, -2.0, -1.0, 0.0, 1.0, 2.0] },

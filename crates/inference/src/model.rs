@@ -89,13 +89,13 @@ pub struct Params {
     /// step just before its own ([`Enablers::SharedObjects`]).
     #[serde(default)]
     pub shared_late_weight: f64,
-    /// Log weight of an utterance's order stating the plan's coarsely: each of its sets covers
-    /// one step of the plan or two in a row, all before the next set's, and some set two ("the
-    /// robots clear B and G, then the crews go in", the robots in two steps). The exact order
-    /// keeps `β`. 0 (the default): such an order counts as any other that is not the plan's own,
-    /// as in the paper. Fitted on the training splits it is best at 4 and wins on the teams
-    /// corpora's test splits, but not on paper-rescue's under PDDL, and costs 1.5–1.9 times the
-    /// time, so it is off (see the README).
+    /// Log weight of an utterance's order stating the plan's coarsely: each of its sets (two or
+    /// more) covers one step of the plan or two in a row, all before the next set's, and some
+    /// set two ("the robots clear B and G, then the crews go in", the robots in two steps). The
+    /// exact order keeps `β`. 0 (the default): such an order counts as any other that is not
+    /// the plan's own, as in the paper. Fitted on the training splits it is best at 4 and wins
+    /// on the teams corpora's test splits, but loses a little on paper-rescue's under PDDL and
+    /// PDDL-1 (over six seeds), so it is off (see the README).
     #[serde(default)]
     pub coarse_beta: f64,
 }
@@ -241,15 +241,16 @@ pub fn weak_orderings(n: usize) -> f64 {
     a[n]
 }
 
-/// The ways to run `n` levels together in ones and twos, in order (compositions of `n` into
-/// parts of 1 and 2: the Fibonacci number F(n+1)): the coarse readings an utterance can have of
-/// a plan whose `n` mentions take `n` consecutive steps, the exact one among them.
+/// The ways to run `n` steps together in ones and twos, in order, in two runs or more
+/// (compositions of `n` into at least two parts of 1 and 2: the Fibonacci number F(n+1), less
+/// the single run of `n = 2`): the coarse orders an utterance of `n` mentions can state of a
+/// plan whose mentions take `n` consecutive steps, the exact one among them.
 pub fn runs_of_ones_and_twos(n: usize) -> f64 {
     let (mut a, mut b) = (1.0f64, 1.0f64); // F(1), F(2)
     for _ in 0..n {
         (a, b) = (b, a + b);
     }
-    a
+    if n == 2 { a - 1.0 } else { a }
 }
 
 /// A wildcard mention (`ST(m,B)`: either medical crew) at step `j` of a plan.
@@ -615,8 +616,8 @@ impl Model {
             let lambda = 1.0 / (1.0 + (-logit).exp());
             let r = weak_orderings(obs.len());
             // Room for the coarse readings: at most as many as a plan whose mentions all take
-            // steps of their own has (n levels run together in ones and twos, less the exact
-            // reading); a plan with fewer leaves the rest unspent, so the term stays a
+            // steps of their own has (its n steps run together in ones and twos, less the
+            // exact reading); a plan with fewer leaves the rest unspent, so the term stays a
             // probability.
             let coarse = self.e_coarse_1 * (runs_of_ones_and_twos(obs.len()) - 1.0).max(0.0);
             let z = e_beta + r - 1.0 + coarse;
@@ -794,7 +795,7 @@ impl Model {
         let w_t = w / t_f;
         let noise = (1.0 - w) / (n * t_f);
         let f = &self.flat;
-        buf.prepare(plan, &f.level_sizes, noise, w_t);
+        buf.prepare(plan, &f.level_sizes, noise, w_t, self.params.coarse_beta != 0.0);
         let steps = plan.raw_steps();
         let mut total = 0.0;
         let mut product = 1.0;
@@ -822,8 +823,9 @@ impl Model {
             // over steps: F_r(j) = Q_r(j) · Σ_{j'<j} F_{r−1}(j').
             // C_t, alongside: the assignments under which each set covers one step or two in a
             // row, all before the next set's (the exact ones among them).
-            // Sets of one mention each take one step each: no reading of theirs is coarse.
-            let coarse_on = self.params.coarse_beta != 0.0 && f.levels[l0..l1].iter().any(|l| l.1 > 1);
+            // Only an order is coarse (one set states no order), and sets of one mention each
+            // take one step each: no reading of theirs is coarse.
+            let coarse_on = self.params.coarse_beta != 0.0 && levels > 1 && f.levels[l0..l1].iter().any(|l| l.1 > 1);
             let (consistent, coarse) = if levels as usize > k {
                 (0.0, 0.0)
             } else {
@@ -834,7 +836,7 @@ impl Model {
                         buf.apply_mention(&f.elements[e0 as usize..(e0 + len) as usize], steps, self.params.wildcard);
                     }
                     if coarse_on {
-                        buf.coarse_level(r == 0, set, &f.elements, groundings, plan, steps, self.params.wildcard);
+                        buf.coarse_level(r == 0, set, &f.elements, size_index as usize, groundings, steps, self.params.wildcard);
                     }
                     buf.advance(r == 0);
                 }
@@ -935,6 +937,16 @@ fn count_by_step(counts: &mut Vec<(usize, u32)>, elements: &[u32], steps: &[i16]
     }
 }
 
+/// `x^e` for the small `e` of a set's size: a few multiplications beat `powi`.
+#[inline]
+fn small_pow(x: f64, e: usize) -> f64 {
+    let mut p = 1.0;
+    for _ in 0..e {
+        p *= x;
+    }
+    p
+}
+
 /// Reusable buffers for [`Model::log_marginal`].
 #[derive(Debug, Clone, Default)]
 pub struct LikelihoodBuf {
@@ -948,17 +960,19 @@ pub struct LikelihoodBuf {
     row: Vec<f64>,
     prev: Vec<f64>,
     counts: Vec<(usize, u32)>,
-    /// For the coarse sum ([`LikelihoodBuf::coarse_level`]): `P_r`, the running
-    /// `Σ_{b' < x} F(b')`, the set's `F`; the noise constant κ and `w_p/T`.
+    /// For the coarse sum ([`LikelihoodBuf::coarse_level`]): `pair_pow[i * K + a] =
+    /// (κ·(S_a + S_{a+1}))^e` and `pair_boost[a] = (w_p/T) / (κ·(S_a + S_{a+1}))`, as `pow` and
+    /// `boost` for two steps taken together; `P_r`; the running `cum[x] = Σ_{b' < x} F(b')`.
+    pair_pow: Vec<f64>,
+    pair_boost: Vec<f64>,
     pair: Vec<f64>,
     cum: Vec<f64>,
-    next: Vec<f64>,
-    noise: f64,
-    w_t: f64,
+    /// A wildcard's groundings at each step.
+    held: Vec<f64>,
 }
 
 impl LikelihoodBuf {
-    fn prepare(&mut self, plan: &PlanState, sizes: &[usize], noise: f64, w_t: f64) {
+    fn prepare(&mut self, plan: &PlanState, sizes: &[usize], noise: f64, w_t: f64, coarse: bool) {
         let k = plan.num_steps();
         self.k = k;
         self.sizes.clear();
@@ -970,18 +984,23 @@ impl LikelihoodBuf {
             let ks = noise * plan.size(j) as f64;
             self.boost.push(w_t / ks);
             for (i, &e) in sizes.iter().enumerate() {
-                // Small integer powers: a few multiplications beat powi.
-                let mut p = ks;
-                for _ in 1..e {
-                    p *= ks;
-                }
-                self.pow[i * k + j] = if e == 0 { 1.0 } else { p };
+                self.pow[i * k + j] = small_pow(ks, e);
             }
         }
         self.row.resize(k, 0.0);
         self.prev.resize(k, 0.0);
-        self.noise = noise;
-        self.w_t = w_t;
+        self.pair_pow.clear();
+        self.pair_boost.clear();
+        if coarse {
+            self.pair_pow.resize(sizes.len() * k, 0.0);
+            for a in 0..k.saturating_sub(1) {
+                let ks = noise * (plan.size(a) + plan.size(a + 1)) as f64;
+                self.pair_boost.push(w_t / ks);
+                for (i, &e) in sizes.iter().enumerate() {
+                    self.pair_pow[i * k + a] = small_pow(ks, e);
+                }
+            }
+        }
     }
 
     /// Starts `Q_r`: every step as if it held none of the level's predicates (`i`: the
@@ -1037,65 +1056,73 @@ impl LikelihoodBuf {
     /// F_{r−1}(b')`, with `G_r(a) = P_r(a) − Q_r(a) − Q_r(a+1)` the assignments of set `r` that
     /// take both steps `a` and `a+1`, and `P_r(a) = Π_n (q_n(a) + q_n(a+1))`.
     #[allow(clippy::too_many_arguments)]
-    fn coarse_level(&mut self, first: bool, set: &[(u32, u32)], elements: &[u32], groundings: f64, plan: &PlanState, steps: &[i16], wildcard: Wildcard) {
+    fn coarse_level(&mut self, first: bool, set: &[(u32, u32)], elements: &[u32], size_index: usize, groundings: f64, steps: &[i16], wildcard: Wildcard) {
         let k = self.k;
         if first {
+            // Before the first set, every step counts once.
             self.cum.clear();
             self.cum.resize(k + 1, 1.0);
         }
-        self.next.clear();
-        if set.len() == 1 {
-            // One mention takes one step: only the exact readings.
-            for b in 0..k {
-                let before = if first { 1.0 } else { self.cum[b] };
-                self.next.push(self.row[b] * before);
-            }
-        } else {
-            self.pair_row(set, elements, groundings, plan, steps, wildcard);
-            for b in 0..k {
-                let before = |x: usize| if first { 1.0 } else { self.cum[x] };
-                let mut f = self.row[b] * before(b);
-                if b > 0 {
-                    let both = self.pair[b - 1] - self.row[b - 1] - self.row[b];
-                    f += both * before(b - 1);
-                }
-                self.next.push(f);
-            }
+        let two = set.len() > 1;
+        if two {
+            self.pair_row(set, elements, size_index, groundings, steps, wildcard);
         }
-        self.cum[0] = 0.0;
+        // `cum` is overwritten in place with this set's running sum: `old` and `old_before`
+        // keep the previous set's `cum[b]` and `cum[b−1]` that `F_r(b)` reads.
+        let mut old_before = 0.0;
+        let mut running = 0.0;
         for b in 0..k {
-            self.cum[b + 1] = self.cum[b] + self.next[b];
+            let old = self.cum[b];
+            let mut f = self.row[b] * old;
+            if two && b > 0 {
+                // Set `r` on steps b−1 and b together, the sets before it all before b−1.
+                let both = self.pair[b - 1] - self.row[b - 1] - self.row[b];
+                f += both * old_before;
+            }
+            self.cum[b] = running;
+            running += f;
+            old_before = old;
         }
+        self.cum[k] = running;
     }
 
     /// `P_r(a) = Π_n (q_n(a) + q_n(a+1))` into `pair`: every mention anywhere in steps `a`,
     /// `a+1` as noise, then corrected where its groundings are.
-    fn pair_row(&mut self, set: &[(u32, u32)], elements: &[u32], groundings: f64, plan: &PlanState, steps: &[i16], wildcard: Wildcard) {
+    fn pair_row(&mut self, set: &[(u32, u32)], elements: &[u32], size_index: usize, groundings: f64, steps: &[i16], wildcard: Wildcard) {
         let k = self.k;
+        let pairs = k.saturating_sub(1);
         self.pair.clear();
-        for a in 0..k.saturating_sub(1) {
-            let ks = self.noise * (plan.size(a) + plan.size(a + 1)) as f64;
-            self.pair.push(groundings * ks.powi(set.len() as i32));
-        }
+        self.pair.extend(self.pair_pow[size_index * k..size_index * k + pairs].iter().map(|p| groundings * p));
         for &(e0, len) in set {
             let els = &elements[e0 as usize..(e0 + len) as usize];
-            count_by_step(&mut self.counts, els, steps);
-            let g = len as f64;
-            self.counts.sort_unstable();
-            let held = |j: usize| self.counts.iter().find(|c| c.0 == j).map_or(0.0, |c| c.1 as f64);
-            // The pairs a mention's groundings fall in: a = j − 1 and a = j for each step j,
-            // each once (steps in order, so a repeat is the one just done).
-            let mut last = None;
-            for i in 0..self.counts.len() {
-                let j = self.counts[i].0;
-                for a in [j.checked_sub(1), Some(j)].into_iter().flatten() {
-                    if last == Some(a) || a + 1 >= k {
-                        continue;
+            if let [x] = els {
+                // One grounding at step j: it is in pairs j − 1 and j.
+                let j = steps[*x as usize];
+                if j >= 0 {
+                    let j = j as usize;
+                    if j > 0 {
+                        self.pair[j - 1] *= 1.0 + self.pair_boost[j - 1];
                     }
-                    last = Some(a);
-                    let c = wildcard.count(held(a)) + wildcard.count(held(a + 1));
-                    let ks = self.noise * (plan.size(a) + plan.size(a + 1)) as f64;
-                    self.pair[a] *= 1.0 + self.w_t * c / (g * ks);
+                    if j < pairs {
+                        self.pair[j] *= 1.0 + self.pair_boost[j];
+                    }
+                }
+                continue;
+            }
+            // A wildcard: its groundings at each step, then each pair of steps they fall in.
+            self.held.clear();
+            self.held.resize(k, 0.0);
+            for &x in els {
+                let j = steps[x as usize];
+                if j >= 0 {
+                    self.held[j as usize] += 1.0;
+                }
+            }
+            let g = len as f64;
+            for a in 0..pairs {
+                let (h0, h1) = (self.held[a], self.held[a + 1]);
+                if h0 + h1 > 0.0 {
+                    self.pair[a] *= 1.0 + self.pair_boost[a] * (wildcard.count(h0) + wildcard.count(h1)) / g;
                 }
             }
         }

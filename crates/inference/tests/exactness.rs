@@ -305,9 +305,10 @@ fn paper_term(plan: &PlanState, mentions: &[&[u32]], relative: &[usize], params:
         sorted.sort();
         sorted.dedup();
         let ranks: Vec<usize> = s.iter().map(|x| sorted.iter().position(|y| y == x).unwrap()).collect();
-        // …and e^{β_c} when it is coarser: each set of the utterance covers one step or two in
-        // a row, all before the next set's.
-        let coarse = (0..s.len()).all(|a| {
+        // …and e^{β_c} when it is coarser: each set of the utterance (an order: two sets or
+        // more) covers one step or two in a row, all before the next set's.
+        let ordered = relative.iter().any(|&x| x != relative[0]);
+        let coarse = ordered && (0..s.len()).all(|a| {
             (0..s.len()).all(|b| match relative[a].cmp(&relative[b]) {
                 std::cmp::Ordering::Less => s[a] < s[b],
                 std::cmp::Ordering::Equal => s[a].abs_diff(s[b]) <= 1,
@@ -384,8 +385,10 @@ fn brute_weak_orderings(n: usize) -> Vec<Vec<usize>> {
 fn utterance_probability(plan: &PlanState, mentions: &[&[u32]], relative: &[usize], params: &Params, n: f64, at: f64) -> f64 {
     let r = brute_weak_orderings(mentions.len()).len() as f64;
     // Room for the coarse readings: as many as a plan whose n mentions take n steps in a row has
-    // (compositions of n into ones and twos, by brute force), less the exact one.
+    // (compositions of n into ones and twos, by brute force, in two parts or more unless n is
+    // one), less the exact one.
     let runs = (0..1u32 << mentions.len().saturating_sub(1))
+        .filter(|&cuts| mentions.len() == 1 || cuts != 0)
         .filter(|cuts| (0..mentions.len().saturating_sub(1)).all(|i| cuts & (1 << i) != 0 || i == 0 || cuts & (1 << (i - 1)) != 0))
         .count() as f64;
     let coarse = (params.coarse_beta.exp() - 1.0) * (runs - 1.0);
@@ -523,18 +526,21 @@ fn every_models_utterance_probabilities_sum_to_one() {
             }
         }
     }
-    // With coarse readings the normaliser keeps room for as many as a plan can have (one, for
-    // two mentions in two steps); a latent assignment of both mentions to one step has none,
-    // and leaves that room unspent: the sum is at most one, short of it by no more than the room.
+    // With coarse orders the normaliser keeps room for as many as a plan can have: two, for
+    // three mentions in three steps (({a, b}, {c}) and ({a}, {b, c})). A latent assignment
+    // with fewer leaves that room unspent: the sum is at most one, short of it by no more than
+    // the room.
     for params in [Params { coarse_beta: 1.5, ..Params::mixture() }, Params { coarse_beta: 2.5, ..Params::paper() }] {
-        let z = params.beta.exp() + 3.0 - 1.0 + (params.coarse_beta.exp() - 1.0);
-        let room = (params.coarse_beta.exp() - 1.0) / z;
-        for plan in PlanState::enumerate(n).into_iter().filter(|p| !p.is_empty()) {
+        let z = params.beta.exp() + 13.0 - 1.0 + 2.0 * (params.coarse_beta.exp() - 1.0);
+        let room = 2.0 * (params.coarse_beta.exp() - 1.0) / z;
+        for plan in PlanState::enumerate(n).into_iter().filter(|p| !p.is_empty() && p.num_steps() <= 3) {
             let mut total = 0.0;
             for a in 0..n as u32 {
                 for b in 0..n as u32 {
-                    for relative in brute_weak_orderings(2) {
-                        total += utterance_probability(&plan, &[&[a], &[b]], &relative, &params, n as f64, 1.0);
+                    for c in 0..n as u32 {
+                        for relative in brute_weak_orderings(3) {
+                            total += utterance_probability(&plan, &[&[a], &[b], &[c]], &relative, &params, n as f64, 1.0);
+                        }
                     }
                 }
             }
