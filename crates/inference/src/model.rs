@@ -507,6 +507,9 @@ struct Flat {
     /// Per utterance, `(c1, c0)`: its term of the likelihood is `c1·(paper's sum) + c0`
     /// (`(1, 0)` in the paper's model; see [`Model::reweigh`]).
     weights: Vec<(f64, f64)>,
+    /// Per utterance, whether a reading of it can be coarse: only an order is (one set states
+    /// none), and sets of one mention each take one step each.
+    may_be_coarse: Vec<bool>,
 }
 
 impl Flat {
@@ -531,6 +534,7 @@ impl Flat {
         }
         self.utterances.push((first_level, obs.levels.len() as u32));
         self.weights.push((1.0, 0.0));
+        self.may_be_coarse.push(obs.levels.len() > 1 && obs.levels.iter().any(|l| l.len() > 1));
     }
 }
 
@@ -799,7 +803,7 @@ impl Model {
         let steps = plan.raw_steps();
         let mut total = 0.0;
         let mut product = 1.0;
-        for (&(first_level, levels), &(c1, c0)) in f.utterances.iter().zip(&f.weights) {
+        for ((&(first_level, levels), &(c1, c0)), &may_be_coarse) in f.utterances.iter().zip(&f.weights).zip(&f.may_be_coarse) {
             let (l0, l1) = (first_level as usize, (first_level + levels) as usize);
             // Π_n Σ_j q_n(j) = Π_n (κ_n T + (w_p/T)·#groundings in the plan): the mentions
             // sampled independently of the utterance's order.
@@ -823,9 +827,7 @@ impl Model {
             // over steps: F_r(j) = Q_r(j) · Σ_{j'<j} F_{r−1}(j').
             // C_t, alongside: the assignments under which each set covers one step or two in a
             // row, all before the next set's (the exact ones among them).
-            // Only an order is coarse (one set states no order), and sets of one mention each
-            // take one step each: no reading of theirs is coarse.
-            let coarse_on = self.params.coarse_beta != 0.0 && levels > 1 && f.levels[l0..l1].iter().any(|l| l.1 > 1);
+            let coarse_on = may_be_coarse && self.params.coarse_beta != 0.0;
             let (consistent, coarse) = if levels as usize > k {
                 (0.0, 0.0)
             } else {
