@@ -283,6 +283,10 @@ pub struct SamplingArgs {
     /// other order; 4 is the training splits' best).
     #[arg(long)]
     pub coarse_beta: Option<f64>,
+    /// Log prior weight of each action that brings about nothing an action before it does not
+    /// (a second robot sent to a room the first inspects; needs a specification).
+    #[arg(long)]
+    pub redundant_weight: Option<f64>,
     /// How a wildcard mention counts a step holding several of its groundings: summed, as the
     /// paper (default), or once.
     #[arg(long, default_value = "sum", value_parser = wildcard())]
@@ -340,6 +344,7 @@ impl SamplingArgs {
             overlap_weight: self.overlap_weight.unwrap_or(d.overlap_weight),
             shared_late_weight: self.shared_late_weight.unwrap_or(d.shared_late_weight),
             coarse_beta: self.coarse_beta.unwrap_or(d.coarse_beta),
+            redundant_weight: self.redundant_weight.unwrap_or(d.redundant_weight),
         }
     }
 

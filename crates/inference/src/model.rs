@@ -98,6 +98,14 @@ pub struct Params {
     /// PDDL-1 (over six seeds), so it is off (see the README).
     #[serde(default)]
     pub coarse_beta: f64,
+    /// Log prior weight of each action that does nothing: every fact it brings about
+    /// ([`validator::GroundTask::achieves`]) an action before it in the plan (an earlier step,
+    /// or the same step) already brings about — a second robot sent to a room the first
+    /// inspects. Teams do not plan work that is already done. Read from the specification's
+    /// domain where there is one (PDDL, PDDL-1, PDDL-2), and from the actions' tasks and
+    /// objects under No PDDL. Negative: plans without such actions. See [`Achievements`].
+    #[serde(default)]
+    pub redundant_weight: f64,
 }
 
 impl Default for Params {
@@ -123,6 +131,7 @@ impl Params {
             overlap_weight: 0.0,
             shared_late_weight: 0.0,
             coarse_beta: 0.0,
+            redundant_weight: 0.0,
         }
     }
 
@@ -146,6 +155,10 @@ impl Params {
     /// from −1 to −5; but on paper-rescue's test split it lost (87.8 → 87.5, and 86.1–88.0
     /// over six seeds against 87.8–87.9), so it is off by default: a model change is kept
     /// only if it wins on every corpus.
+    /// The redundancy prior (`redundant_weight`, fitted at stop 30 on the training sessions
+    /// under all four conditions, since it acts in each) took the training Avg, mean over the
+    /// conditions and the three corpora, from 93.51 to 95.06 at −2 (94.89 at −1, 94.79 at −3);
+    /// no true plan of any corpus has a redundant task, so its weight is on a plateau.
     pub fn mixture() -> Params {
         Params {
             w_p: 0.7,
@@ -160,6 +173,7 @@ impl Params {
             overlap_weight: -2.0,
             shared_late_weight: 0.0,
             coarse_beta: 0.0,
+            redundant_weight: -2.0,
         }
     }
 
@@ -187,9 +201,11 @@ pub enum ModelKind {
     /// later than its preconditions allow by `e^late_weight` (the schedule prior: teams run
     /// their agents in parallel, each task as soon as it can start — see [`Schedule`]), each
     /// task beyond its agent's first in one step by `e^overlap_weight` (a step is what runs at
-    /// the same time), and optionally each step by `e^step_weight`. Fitted on the training
-    /// splits, the relevance rises from ½ to 0.88, the late and overlap weights are −2 and the
-    /// step weight 0; see [`Params::mixture`].
+    /// the same time), each task that brings about nothing a task before it does not by
+    /// `e^redundant_weight` (see [`Achievements`]), and optionally each step by
+    /// `e^step_weight`. Fitted on the training splits, the relevance rises from ½ to 0.88, the
+    /// late, overlap and redundancy weights are −2 and the step weight 0; see
+    /// [`Params::mixture`].
     ///
     /// The default: it beats the paper's model on the test splits of all three corpora under
     /// all four conditions (the README's accuracy tables).
@@ -347,6 +363,8 @@ pub struct Model {
     flat: Flat,
     /// What enables what, for the schedule prior; `None` where it does not act.
     schedule: Option<Schedule>,
+    /// What each action brings about, for the redundancy prior; `None` where it does not act.
+    achievements: Option<Achievements>,
     /// Each universe element's agent (its first argument), as an index into `agents`;
     /// [`NO_AGENT`] for an action without arguments.
     agent_of: Vec<u16>,
@@ -460,6 +478,102 @@ impl Schedule {
     }
 }
 
+/// What each universe element brings about, for the redundancy prior: an element of a plan is
+/// *redundant* when everything it achieves is achieved by another element before it — in an
+/// earlier step, or in the same step and earlier in the universe, so that of two robots
+/// inspecting one room in one step exactly one is redundant. An element that achieves nothing
+/// that can be named (one the specification cannot ground) is never redundant.
+#[derive(Debug, Clone)]
+pub struct Achievements {
+    from: Achieved,
+    /// Each element's achievements, as indices into `names`.
+    facts: Vec<Vec<u32>>,
+    names: Vec<String>,
+    index: FxHashMap<String, u32>,
+    /// Each element's rivals: the other elements that achieve one of its facts.
+    rivals: Vec<Vec<u32>>,
+}
+
+/// Where [`Achievements`] reads what an action brings about.
+#[derive(Debug, Clone)]
+pub enum Achieved {
+    /// From a specification's domain ([`GroundTask::achieves`]): the facts true when the action
+    /// has ended because of it, less what it required — `(inspected b)` for an inspection of B.
+    Domain(GroundTask),
+    /// Without one (No PDDL), from the action itself: its task done to its objects, whoever
+    /// the agent (its first argument, as for the overlap prior). Two robots sent to inspect B
+    /// do one task twice. Under the missions' domains the two readings agree: every action
+    /// achieves one fact, of its schema and its objects.
+    Tasks,
+}
+
+impl Achievements {
+    fn new(from: Achieved) -> Achievements {
+        Achievements { from, facts: Vec::new(), names: Vec::new(), index: FxHashMap::default(), rivals: Vec::new() }
+    }
+
+    /// Where these achievements are read from.
+    pub fn achieved_from(&self) -> &Achieved {
+        &self.from
+    }
+
+    /// Takes in the universe elements added since the last call.
+    fn grow(&mut self, universe: &[ActionCall]) {
+        let old = self.facts.len();
+        for call in &universe[old..] {
+            let names: Vec<String> = match &mut self.from {
+                Achieved::Domain(ground) => match ground.action(call) {
+                    Ok(a) => ground.achieves(a).into_iter().map(|f| ground.show_fact(f)).collect(),
+                    Err(_) => Vec::new(),
+                },
+                Achieved::Tasks => {
+                    let objects: String = call.args().iter().skip(1).map(|o| format!(" {o}")).collect();
+                    vec![format!("({} _{objects})", call.name())]
+                }
+            };
+            let mut achieved: Vec<u32> = names
+                .into_iter()
+                .map(|name| {
+                    let next = self.names.len() as u32;
+                    *self.index.entry(name.clone()).or_insert_with(|| {
+                        self.names.push(name);
+                        next
+                    })
+                })
+                .collect();
+            achieved.sort_unstable();
+            achieved.dedup();
+            self.facts.push(achieved);
+            self.rivals.push(Vec::new());
+        }
+        for x in old..universe.len() {
+            for y in 0..x {
+                if self.facts[x].iter().any(|f| self.facts[y].contains(f)) {
+                    self.rivals[x].push(y as u32);
+                    self.rivals[y].push(x as u32);
+                }
+            }
+        }
+    }
+
+    /// What element `x` achieves: facts as the domain names them, or `(schema _ objects)`.
+    pub fn achieved_by(&self, x: usize) -> Vec<&str> {
+        self.facts[x].iter().map(|&f| self.names[f as usize].as_str()).collect()
+    }
+
+    /// The elements of `plan` that bring about nothing an element before them does not.
+    pub fn redundant(&self, plan: &PlanState) -> usize {
+        let steps = plan.raw_steps();
+        let before = |y: usize, x: usize| steps[y] >= 0 && (steps[y], y) < (steps[x], x);
+        (0..steps.len())
+            .filter(|&x| steps[x] >= 0 && !self.rivals[x].is_empty())
+            .filter(|&x| {
+                self.facts[x].iter().all(|f| self.rivals[x].iter().any(|&y| before(y as usize, x) && self.facts[y as usize].contains(f)))
+            })
+            .count()
+    }
+}
+
 /// The most agents [`overlaps_by_bits`] counts for.
 const OVERLAP_AGENTS: usize = 32;
 
@@ -562,6 +676,13 @@ impl Model {
                 Prior::Partial { domain: Part::Replaced, .. } => (params.shared_late_weight != 0.0).then(Schedule::from_shared_objects),
                 Prior::Uniform => None,
             },
+            // Any domain says what an action brings about, a replaced one included: what it
+            // lacks (a rule, a precondition) does not make a repeated inspection less of one.
+            // Without a domain, an action's task and objects do.
+            achievements: (params.redundant_weight != 0.0).then(|| match &prior {
+                Prior::Pddl(task) | Prior::Partial { task, .. } => Achievements::new(Achieved::Domain(task.ground())),
+                Prior::Uniform => Achievements::new(Achieved::Tasks),
+            }),
             prior,
             agent_of: Vec::new(),
             agents: Vec::new(),
@@ -594,6 +715,9 @@ impl Model {
         }
         if let Some(schedule) = &mut self.schedule {
             schedule.grow(&self.universe);
+        }
+        if let Some(achievements) = &mut self.achievements {
+            achievements.grow(&self.universe);
         }
         let obs = Observation { levels };
         self.flat.push(&obs);
@@ -646,6 +770,9 @@ impl Model {
         if self.params.overlap_weight != 0.0 {
             shape += self.params.overlap_weight * self.overlaps(plan) as f64;
         }
+        if let Some(achievements) = &self.achievements {
+            shape += self.params.redundant_weight * achievements.redundant(plan) as f64;
+        }
         shape
     }
 
@@ -668,6 +795,12 @@ impl Model {
     /// specification and a non-zero `late_weight`).
     pub fn schedule(&self) -> Option<&Schedule> {
         self.schedule.as_ref()
+    }
+
+    /// What each action brings about, when the redundancy prior acts (a non-zero
+    /// `redundant_weight`): from the specification's domain, or without one from the tasks.
+    pub fn achievements(&self) -> Option<&Achievements> {
+        self.achievements.as_ref()
     }
 
     /// What [`Model::add_utterance`] would do, without doing it: the number of new

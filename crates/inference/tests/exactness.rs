@@ -16,7 +16,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use inference::diagnostics::ess;
-use inference::model::{Enablers, LikelihoodBuf, Model, ModelKind, Params, PlanChecker, Prior, Wildcard};
+use inference::model::{Achieved, Enablers, LikelihoodBuf, Model, ModelKind, Params, PlanChecker, Prior, Wildcard};
 use inference::plan_state::PlanState;
 use inference::moves::{Exchange, MergeSplit, Move, MoveMix, PaperPredicate, PaperSwap, Ratio, Relocate, Substitute};
 use inference::sampler::{self, Run, SamplerKind, Schedule};
@@ -230,6 +230,73 @@ fn the_shared_object_schedule_prior_is_its_weight_per_late_task() {
         assert!((difference - weight * late as f64).abs() < 1e-9, "{plan:?}: {difference} for {late} late tasks");
     }
     assert!(late_plans > 100, "the tiny mission has plans with late tasks ({late_plans})");
+}
+
+#[test]
+fn marginal_sampler_matches_the_mixture_model_with_the_redundancy_prior() {
+    let model = tiny(true, Params { redundant_weight: -1.5, ..Params::mixture() });
+    assert!(model.achievements().is_some(), "the redundancy prior acts under a specification");
+    check(SamplerKind::Marginal, &model, marginal_schedule(), 22);
+}
+
+/// A task is redundant when what it brings about a task before it already does: in the tiny
+/// mission, a robot's inspection of a room another inspection of it precedes (in an earlier
+/// step, or the same one).
+#[test]
+fn redundant_tasks_are_those_that_bring_about_nothing_new() {
+    let model = tiny(true, Params { redundant_weight: -1.0, ..Params::mixture() });
+    let achievements = model.achievements().expect("the redundancy prior acts under a specification");
+    let check = |text: &str, redundant: usize| {
+        let plan = model.from_plan(&text.parse::<Plan>().unwrap()).unwrap();
+        assert_eq!(achievements.redundant(&plan), redundant, "redundant tasks in {text}");
+    };
+    check("({ST(r1,A)}, {ST(r1,B)}, {ST(m1,A)})", 0);
+    // Two robots inspect B: in one step or two, one of them does nothing.
+    check("({ST(r1,B), ST(r2,B)})", 1);
+    check("({ST(r1,B)}, {ST(r2,B)})", 1);
+    check("({ST(r2,B)}, {ST(m1,A)}, {ST(r1,B)})", 1);
+    check("({ST(r1,A), ST(r2,B)}, {ST(m1,A), ST(r1,B)})", 1);
+    // The medic's visit and the inspection of its room bring about different facts.
+    check("({ST(r1,A), ST(m1,A)})", 0);
+    let element = |p: &str| model.universe().iter().position(|c| c == &model.mission().resolve(&p.parse::<protocol::Predicate>().unwrap()).unwrap()[0]).unwrap();
+    assert_eq!(achievements.achieved_by(element("ST(r2,B)")), ["(inspected b)"]);
+    assert_eq!(achievements.achieved_by(element("ST(m1,A)")), ["(assessed a)"]);
+    assert!(matches!(achievements.achieved_from(), Achieved::Domain(_)));
+    // Without a specification, a task done to its objects is what a task brings about.
+    let uniform = tiny(false, Params { redundant_weight: -1.0, ..Params::mixture() });
+    let tasks = uniform.achievements().expect("the redundancy prior acts without a specification");
+    assert!(matches!(tasks.achieved_from(), Achieved::Tasks));
+    assert_eq!(tasks.achieved_by(element("ST(r2,B)")), ["(sendto-robot _ b)"]);
+    assert!(tiny(true, Params { redundant_weight: 0.0, ..Params::mixture() }).achievements().is_none(), "off at weight 0");
+}
+
+/// The redundancy prior is exactly `redundant_weight` per redundant task, counted here from
+/// the tasks' names (beyond the first inspection of each room, every robot's inspection of it;
+/// the tiny mission has one medic), for every plan of the tiny mission, under the degraded
+/// specifications and without one.
+#[test]
+fn the_redundancy_prior_is_its_weight_per_redundant_task() {
+    let weight = -1.3;
+    let (with, without) = (Params { redundant_weight: weight, ..Params::mixture() }, Params { redundant_weight: 0.0, ..Params::mixture() });
+    for (with, without) in [
+        (tiny(true, with), tiny(true, without)),
+        (tiny_degraded(with), tiny_degraded(without)),
+        (tiny_replaced_domain(with), tiny_replaced_domain(without)),
+        (tiny(false, with), tiny(false, without)),
+    ] {
+        let mut buf = LikelihoodBuf::default();
+        let mut redundant_plans = 0;
+        for plan in PlanState::enumerate(with.universe_len()).into_iter().filter(|p| !p.is_empty()) {
+            let inspections_of = |room: &str| {
+                plan.to_steps().iter().flatten().filter(|&&x| with.universe()[x].name() == "sendto-robot" && with.universe()[x].args()[1] == room).count()
+            };
+            let redundant = inspections_of("a").saturating_sub(1) + inspections_of("b").saturating_sub(1);
+            redundant_plans += usize::from(redundant > 0);
+            let difference = with.log_marginal(&plan, &mut buf) - without.log_marginal(&plan, &mut buf);
+            assert!((difference - weight * redundant as f64).abs() < 1e-9, "{plan:?}: {difference} for {redundant} redundant tasks");
+        }
+        assert!(redundant_plans > 100, "the tiny mission has plans with redundant tasks ({redundant_plans})");
+    }
 }
 
 /// What the degraded problem still checks. It knows no patient in A, so the medic's visit to A
@@ -485,9 +552,19 @@ fn assert_matches_brute_force(model: &Model) {
                 step.len() - agents.len()
             })
             .sum();
+        // Redundant: of the tasks that bring about one fact, all but the first (each task of
+        // the tiny mission brings about one fact).
+        let mut achievers: HashMap<validator::FactId, usize> = HashMap::new();
+        for x in steps.iter().flatten() {
+            let achieved = ground.achieves(ids[*x]);
+            assert_eq!(achieved.len(), 1, "{:?} brings about one fact", model.universe()[*x]);
+            *achievers.entry(achieved[0]).or_default() += 1;
+        }
+        let redundant: usize = achievers.values().map(|&k| k - 1).sum();
         let mut brute = params.step_weight * plan.num_steps() as f64
             + params.late_weight * late as f64
-            + params.overlap_weight * overlaps as f64;
+            + params.overlap_weight * overlaps as f64
+            + params.redundant_weight * redundant as f64;
         for (t, obs) in model.observations().iter().enumerate() {
             let mentions: Vec<&[u32]> = obs.mentions().map(|m| m.elements.as_slice()).collect();
             let relative: Vec<usize> = obs.levels.iter().enumerate().flat_map(|(r, l)| std::iter::repeat_n(r, l.len())).collect();

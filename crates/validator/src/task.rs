@@ -337,6 +337,30 @@ impl GroundTask {
             .any(|f| required.contains(f))
     }
 
+    /// The facts the action brings about: those true when it has ended because of it (added at
+    /// its end, or at its start and not deleted at its end) that its condition did not already
+    /// require. An inspection achieves `(inspected ?x)`; an agent's `(free ?a)`, taken at the
+    /// start and given back at the end, is not among them. Conditional effects are left out:
+    /// whether they happen depends on the state. The inference model's plan prior reads a plan
+    /// against this: an action all of whose achievements an earlier one already brings about
+    /// does nothing (a second robot sent to a room the first inspects).
+    pub fn achieves(&self, a: ActionId) -> Vec<FactId> {
+        let act = &self.actions[a.index()];
+        let (lasting, required): (Vec<FactId>, Vec<FactId>) = match &act.parts {
+            Parts::Instant(p) => (p.eff.adds.clone(), p.pre.literals().into_iter().filter(|l| l.1).map(|l| l.0).collect()),
+            Parts::Durative { start, end, over_all, .. } => {
+                let mut lasting: Vec<FactId> = start.eff.adds.iter().filter(|f| !end.eff.dels.contains(f)).copied().collect();
+                lasting.extend(end.eff.adds.iter().copied());
+                let required = [&start.pre, &end.pre, over_all].into_iter().flat_map(GCond::literals).filter(|l| l.1).map(|l| l.0).collect();
+                (lasting, required)
+            }
+        };
+        let mut achieved: Vec<FactId> = lasting.into_iter().filter(|f| !required.contains(f)).collect();
+        achieved.sort_unstable_by_key(|f| f.index());
+        achieved.dedup();
+        achieved
+    }
+
     /// `(sendto-robot red_robot a)`
     pub fn show(&self, a: ActionId) -> String {
         self.actions[a.index()].show(&self.model)
