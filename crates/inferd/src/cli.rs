@@ -284,7 +284,8 @@ pub struct SamplingArgs {
     #[arg(long)]
     pub coarse_beta: Option<f64>,
     /// Log prior weight of each action that brings about nothing an action before it does not
-    /// (a second robot sent to a room the first inspects; needs a specification).
+    /// (a second robot sent to a room the first inspects): read from the specification's
+    /// domain, or without one from the actions' tasks and objects (−2 in the mixture model).
     #[arg(long)]
     pub redundant_weight: Option<f64>,
     /// How a wildcard mention counts a step holding several of its groundings: summed, as the
