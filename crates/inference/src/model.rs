@@ -531,16 +531,7 @@ impl Achievements {
                     vec![format!("({} _{objects})", call.name())]
                 }
             };
-            let mut achieved: Vec<u32> = names
-                .into_iter()
-                .map(|name| {
-                    let next = self.names.len() as u32;
-                    *self.index.entry(name.clone()).or_insert_with(|| {
-                        self.names.push(name);
-                        next
-                    })
-                })
-                .collect();
+            let mut achieved: Vec<u32> = names.into_iter().map(|name| self.intern(name)).collect();
             achieved.sort_unstable();
             achieved.dedup();
             self.facts.push(achieved);
@@ -554,6 +545,17 @@ impl Achievements {
                 }
             }
         }
+    }
+
+    /// The number of the fact named `name`, numbered as first seen.
+    fn intern(&mut self, name: String) -> u32 {
+        if let Some(&i) = self.index.get(&name) {
+            return i;
+        }
+        let i = self.names.len() as u32;
+        self.index.insert(name.clone(), i);
+        self.names.push(name);
+        i
     }
 
     /// What element `x` achieves: facts as the domain names them, or `(schema _ objects)`.

@@ -317,16 +317,7 @@ impl GroundTask {
     /// against this relation: an action none of whose enablers is in the step just before it
     /// could have started earlier.
     pub fn enables(&self, earlier: ActionId, later: ActionId) -> bool {
-        let later = &self.actions[later.index()];
-        let required: Vec<FactId> = match &later.parts {
-            Parts::Instant(p) => p.pre.literals(),
-            Parts::Durative { start, end, over_all, .. } => {
-                [&start.pre, &end.pre, over_all].into_iter().flat_map(GCond::literals).collect()
-            }
-        }
-        .into_iter()
-        .filter_map(|(f, positive)| positive.then_some(f))
-        .collect();
+        let required = self.required(later);
         let effects: Vec<&Part> = match &self.actions[earlier.index()].parts {
             Parts::Instant(p) => vec![p],
             Parts::Durative { start, end, .. } => vec![start, end],
@@ -345,20 +336,28 @@ impl GroundTask {
     /// against this: an action all of whose achievements an earlier one already brings about
     /// does nothing (a second robot sent to a room the first inspects).
     pub fn achieves(&self, a: ActionId) -> Vec<FactId> {
-        let act = &self.actions[a.index()];
-        let (lasting, required): (Vec<FactId>, Vec<FactId>) = match &act.parts {
-            Parts::Instant(p) => (p.eff.adds.clone(), p.pre.literals().into_iter().filter(|l| l.1).map(|l| l.0).collect()),
-            Parts::Durative { start, end, over_all, .. } => {
-                let mut lasting: Vec<FactId> = start.eff.adds.iter().filter(|f| !end.eff.dels.contains(f)).copied().collect();
-                lasting.extend(end.eff.adds.iter().copied());
-                let required = [&start.pre, &end.pre, over_all].into_iter().flat_map(GCond::literals).filter(|l| l.1).map(|l| l.0).collect();
-                (lasting, required)
+        let lasting: Vec<FactId> = match &self.actions[a.index()].parts {
+            Parts::Instant(p) => p.eff.adds.clone(),
+            Parts::Durative { start, end, .. } => {
+                start.eff.adds.iter().filter(|f| !end.eff.dels.contains(f)).chain(&end.eff.adds).copied().collect()
             }
         };
+        let required = self.required(a);
         let mut achieved: Vec<FactId> = lasting.into_iter().filter(|f| !required.contains(f)).collect();
         achieved.sort_unstable_by_key(|f| f.index());
         achieved.dedup();
         achieved
+    }
+
+    /// The facts the action's conditions require true, at any instant.
+    fn required(&self, a: ActionId) -> Vec<FactId> {
+        let literals = match &self.actions[a.index()].parts {
+            Parts::Instant(p) => p.pre.literals(),
+            Parts::Durative { start, end, over_all, .. } => {
+                [&start.pre, &end.pre, over_all].into_iter().flat_map(GCond::literals).collect()
+            }
+        };
+        literals.into_iter().filter_map(|(f, positive)| positive.then_some(f)).collect()
     }
 
     /// `(sendto-robot red_robot a)`
