@@ -740,7 +740,9 @@ impl Tagger {
                     }
                     // "…, am I wrong?", "… - or not?": a question about what was said, naming
                     // nothing of the plan itself, asks; it does not turn it down.
-                    Cue::Not => reader.reject |= !asks_of_what_came(&items, idx, line),
+                    // "any reason BR can't take H?": a question that asks for an objection
+                    // proposes.
+                    Cue::Not => reader.reject |= !asks_of_what_came(&items, idx, line) && !asks_why_not(&items, idx, line),
                     Cue::Instead => reader.instead = true,
                     // "…, yes?", "is that fine for all?": a question's tag is no answer.
                     Cue::Accept => reader.accept |= line[item.span.1..].chars().find(|c| CLAUSE_END.contains(c)) != Some('?'),
@@ -797,7 +799,7 @@ impl Tagger {
             Act::Summary
         } else if reader.reject && !reader.instead {
             Act::Reject
-        } else if reader.accept {
+        } else if reader.accept || line.contains(AGREEING_EMOJI) {
             Act::Accept
         } else {
             Act::Propose
@@ -846,6 +848,30 @@ fn asks_of_what_came(items: &[Item], idx: usize, line: &str) -> bool {
     let names = |o: &&Item| matches!(o.meaning, Meaning::Agent(_) | Meaning::Place(_));
     start > 0 && !items.iter().filter(|o| o.span.0 >= start && o.span.0 < end).any(|o| names(&o)) && items.iter().any(|o| o.span.0 < start && names(&o))
 }
+
+/// Whether the negation at `idx` is asked in a question that puts a proposal ("any reason BR
+/// can't take H?", "why can't the medics go first?"): the question, opened by "why" or "any
+/// reason" in the negation's own clause, asks for an objection; it turns nothing down.
+fn asks_why_not(items: &[Item], idx: usize, line: &str) -> bool {
+    let (from, to) = items[idx].span;
+    // The question may list places with commas before its mark ("… can't take E, B and C?").
+    let Some(end) = line[to..].find(['?', ';', '.', '!']).map(|k| to + k) else { return false };
+    if !line[end..].starts_with('?') {
+        return false;
+    }
+    let start = line[..from].rfind(CLAUSE_END).map_or(0, |k| k + 1);
+    let mut before = line[start..from].unicode_words().map(str::to_lowercase);
+    let mut last = String::new();
+    before.any(|w| {
+        // "any reasno …": a misspelling as anywhere else.
+        let asks = w == "why" || (last == "any" && strsim::osa_distance(&w, "reason") <= 1);
+        last = w;
+        asks
+    })
+}
+
+/// Emoji that agree in chat ("B for the mechanic 👍"); they are no words, so no cue.
+const AGREEING_EMOJI: [char; 4] = ['👍', '👌', '✅', '🆗'];
 
 /// Punctuation that ends a clause.
 const CLAUSE_END: [char; 6] = [',', ';', ':', '.', '?', '!'];

@@ -563,6 +563,36 @@ fn regressions_from_the_twenty_sixth_phrasings() {
     c("the outline: red robot to B. Epilogue: blue robot to C", "[summary] ({ST(rr,B)}, {ST(br,C)})");
 }
 
+#[test]
+fn regressions_from_the_twenty_seventh_phrasings() {
+    let t = tagger("rescue");
+    let c = |line: &str, expected: &str| check(&t, line, expected);
+    // Its connectives between sets, each of which left the later set in the one before.
+    c("red robot to B; queued behind that, blue robot to C", "[propose] ({ST(rr,B)}, {ST(br,C)})");
+    c("red robot to B; in the follow-up, blue robot to C", "[propose] ({ST(rr,B)}, {ST(br,C)})");
+    c("red robot to B; that tidied up, blue robot to C", "[propose] ({ST(rr,B)}, {ST(br,C)})");
+    c("red robot to B; window 2: blue robot to C", "[propose] ({ST(rr,B)}, {ST(br,C)})");
+    c("red robot to B; past that milestone, blue robot to C; and the closer: the medics go to B", "[propose] ({ST(rr,B)}, {ST(br,C)}, {ST(m,B)})");
+    // Its same-time words and openers.
+    c("for openers, red robot to B; while they're at it, blue robot to C", "[propose] ({ST(rr,B), ST(br,C)})");
+    c("red robot to B; across that same span, blue robot to C", "[propose] ({ST(rr,B), ST(br,C)})");
+    // A question that asks for an objection proposes, even with its places listed before its
+    // question mark or "reason" misspelt; a negation said outright still rejects.
+    c("any reason the red robot can't take B?", "[propose] ({ST(rr,B)})");
+    c("any reasno red robot can't take B, C and D?", "[propose] ({ST(rr,B), ST(rr,C), ST(rr,D)})");
+    c("why can't the blue robot take C?", "[propose] ({ST(br,C)})");
+    c("the red robot can't take B", "[reject] ({ST(rr,B)})");
+    c("the red robot can't take B. any reason?", "[reject] ({ST(rr,B)})");
+    // Its act words, a thumbs-up among them.
+    c("red robot to B - not a goer", "[reject] ({ST(rr,B)})");
+    c("rescind red robot to B", "[reject] ({ST(rr,B)})");
+    c("sgtm, red robot to B", "[accept] ({ST(rr,B)})");
+    c("red robot to B 👍", "[accept] ({ST(rr,B)})");
+    c("red robot to B - no objection", "[accept] ({ST(rr,B)})");
+    c("word, the mechanic goes to D", "[accept] ({ST(mech,D)})");
+    c("playback: red robot to B; in the next breath, blue robot to C", "[summary] ({ST(rr,B)}, {ST(br,C)})");
+}
+
 /// A number word that begins one of the mission's names is the name's, not a step marker's
 /// number (found in the `twenty-first` phrasings, once corrected on).
 #[test]
