@@ -66,13 +66,13 @@ pub struct TagEvalArgs {
     pub corpus: PathBuf,
     #[arg(long, default_value = "missions/rescue")]
     pub mission: PathBuf,
-    /// Which phrasings the chat is written with: `twenty-seventh` (the default: written without
-    /// reading the tagger after it was corrected on `twenty-sixth`, the only family still held
-    /// out); `twenty-sixth`, `twenty-fifth`, `twenty-fourth`, `twenty-third`, `twenty-second`, `twenty-first`, `twentieth`, `nineteenth`, `eighteenth`, `seventeenth`, `sixteenth`, `fifteenth`, `fourteenth`, `thirteenth`, `twelfth`, `eleventh`, `tenth`, `ninth`, `eighth`,
+    /// Which phrasings the chat is written with: `twenty-eighth` (the default: written without
+    /// reading the tagger after it was corrected on `twenty-seventh`, the only family still held
+    /// out); `twenty-seventh`, `twenty-sixth`, `twenty-fifth`, `twenty-fourth`, `twenty-third`, `twenty-second`, `twenty-first`, `twentieth`, `nineteenth`, `eighteenth`, `seventeenth`, `sixteenth`, `fifteenth`, `fourteenth`, `thirteenth`, `twelfth`, `eleventh`, `tenth`, `ninth`, `eighth`,
     /// `seventh`, `sixth`, `unseen`, `blind`, `fresh` and `heldout` (each scored blind once,
     /// then the tagger was corrected on its failures); or `dev` (what the tagger was written
     /// against).
-    #[arg(long, default_value = "twenty-seventh", value_parser = clap::builder::PossibleValuesParser::new(Phrasings::ALL.map(|(name, _)| name)))]
+    #[arg(long, default_value = "twenty-eighth", value_parser = clap::builder::PossibleValuesParser::new(Phrasings::ALL.map(|(name, _)| name)))]
     pub phrasings: String,
     /// Only the sessions of this split (default: test).
     #[arg(long, default_value = "test")]
@@ -288,6 +288,12 @@ pub struct SamplingArgs {
     /// domain, or without one from the actions' tasks and objects (−2 in the mixture model).
     #[arg(long)]
     pub redundant_weight: Option<f64>,
+    /// Log prior weight of each action whose agent sits idle at an earlier step at which the
+    /// action could already have run (everything it needs brought about before that step);
+    /// read from the specification's domain (PDDL, PDDL-1); −0.25 in the mixture model. Write a
+    /// negative value as `--delay-weight=-2`.
+    #[arg(long)]
+    pub delay_weight: Option<f64>,
     /// How a wildcard mention counts a step holding several of its groundings: summed, as the
     /// paper (default), or once.
     #[arg(long, default_value = "sum", value_parser = wildcard())]
@@ -346,6 +352,7 @@ impl SamplingArgs {
             shared_late_weight: self.shared_late_weight.unwrap_or(d.shared_late_weight),
             coarse_beta: self.coarse_beta.unwrap_or(d.coarse_beta),
             redundant_weight: self.redundant_weight.unwrap_or(d.redundant_weight),
+            delay_weight: self.delay_weight.unwrap_or(d.delay_weight),
         }
     }
 

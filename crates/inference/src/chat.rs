@@ -10,8 +10,8 @@
 //! hold, summaries for walkthroughs late in the session, acceptances for some single
 //! mentions of what it does hold.
 //!
-//! The phrasings come in twenty-seven families ([`Phrasings`]): `Dev`, the constructions a tagger
-//! may be written against, and twenty-six written apart from it (other clause shapes, other
+//! The phrasings come in twenty-eight families ([`Phrasings`]): `Dev`, the constructions a tagger
+//! may be written against, and twenty-seven written apart from it (other clause shapes, other
 //! ordering and act words, places before agents, unknown verbs). `Heldout`, `Fresh`, `Blind`,
 //! `Unseen` (arrows and roster shorthand, verb-first calls to an agent, places handed to an agent),
 //! `Sixth` (places that fall to an agent, dispatches, "is to" and "ought to" orders, numbered
@@ -50,12 +50,12 @@
 //! of k" between sets, and its own act words) and `Fifteenth` (its own assignment verbs,
 //! joiners, order words, step numbering and act words), `Sixteenth`, `Seventeenth`,
 //! `Eighteenth`, `Nineteenth`, `Twentieth`, `TwentyFirst`, `TwentySecond`, `TwentyThird`,
-//! `TwentyFourth`, `TwentyFifth` and `TwentySixth` (likewise their own assignment verbs,
-//! joiners, order words, step numbering and act words) were each scored blind before the tagger
-//! was corrected on what they showed, so the tagger has now been corrected on all twenty-five.
-//! Only the latest, `TwentySeventh` (written without reading the tagger after it was corrected
-//! on `TwentySixth`, likewise with its own assignment verbs, joiners, order words, step
-//! numbering and act words), is still held out.
+//! `TwentyFourth`, `TwentyFifth`, `TwentySixth` and `TwentySeventh` (likewise their own
+//! assignment verbs, joiners, order words, step numbering and act words) were each scored blind
+//! before the tagger was corrected on what they showed, so the tagger has now been corrected on
+//! all twenty-six. Only the latest, `TwentyEighth` (written without reading the tagger after it
+//! was corrected on `TwentySeventh`, likewise with its own assignment verbs, joiners, order
+//! words, step numbering and act words), is still held out.
 
 use mission::Mission;
 use protocol::{Act, Predicate, Utterance};
@@ -143,13 +143,17 @@ pub enum Phrasings {
     /// `TwentyFifth`; scored blind once, the tagger has since been corrected on it too.
     TwentySixth,
     /// A twenty-seventh family, written without reading the tagger after it was corrected on
-    /// `TwentySixth`: the only one held out now.
+    /// `TwentySixth`; scored blind once, the tagger has since been corrected on it too.
     TwentySeventh,
+    /// A twenty-eighth family, written without reading the tagger after it was corrected on
+    /// `TwentySeventh`: the only one held out now.
+    TwentyEighth,
 }
 
 impl Phrasings {
     /// Every family by its name on the command line, the one still held out first.
-    pub const ALL: [(&'static str, Phrasings); 27] = [
+    pub const ALL: [(&'static str, Phrasings); 28] = [
+        ("twenty-eighth", Phrasings::TwentyEighth),
         ("twenty-seventh", Phrasings::TwentySeventh),
         ("twenty-sixth", Phrasings::TwentySixth),
         ("twenty-fifth", Phrasings::TwentyFifth),
@@ -768,6 +772,44 @@ fn clause(w: &Words, agent: &str, abbreviation: &str, places: &[String], ph: Phr
             _ if one_task => format!("best if {who} heads into {list}"),
             _ => format!("best if {who} can {verb} {list}"),
         },
+        Phrasings::TwentyEighth => match rng.random_range(0..18) {
+            0 if one_task => format!("{who} deploys to {list}"),
+            0 => format!("{who} deploys to {verb} {list}"),
+            1 if one_task => format!("{list} is assigned to {who}"),
+            1 => format!("{verb} {list} is assigned to {who}"),
+            2 if one_task => format!("{who}, you good to get to {list}?"),
+            2 => format!("{who}, you good to {verb} {list}?"),
+            3 if one_task => format!("{who}, {list}, move out now"),
+            3 => format!("{who}, {verb} {list}, move out now"),
+            4 if one_task => format!("{list} - {who} has the lead"),
+            4 => format!("{verb} {list} - {who} has the lead"),
+            5 if one_task => format!("looking at the map, {who} is nearest {list} - they should go"),
+            5 => format!("looking at the map, {who} is nearest, so they should {verb} {list}"),
+            6 if one_task => format!("{who} shifting over to {list} now"),
+            6 => format!("{who} shifting over to {verb} {list} now"),
+            7 if one_task => format!("{list} still needs someone - {who}?"),
+            7 => format!("{verb} {list} still needs someone - {who}?"),
+            8 if one_task => format!("count on {who} for {list}"),
+            8 => format!("count on {who} to {verb} {list}"),
+            9 if one_task => format!("{list}? hand it to {who}"),
+            9 => format!("{verb} {list}? hand it to {who}"),
+            10 if one_task => format!("stick {who} on {list}"),
+            10 => format!("stick {who} on {verb} {list}"),
+            11 if one_task => format!("{who} digs in at {list}"),
+            11 => format!("{who} digs in to {verb} {list}"),
+            12 if one_task => format!("where's {who}? need them at {list}"),
+            12 => format!("where's {who}? need them to {verb} {list}"),
+            13 if one_task => format!("{who} has been moved onto {list}"),
+            13 => format!("{who} has been put forward to {verb} {list}"),
+            14 if one_task => format!("{who} takes on {list}"),
+            14 => format!("{who} takes on the job to {verb} {list}"),
+            15 if one_task => format!("{who} gets eyes on {list}"),
+            15 => format!("{who} gets eyes on {list} to {verb}"),
+            16 if one_task => format!("{list} is now {who}'s"),
+            16 => format!("{verb} {list} is now {who}'s job"),
+            _ if one_task => format!("{who} will get stuck into {list}"),
+            _ => format!("{who} will get stuck in and {verb} {list}"),
+        },
     }
 }
 
@@ -831,6 +873,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
             Phrasings::TwentyFifth => ["; neck and neck, ", "; in formation, ", "; duetting, ", "; pincer-fashion, ", "; that still humming, ", "; coterminously, "].choose(rng).expect("joiners"),
             Phrasings::TwentySixth => [" -- and in tempo with that -- ", "; full-duplex, ", ", tick-for-tick with that, ", "; dual-running: ", "; overlaid on that, "].choose(rng).expect("joiners"),
             Phrasings::TwentySeventh => ["; while they're at it, ", "; meantime, ", " (same time) ", "; while that's in hand, ", "; across that same span, "].choose(rng).expect("joiners"),
+            Phrasings::TwentyEighth => ["; on another front, ", "; in the same sweep, ", "; along the same timeline, ", "; on the same go signal, "].choose(rng).expect("joiners"),
         };
         let set_text = clauses.join(joiner);
         previous_places = set.iter().map(|p| p.args()[1].clone()).collect();
@@ -860,6 +903,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     Phrasings::TwentyFifth => ["in sprint 1, ", "at the downbeat, ", "at the face-off, ", "on takeoff, ", "in the vanguard, ", "warm-up act: "].choose(rng).expect("openers").to_string(),
                     Phrasings::TwentySixth => ["chunk 1: ", "at the tip-off, ", "on activation, ", "tout de suite, ", "prologue: ", "at inception, ", "spearheading: "].choose(rng).expect("openers").to_string(),
                     Phrasings::TwentySeventh => ["window 1: ", "opening salvo: ", "at the jump-off, ", "from minute zero, ", "for openers, ", "as the lead item, "].choose(rng).expect("openers").to_string(),
+                    Phrasings::TwentyEighth => ["block 1: ", "#1 ", "before anything moves, ", "on entry, ", "to get us going, "].choose(rng).expect("openers").to_string(),
                     _ => "first ".to_string(),
                 }
             } else {
@@ -894,6 +938,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                 Phrasings::TwentyFifth => "; and for dessert, ".into(),
                 Phrasings::TwentySixth => ". Epilogue: ".into(),
                 Phrasings::TwentySeventh => "; and the closer: ".into(),
+                Phrasings::TwentyEighth => "; final block: ".into(),
             }
         } else {
             match ph {
@@ -1136,6 +1181,20 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     9 => "; when that's squared off, ".to_string(),
                     10 => "; once that's tied off, ".to_string(),
                     _ => "; next cab off the rank: ".to_string(),
+                },
+                Phrasings::TwentyEighth => match rng.random_range(0..12) {
+                    0 => "; once they're free, ".to_string(),
+                    1 => "; with that secured, ".to_string(),
+                    2 => "; once that's locked down, ".to_string(),
+                    3 => format!("; block {}: ", j + 1),
+                    4 => "; once that's a done job, ".to_string(),
+                    5 => "; after completing that, ".to_string(),
+                    6 => "; once that's made safe, ".to_string(),
+                    7 => format!(" #{} ", j + 1),
+                    8 => "; once that's confirmed, ".to_string(),
+                    9 => "; when we've got that, ".to_string(),
+                    10 => "; soon after, ".to_string(),
+                    _ => "; once that's in place, ".to_string(),
                 },
             }
         };
@@ -1485,6 +1544,25 @@ fn line(w: &Words, u: &Utterance, act: Act, ph: Phrasings, rng: &mut Pcg64) -> S
             13 => format!("in principle, {body}"),
             14 => format!("{body} - y/n?"),
             15 => format!("how would {body} go down?"),
+            _ => body,
+        },
+        (Act::Reject, Phrasings::TwentyEighth) => [format!("{body} - I don't like it"), format!("{body} - leaves us exposed"), format!("{body} - not worth the risk"), format!("withdraw {body}"), format!("{body}? that's not right"), format!("{body} - not the way to go"), format!("{body} - I'm not convinced"), format!("{body}, wouldn't do that"), format!("{body} - wrong call"), format!("{body} - we'd lose time")].choose(rng).expect("x").clone(),
+        (Act::Summary, Phrasings::TwentyEighth) => [format!("the run sheet: {body}"), format!("how it all goes: {body}"), format!("as it'll run: {body}"), format!("once more for everyone: {body}"), format!("the final layout: {body}"), format!("write this down: {body}"), format!("order of ops: {body}"), format!("lining it all up: {body}"), format!("for posterity: {body}"), format!("{body} - that covers all of it")].choose(rng).expect("x").clone(),
+        (Act::Accept, Phrasings::TwentyEighth) => [format!("{body} - that's sound"), format!("{body} - on it"), format!("{body} - that'll work"), format!("{body} - confirmed"), format!("{body} - good shout"), format!("{body} - go with it"), format!("all good, {body}"), format!("{body} - top call"), format!("{body} - right answer"), format!("{body} - no issues here"), format!("{body} - totally")].choose(rng).expect("x").clone(),
+        (Act::Propose, Phrasings::TwentyEighth) => match rng.random_range(0..17) {
+            0 => format!("we could do {body}"),
+            1 => format!("{body} - is that ok?"),
+            2 => format!("if it helps, {body}"),
+            3 => format!("here's one way: {body}"),
+            4 => format!("offering up: {body}"),
+            5 => format!("{body} - edits welcome"),
+            6 => format!("a possible setup: {body}"),
+            7 => format!("rough sequence: {body}"),
+            8 => format!("{body} - can we lock that?"),
+            9 => format!("my read: {body}"),
+            10 => format!("{body} - any issues?"),
+            11 => format!("is {body} doable?"),
+            12 => format!("one way we could play it: {body}"),
             _ => body,
         },
         (Act::Propose, _) => {

@@ -36,6 +36,7 @@ pub fn mixture_grid() -> Vec<Axis> {
         Axis { name: "shared_late_weight", values: vec![0.0, -0.5, -1.0, -2.0, -3.0, -5.0] },
         Axis { name: "coarse_beta", values: vec![0.0, 1.0, 2.0, 3.0, 4.0, 5.0] },
         Axis { name: "redundant_weight", values: vec![0.0, -0.5, -1.0, -2.0, -3.0, -5.0] },
+        Axis { name: "delay_weight", values: vec![0.0, -0.5, -1.0, -2.0, -3.0, -5.0] },
         Axis { name: "step_weight", values: vec![0.0, -0.25, -0.5, -1.0, -1.5, -2.5] },
         Axis { name: "relevance_last", values: vec![-1.0, 0.0, 1.0, 2.0, 3.0, 5.0] },
         Axis { name: "relevance_first", values: vec![-4.0, -3.0, -2.0, -1.0, 0.0, 1.0, 2.0] },
@@ -59,6 +60,7 @@ fn constant<'a>(params: &'a mut Params, name: &str) -> &'a mut f64 {
         "shared_late_weight" => &mut params.shared_late_weight,
         "coarse_beta" => &mut params.coarse_beta,
         "redundant_weight" => &mut params.redundant_weight,
+        "delay_weight" => &mut params.delay_weight,
         other => panic!("no constant {other}"),
     }
 }

@@ -41,7 +41,7 @@ use mission::{AliasUse, Mission, Part, ResolveError};
 use protocol::{Plan, Predicate, Utterance};
 use rustc_hash::{FxHashMap, FxHasher};
 use std::hash::{Hash, Hasher};
-use validator::{ActionCall, ActionId, GroundTask, Scratch, Task};
+use validator::{ActionCall, ActionId, FactId, GroundTask, Scratch, Task};
 
 use crate::plan_state::PlanState;
 
@@ -106,6 +106,18 @@ pub struct Params {
     /// objects under No PDDL. Negative: plans without such actions. See [`Achievements`].
     #[serde(default)]
     pub redundant_weight: f64,
+    /// Log prior weight of each action whose agent sits idle at an earlier step at which it
+    /// could already have run: every fact it requires that the initial state lacks was brought
+    /// about before that step ([`Model::delayed`]). The schedule prior looks one step back; a
+    /// task put after a run of its agent's other tasks, though it was ready while the agent
+    /// waited, is never late there (the mechanic idle for three steps, then sent to A, whose
+    /// inspection was the plan's first). Teams under time pressure do not leave an agent
+    /// idle while it has work it can do. Only a domain that holds the mission's rules says what
+    /// an action waits for (PDDL, PDDL-1). Negative: plans whose agents start each task at
+    /// their first idle step once it is ready; kept small, since a heavy weight makes the
+    /// chains mix badly (see [`Params::mixture`]).
+    #[serde(default)]
+    pub delay_weight: f64,
 }
 
 impl Default for Params {
@@ -132,6 +144,7 @@ impl Params {
             shared_late_weight: 0.0,
             coarse_beta: 0.0,
             redundant_weight: 0.0,
+            delay_weight: 0.0,
         }
     }
 
@@ -159,6 +172,13 @@ impl Params {
     /// under all four conditions, since it acts in each) took the training Avg, mean over the
     /// conditions and the three corpora, from 93.51 to 95.06 at −2 (94.89 at −1, 94.79 at −3);
     /// no true plan of any corpus has a redundant task, so its weight is on a plateau.
+    /// The delay prior (`delay_weight`, fitted at stop 31 on the training sessions under PDDL
+    /// and PDDL-1, the conditions it acts in) took their mean Avg from 97.19 / 96.54 / 97.15
+    /// (paper-rescue, teams-rescue, teams-flood) to 98.03 / 96.96 / 97.15 at −0.25, on a
+    /// plateau to −4 (97.64 on paper-rescue at −0.1); no true plan of the corpora, training or
+    /// test, has a delayed task. The weakest weight on the plateau, because a delayed task is
+    /// cheap to create and a heavier weight turns most MH proposals down: at −2 the median
+    /// effective sample size fell from 632 to 45, at −0.25 to 487.
     pub fn mixture() -> Params {
         Params {
             w_p: 0.7,
@@ -174,6 +194,7 @@ impl Params {
             shared_late_weight: 0.0,
             coarse_beta: 0.0,
             redundant_weight: -2.0,
+            delay_weight: -0.25,
         }
     }
 
@@ -202,10 +223,11 @@ pub enum ModelKind {
     /// their agents in parallel, each task as soon as it can start — see [`Schedule`]), each
     /// task beyond its agent's first in one step by `e^overlap_weight` (a step is what runs at
     /// the same time), each task that brings about nothing a task before it does not by
-    /// `e^redundant_weight` (see [`Achievements`]), and optionally each step by
+    /// `e^redundant_weight` (see [`Achievements`]), each task that was ready while its agent
+    /// sat idle by `e^delay_weight` (see [`Model::delayed`]), and optionally each step by
     /// `e^step_weight`. Fitted on the training splits, the relevance rises from ½ to 0.88, the
-    /// late, overlap and redundancy weights are −2 and the step weight 0; see
-    /// [`Params::mixture`].
+    /// late, overlap and redundancy weights are −2, the delay weight −0.25 and the step weight
+    /// 0; see [`Params::mixture`].
     ///
     /// The default: it beats the paper's model on the test splits of all three corpora under
     /// all four conditions (the README's accuracy tables).
@@ -380,6 +402,10 @@ pub struct Model {
 pub struct Schedule {
     enablers_from: Enablers,
     enablers: Vec<Vec<u32>>,
+    /// Under [`Enablers::Domain`], per element: for each fact its action requires that the
+    /// initial state lacks and some element brings about ([`GroundTask::achieves`]), those
+    /// elements. Empty under [`Enablers::SharedObjects`].
+    needs: Vec<Vec<Vec<u32>>>,
 }
 
 /// Where a [`Schedule`] reads what enables what.
@@ -400,11 +426,11 @@ pub enum Enablers {
 
 impl Schedule {
     fn from_domain(task: &Task) -> Schedule {
-        Schedule { enablers_from: Enablers::Domain { ground: task.ground(), ids: Vec::new() }, enablers: Vec::new() }
+        Schedule { enablers_from: Enablers::Domain { ground: task.ground(), ids: Vec::new() }, enablers: Vec::new(), needs: Vec::new() }
     }
 
     fn from_shared_objects() -> Schedule {
-        Schedule { enablers_from: Enablers::SharedObjects { objects: Vec::new() }, enablers: Vec::new() }
+        Schedule { enablers_from: Enablers::SharedObjects { objects: Vec::new() }, enablers: Vec::new(), needs: Vec::new() }
     }
 
     /// Where this schedule reads what enables what.
@@ -414,7 +440,7 @@ impl Schedule {
 
     /// Takes in the universe elements added since the last call.
     fn grow(&mut self, universe: &[ActionCall]) {
-        let Schedule { enablers_from, enablers } = self;
+        let Schedule { enablers_from, enablers, needs } = self;
         let old = enablers.len();
         enablers.resize_with(universe.len(), Vec::new);
         match enablers_from {
@@ -433,6 +459,30 @@ impl Schedule {
                     enablers[x].push(y as u32);
                 }
             }
+        }
+        if let Enablers::Domain { ground, ids } = &*enablers_from {
+            // Rebuilt whole: a new element may bring about what an old one needs. The universe
+            // grows an utterance at a time and holds tens to hundreds of elements.
+            let achieved: Vec<Vec<FactId>> = ids.iter().map(|a| a.map(|a| ground.achieves(a)).unwrap_or_default()).collect();
+            *needs = ids
+                .iter()
+                .enumerate()
+                .map(|(x, a)| {
+                    let Some(a) = *a else { return Vec::new() };
+                    let mut required = ground.required(a);
+                    required.sort_unstable();
+                    required.dedup();
+                    required
+                        .into_iter()
+                        .filter(|&f| !ground.initially(f))
+                        .map(|f| (0..ids.len()).filter(|&y| y != x && achieved[y].contains(&f)).map(|y| y as u32).collect::<Vec<u32>>())
+                        // A fact nothing in the universe brings about is the validator's
+                        // business: a degraded problem's missing fact (assumed there), or an
+                        // invalid plan.
+                        .filter(|achievers| !achievers.is_empty())
+                        .collect()
+                })
+                .collect();
         }
     }
 
@@ -598,6 +648,58 @@ fn overlaps_by_bits(agent_of: &[u16], steps: &[i16]) -> usize {
     overlaps
 }
 
+/// The elements of a plan ([`Model::delayed`]) that are ready at some step before their own
+/// at which their agent is idle: `idle(agent, from, to)` says whether the agent has a step
+/// with nothing to do in `from..to` (`to` at least 1).
+fn delayed_elements(needs: &[Vec<Vec<u32>>], agent_of: &[u16], steps: &[i16], idle: impl Fn(usize, usize, usize) -> bool) -> usize {
+    let mut delayed = 0;
+    for (x, &s) in steps.iter().enumerate() {
+        if s <= 0 || agent_of[x] == NO_AGENT {
+            continue;
+        }
+        // The first step at which everything x needs has been brought about.
+        let mut ready = 0;
+        let mut possible = true;
+        for achievers in &needs[x] {
+            match achievers.iter().map(|&y| steps[y as usize]).filter(|&sy| sy >= 0 && sy < s).min() {
+                Some(first) => ready = ready.max(first + 1),
+                None => {
+                    possible = false;
+                    break;
+                }
+            }
+        }
+        if possible && ready < s && idle(agent_of[x] as usize, ready as usize, s as usize) {
+            delayed += 1;
+        }
+    }
+    delayed
+}
+
+/// [`delayed_elements`] for plans of at most 128 steps and [`OVERLAP_AGENTS`] agents: each
+/// agent's busy steps as bits, on the stack.
+fn delayed_by_bits(needs: &[Vec<Vec<u32>>], agent_of: &[u16], steps: &[i16]) -> usize {
+    let mut busy = [0u128; OVERLAP_AGENTS];
+    for (x, &s) in steps.iter().enumerate() {
+        if s >= 0 && agent_of[x] != NO_AGENT {
+            busy[agent_of[x] as usize] |= 1u128 << s;
+        }
+    }
+    delayed_elements(needs, agent_of, steps, |a, from, to| {
+        // The steps from..to, as bits (1 ≤ to ≤ 128, from < to).
+        let window = (u128::MAX >> (128 - to)) & !((1u128 << from) - 1);
+        !busy[a] & window != 0
+    })
+}
+
+/// [`delayed_by_bits`] for plans of any size.
+fn delayed_by_sorting(needs: &[Vec<Vec<u32>>], agent_of: &[u16], steps: &[i16]) -> usize {
+    let mut busy: Vec<(u16, i16)> =
+        steps.iter().enumerate().filter(|&(x, &s)| s >= 0 && agent_of[x] != NO_AGENT).map(|(x, &s)| (agent_of[x], s)).collect();
+    busy.sort_unstable();
+    delayed_elements(needs, agent_of, steps, |a, from, to| (from..to).any(|j| busy.binary_search(&(a as u16, j as i16)).is_err()))
+}
+
 /// [`overlaps_by_bits`] for plans of any size.
 fn overlaps_by_sorting(agent_of: &[u16], steps: &[i16]) -> usize {
     let mut held: Vec<(u16, i16)> =
@@ -673,7 +775,7 @@ impl Model {
             // model) there is nothing to schedule against.
             schedule: match &prior {
                 Prior::Pddl(task) | Prior::Partial { task, domain: Part::Kept, .. } => {
-                    (params.late_weight != 0.0).then(|| Schedule::from_domain(task))
+                    (params.late_weight != 0.0 || params.delay_weight != 0.0).then(|| Schedule::from_domain(task))
                 }
                 Prior::Partial { domain: Part::Replaced, .. } => (params.shared_late_weight != 0.0).then(Schedule::from_shared_objects),
                 Prior::Uniform => None,
@@ -769,6 +871,9 @@ impl Model {
             };
             shape += weight * schedule.late(plan) as f64;
         }
+        if self.params.delay_weight != 0.0 {
+            shape += self.params.delay_weight * self.delayed(plan) as f64;
+        }
         if self.params.overlap_weight != 0.0 {
             shape += self.params.overlap_weight * self.overlaps(plan) as f64;
         }
@@ -793,8 +898,27 @@ impl Model {
         }
     }
 
-    /// What enables what under the specification, when the schedule prior acts (the full
-    /// specification and a non-zero `late_weight`).
+    /// The plan's elements whose agent sits idle at an earlier step at which they could already
+    /// have run (the delay prior, [`Params::delay_weight`]): each fact the element requires
+    /// that the initial state lacks is brought about by an element of an earlier step, the
+    /// earliest such before the element's own step, and between that and its own step its
+    /// agent has a step with nothing to do. An element whose needs nothing before it brings
+    /// about is never delayed (the plan is invalid, which the validator says). 0 unless the
+    /// schedule reads a domain.
+    pub fn delayed(&self, plan: &PlanState) -> usize {
+        let Some(schedule) = self.schedule.as_ref().filter(|s| matches!(s.enablers_from, Enablers::Domain { .. })) else {
+            return 0;
+        };
+        if self.agents.len() <= OVERLAP_AGENTS && plan.num_steps() <= 128 {
+            delayed_by_bits(&schedule.needs, &self.agent_of, plan.raw_steps())
+        } else {
+            delayed_by_sorting(&schedule.needs, &self.agent_of, plan.raw_steps())
+        }
+    }
+
+    /// What enables what under the specification, when the schedule or the delay prior acts
+    /// (a domain that holds the mission's rules and a non-zero `late_weight` or
+    /// `delay_weight`; or a replaced domain and a non-zero `shared_late_weight`).
     pub fn schedule(&self) -> Option<&Schedule> {
         self.schedule.as_ref()
     }
@@ -1626,6 +1750,29 @@ mod tests {
             let agents: Vec<u16> = (0..n).map(|_| rng.random_range(0..OVERLAP_AGENTS as u16)).collect();
             let steps: Vec<i16> = (0..n).map(|_| rng.random_range(-1..128)).collect();
             assert_eq!(overlaps_by_bits(&agents, &steps), overlaps_by_sorting(&agents, &steps), "{agents:?} {steps:?}");
+        }
+    }
+
+    /// The two ways of finding an agent's idle steps agree on delayed elements.
+    #[test]
+    fn delays_are_counted_alike_by_bits_and_by_sorting() {
+        // Agent 0 inspects (element 0) in step 0; agent 1, idle in step 1, visits the room
+        // (element 1, needing element 0) in step 2 after another task in step 0 (element 2).
+        let needs = vec![vec![], vec![vec![0]], vec![]];
+        assert_eq!(delayed_by_bits(&needs, &[0, 1, 1], &[0, 2, 0]), 1);
+        assert_eq!(delayed_by_sorting(&needs, &[0, 1, 1], &[0, 2, 0]), 1);
+        // Busy in step 1 as well: nothing waits.
+        let needs = vec![vec![], vec![vec![0]], vec![], vec![]];
+        assert_eq!(delayed_by_bits(&needs, &[0, 1, 1, 1], &[0, 2, 0, 1]), 0);
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(11);
+        for _ in 0..2000 {
+            let n = rng.random_range(1..40);
+            let agents: Vec<u16> = (0..n).map(|_| rng.random_range(0..OVERLAP_AGENTS as u16)).collect();
+            let steps: Vec<i16> = (0..n).map(|_| rng.random_range(-1..128)).collect();
+            let needs: Vec<Vec<Vec<u32>>> = (0..n)
+                .map(|_| (0..rng.random_range(0..3)).map(|_| (0..rng.random_range(1..4)).map(|_| rng.random_range(0..n as u32)).collect()).collect())
+                .collect();
+            assert_eq!(delayed_by_bits(&needs, &agents, &steps), delayed_by_sorting(&needs, &agents, &steps), "{agents:?} {steps:?} {needs:?}");
         }
     }
 }

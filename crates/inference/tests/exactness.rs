@@ -299,6 +299,90 @@ fn the_redundancy_prior_is_its_weight_per_redundant_task() {
     }
 }
 
+/// The tiny mission's delayed tasks, counted from the tasks' names: a task past the first
+/// step whose agent has a step with nothing to do between the first step it was ready at and
+/// its own. A robot's inspection is ready from the start; a medic's visit from the step after
+/// the first inspection of its room before it, and never if none precedes it.
+fn delayed_by_names(model: &Model, steps: &[Vec<usize>]) -> usize {
+    let call = |x: usize| &model.universe()[x];
+    let step_of = |x: usize| steps.iter().position(|s| s.contains(&x));
+    let busy = |agent: &str, j: usize| steps[j].iter().any(|&y| call(y).args()[0] == agent);
+    let mut delayed = 0;
+    for (j, step) in steps.iter().enumerate().skip(1) {
+        for &x in step {
+            let ready = match call(x).name() {
+                "sendto-robot" => Some(0),
+                _ => (0..model.universe_len())
+                    .filter(|&y| call(y).name() == "sendto-robot" && call(y).args()[1] == call(x).args()[1])
+                    .filter_map(step_of)
+                    .filter(|&sy| sy < j)
+                    .min()
+                    .map(|first| first + 1),
+            };
+            delayed += usize::from(ready.is_some_and(|ready| (ready..j).any(|i| !busy(&call(x).args()[0], i))));
+        }
+    }
+    delayed
+}
+
+/// The delay prior is exactly `delay_weight` per delayed task, counted here from the tasks'
+/// names, for every plan of the tiny mission, under the full and the degraded problem (which
+/// lacks A's patient: the fact is the validator's to assume, not a wait); it does not act
+/// without a domain that holds the mission's rules.
+#[test]
+fn the_delay_prior_is_its_weight_per_delayed_task() {
+    let weight = -1.3;
+    let (with, without) = (Params { delay_weight: weight, ..Params::mixture() }, Params { delay_weight: 0.0, ..Params::mixture() });
+    for (with, without, acts) in [
+        (tiny(true, with), tiny(true, without), true),
+        (tiny_degraded(with), tiny_degraded(without), true),
+        (tiny_replaced_domain(with), tiny_replaced_domain(without), false),
+        (tiny(false, with), tiny(false, without), false),
+    ] {
+        let mut buf = LikelihoodBuf::default();
+        let mut delayed_plans = 0;
+        for plan in PlanState::enumerate(with.universe_len()).into_iter().filter(|p| !p.is_empty()) {
+            let delayed = if acts { delayed_by_names(&with, &plan.to_steps()) } else { 0 };
+            delayed_plans += usize::from(delayed > 0);
+            assert_eq!(with.delayed(&plan), delayed, "{plan:?}");
+            let difference = with.log_marginal(&plan, &mut buf) - without.log_marginal(&plan, &mut buf);
+            assert!((difference - weight * delayed as f64).abs() < 1e-9, "{plan:?}: {difference} for {delayed} delayed tasks");
+        }
+        assert!(!acts || delayed_plans > 100, "the tiny mission has plans with delayed tasks ({delayed_plans})");
+    }
+}
+
+/// A task is delayed when it was ready while its agent waited, though not necessarily in the
+/// step just before its own (where the schedule prior would call it late).
+#[test]
+fn delayed_tasks_are_those_ready_while_their_agent_waits() {
+    let model = tiny(true, Params { delay_weight: -1.0, ..Params::mixture() });
+    let check = |text: &str, delayed: usize, late: usize| {
+        let plan = model.from_plan(&text.parse::<Plan>().unwrap()).unwrap();
+        assert_eq!(model.delayed(&plan), delayed, "delayed tasks in {text}");
+        assert_eq!(model.schedule().unwrap().late(&plan), late, "late tasks in {text}");
+    };
+    check("({ST(r1,A), ST(r2,B)}, {ST(m1,A)})", 0, 0);
+    check("({ST(r1,A)}, {ST(m1,A), ST(r1,B)})", 0, 0);
+    // The medic could have gone to A while r1 inspected B.
+    check("({ST(r1,A)}, {ST(r1,B)}, {ST(m1,A)})", 1, 1);
+    // r2 sits out the first step.
+    check("({ST(r1,A)}, {ST(r2,B)})", 1, 1);
+    // The medic's two visits were both ready at the second step, where it did nothing: its
+    // visit to A follows the one to B, so it is not late, and B's follows B's inspection.
+    check("({ST(r1,A), ST(r2,B)}, {ST(r1,B)}, {ST(m1,B)}, {ST(m1,A)})", 2, 0);
+    // A visit whose room no step before it inspects is never ready: the plan is invalid,
+    // which is the validator's to say.
+    check("({ST(r1,B)}, {ST(r1,A), ST(m1,A)})", 0, 1);
+}
+
+#[test]
+fn marginal_sampler_matches_the_mixture_model_with_the_delay_prior() {
+    let model = tiny(true, Params { delay_weight: -1.5, ..Params::mixture() });
+    assert!(model.schedule().is_some(), "the delay prior reads the domain's schedule");
+    check(SamplerKind::Marginal, &model, marginal_schedule(), 23);
+}
+
 /// What the degraded problem still checks. It knows no patient in A, so the medic's visit to A
 /// needs a fact it denies: that fact is assumed, and the visit is still checked for the
 /// inspection before it. Nor does it know r2, whose inspection of B still counts once r2 is
@@ -564,7 +648,8 @@ fn assert_matches_brute_force(model: &Model) {
         let mut brute = params.step_weight * plan.num_steps() as f64
             + params.late_weight * late as f64
             + params.overlap_weight * overlaps as f64
-            + params.redundant_weight * redundant as f64;
+            + params.redundant_weight * redundant as f64
+            + params.delay_weight * delayed_by_names(model, &steps) as f64;
         for (t, obs) in model.observations().iter().enumerate() {
             let mentions: Vec<&[u32]> = obs.mentions().map(|m| m.elements.as_slice()).collect();
             let relative: Vec<usize> = obs.levels.iter().enumerate().flat_map(|(r, l)| std::iter::repeat_n(r, l.len())).collect();

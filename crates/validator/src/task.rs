@@ -349,8 +349,14 @@ impl GroundTask {
         achieved
     }
 
-    /// The facts the action's conditions require true, at any instant.
-    fn required(&self, a: ActionId) -> Vec<FactId> {
+    /// Whether the fact holds in the initial state.
+    pub fn initially(&self, f: FactId) -> bool {
+        Scratch::test(&self.init, f)
+    }
+
+    /// The facts the action's conditions require true, at any instant (a fact may appear
+    /// more than once).
+    pub fn required(&self, a: ActionId) -> Vec<FactId> {
         let literals = match &self.actions[a.index()].parts {
             Parts::Instant(p) => p.pre.literals(),
             Parts::Durative { start, end, over_all, .. } => {
