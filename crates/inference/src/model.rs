@@ -178,7 +178,7 @@ impl Params {
     /// plateau to −4 (97.64 on paper-rescue at −0.1); no true plan of the corpora, training or
     /// test, has a delayed task. The weakest weight on the plateau, because a delayed task is
     /// cheap to create and a heavier weight turns most MH proposals down: at −2 the median
-    /// effective sample size fell from 632 to 45, at −0.25 to 487.
+    /// effective sample size fell from 632 to 48, at −0.25 to 487.
     pub fn mixture() -> Params {
         Params {
             w_p: 0.7,
