@@ -657,19 +657,12 @@ fn delayed_elements(needs: &[Vec<Vec<u32>>], agent_of: &[u16], steps: &[i16], id
         if s <= 0 || agent_of[x] == NO_AGENT {
             continue;
         }
-        // The first step at which everything x needs has been brought about.
-        let mut ready = 0;
-        let mut possible = true;
-        for achievers in &needs[x] {
-            match achievers.iter().map(|&y| steps[y as usize]).filter(|&sy| sy >= 0 && sy < s).min() {
-                Some(first) => ready = ready.max(first + 1),
-                None => {
-                    possible = false;
-                    break;
-                }
-            }
-        }
-        if possible && ready < s && idle(agent_of[x] as usize, ready as usize, s as usize) {
+        // The first step at which everything x needs has been brought about; none if a need
+        // is brought about only in x's step or later.
+        let ready = needs[x].iter().try_fold(0, |ready, achievers| {
+            achievers.iter().map(|&y| steps[y as usize]).filter(|&sy| sy >= 0 && sy < s).min().map(|first| ready.max(first + 1))
+        });
+        if ready.is_some_and(|ready| ready < s && idle(agent_of[x] as usize, ready as usize, s as usize)) {
             delayed += 1;
         }
     }

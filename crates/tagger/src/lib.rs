@@ -860,14 +860,9 @@ fn asks_why_not(items: &[Item], idx: usize, line: &str) -> bool {
         return false;
     }
     let start = line[..from].rfind(CLAUSE_END).map_or(0, |k| k + 1);
-    let mut before = line[start..from].unicode_words().map(str::to_lowercase);
-    let mut last = String::new();
-    before.any(|w| {
-        // "any reasno …": a misspelling as anywhere else.
-        let asks = w == "why" || (last == "any" && strsim::osa_distance(&w, "reason") <= 1);
-        last = w;
-        asks
-    })
+    let before: Vec<String> = line[start..from].unicode_words().map(str::to_lowercase).collect();
+    // "any reasno …": a misspelling as anywhere else.
+    before.iter().any(|w| w == "why") || before.windows(2).any(|w| w[0] == "any" && strsim::osa_distance(&w[1], "reason") <= 1)
 }
 
 /// Emoji that agree in chat ("B for the mechanic 👍"); they are no words, so no cue.
