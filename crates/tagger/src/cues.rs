@@ -1595,6 +1595,58 @@ pub const ALL: &[(&str, Cue)] = &[
     ("you're up", Cue::Filler),
     ("over to you", Cue::Filler),
     ("can u", Cue::Filler),
+    // …and after the `twenty-eighth`, with their kin.
+    ("on another front", Cue::Same),
+    ("on the other front", Cue::Same),
+    ("in the same sweep", Cue::Same),
+    ("in that same sweep", Cue::Same),
+    ("along the same timeline", Cue::Same),
+    ("on the same timeline", Cue::Same),
+    ("on the same go signal", Cue::Same),
+    ("on the same signal", Cue::Same),
+    ("on entry", Cue::First),
+    ("before anything moves", Cue::First),
+    ("to get us going", Cue::First),
+    ("with that secured", Cue::Then),
+    ("with this secured", Cue::Then),
+    ("once that's secured", Cue::Then),
+    ("soon after", Cue::Then),
+    ("leaves us exposed", Cue::Not),
+    ("leaves us exposd", Cue::Not),
+    ("we'd lose time", Cue::Not),
+    ("we would lose time", Cue::Not),
+    ("wouldn't do that", Cue::Not),
+    ("would not do that", Cue::Not),
+    ("withdraw", Cue::Not),
+    ("for posterity", Cue::Summary),
+    ("order of ops", Cue::Summary),
+    ("order of operations", Cue::Summary),
+    ("the run sheet", Cue::Summary),
+    ("run sheet", Cue::Summary),
+    ("the final layout", Cue::Summary),
+    ("final layout", Cue::Summary),
+    ("as it'll run", Cue::Summary),
+    ("as it will run", Cue::Summary),
+    ("lining it all up", Cue::Summary),
+    ("how it all goes", Cue::Summary),
+    ("once more for everyone", Cue::Summary),
+    ("write this down", Cue::Summary),
+    ("that's sound", Cue::Accept),
+    ("sound", Cue::Accept),
+    ("top call", Cue::Accept),
+    ("confirmed", Cue::Accept),
+    ("totally", Cue::Accept),
+    ("one way we could play it", Cue::Filler),
+    ("here's one way", Cue::Filler),
+    ("my read", Cue::Filler),
+    ("offering up", Cue::Filler),
+    ("a possible setup", Cue::Filler),
+    ("rough sequence", Cue::Filler),
+    ("if it helps", Cue::Filler),
+    ("can we lock that", Cue::Filler),
+    ("edits welcome", Cue::Filler),
+    ("any issues", Cue::Filler),
+    ("looking at the map", Cue::Filler),
 ];
 
 /// Words that carry nothing for a plan: articles, prepositions, auxiliaries, hedges, chat
@@ -1664,6 +1716,11 @@ const FILLERS: &[&str] = &[
     "awaits", "await", "awaiting", "insert", "inserts", "tasked", "w/", "covered", "sweeps", "routed", "route", "allot",
     "allots", "allotted", "u", "heads", "head", "job", "reason", "reactions", "workable", "y/n", "end", "endorse",
     "milestone", "salvo", "finito", "tied", "squared", "lands", "rear-view", "iterate", "theory", "principle",
+    // …and after the `twenty-eighth`.
+    "signal", "front", "timeline", "hand", "map", "looking", "nearest", "stuck", "still", "lead", "count", "digs", "stick",
+    "eyes", "shifting", "made", "safe", "way", "place", "moved", "secured", "play", "read", "issues", "offering", "setup",
+    "sequence", "entry", "helps", "lock", "edits", "anything", "call", "run", "sheet", "layout", "posterity", "lining",
+    "everyone", "write", "risk", "worth", "exposed", "convinced", "doable",
 ];
 
 /// Whether a connective (`cue`, whose first word is `first`) followed by the word `next` is
@@ -1684,8 +1741,17 @@ pub fn times_what_follows(cue: Cue, first: &str) -> bool {
     cue == Cue::After || (cue == Cue::Same && first == "when")
 }
 
+/// Words that open a clause timed by an event ("once that's confirmed, …").
+pub const TIMING_WORDS: &[&str] = &["once", "when", "after", "until", "till", "whenever"];
+
+/// Whether a word before a step marker names the list's last step ("final block", "last
+/// round"), or is "final" misspelt by a letter ("finla block").
+pub fn ends_a_list(lower: &str) -> bool {
+    ["final", "last", "closing"].contains(&lower) || is_misspelling(lower, "final", 1)
+}
+
 /// Words that, with a number after them, mark a step of a list ("step 2", "phase one").
-pub const STEP_MARKERS: &[&str] = &["step", "phase", "stage", "round", "part", "wave", "leg", "shift", "batch", "pass", "segment", "section", "chunk", "sortie", "sweep", "tranche", "objective", "item", "bundle", "serial", "lap", "pt", "sprint", "window"];
+pub const STEP_MARKERS: &[&str] = &["step", "phase", "stage", "round", "part", "wave", "leg", "shift", "batch", "pass", "segment", "section", "chunk", "sortie", "sweep", "tranche", "objective", "item", "bundle", "serial", "lap", "pt", "sprint", "window", "block"];
 
 /// A step marker, or one misspelt by a letter ("stae 2", "pahse 3") when it is long enough not
 /// to be another word.

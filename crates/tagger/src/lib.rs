@@ -444,17 +444,18 @@ impl Tagger {
                 let slash_count = i + 2 < tokens.len() && gap_before(i + 2) == "/" && numbered(i + 2).is_some();
                 Some((n, if of_count { 4 } else if slash_count { 3 } else { 2 }))
             } else if i + 1 < tokens.len()
-                && let Some(n) = cues::ordinal(&lowers[i])
+                && let Some(n) = cues::ordinal(&lowers[i]).or_else(|| cues::ends_a_list(&lowers[i]).then_some(LAST_OF_A_LIST))
                 && cues::is_step_marker(&lowers[i + 1])
                 && blank[i + 1]
             {
-                // An ordinal before the marker: "3rd pass", "second round".
+                // An ordinal before the marker: "3rd pass", "second round", "final block".
                 Some((n, 2))
             } else if word.chars().all(|c| c.is_ascii_digit()) && i + 1 < tokens.len() {
                 let after = &line[start + word.len()..tokens[i + 1].0];
-                // "2)" is a list's wherever it stands; "2." and "2:" only opening a clause.
+                // "2)" and "#2" are a list's wherever they stand; "2." and "2:" only opening a
+                // clause.
                 let opens = opens_a_clause && after.contains(['.', ':']);
-                (after.contains(')') || opens).then(|| numbered(i)).flatten().map(|n| (n, 1))
+                (after.contains(')') || gap.ends_with('#') || opens).then(|| numbered(i)).flatten().map(|n| (n, 1))
             } else if let [letter @ b'a'..=b'z'] = word.as_bytes()
                 && i + 1 < tokens.len()
             {
@@ -744,8 +745,10 @@ impl Tagger {
                     // proposes.
                     Cue::Not => reader.reject |= !asks_of_what_came(&items, idx, line) && !asks_why_not(&items, idx, line),
                     Cue::Instead => reader.instead = true,
-                    // "…, yes?", "is that fine for all?": a question's tag is no answer.
-                    Cue::Accept => reader.accept |= line[item.span.1..].chars().find(|c| CLAUSE_END.contains(c)) != Some('?'),
+                    // "…, yes?", "is that fine for all?", "you good to get to A, B and C?": a
+                    // question's tag is no answer; nor is what a clause waits for ("once
+                    // that's confirmed, …").
+                    Cue::Accept => reader.accept |= !asks_after(&items, idx, line) && !in_a_timing_clause(line, item.span.0),
                     Cue::Summary => reader.summary = true,
                     Cue::Pronoun => {
                         let word = &line[item.span.0..item.span.1];
@@ -864,6 +867,33 @@ fn asks_why_not(items: &[Item], idx: usize, line: &str) -> bool {
     // "any reasno …": a misspelling as anywhere else.
     before.iter().any(|w| w == "why") || before.windows(2).any(|w| w[0] == "any" && strsim::osa_distance(&w[1], "reason") <= 1)
 }
+
+/// Whether the cue `items[idx]` is asked: the first punctuation after it that ends its clause
+/// is "?", past the commas of a list of places ("you good to get to room A, room B and room
+/// H?").
+fn asks_after(items: &[Item], idx: usize, line: &str) -> bool {
+    let mut from = items[idx].span.1;
+    while let Some(k) = line[from..].find(CLAUSE_END) {
+        let at = from + k;
+        let lists_a_place = line[at..].starts_with(',') && items.iter().find(|o| o.span.0 > at).is_some_and(|o| matches!(o.meaning, Meaning::Place(_)));
+        if !lists_a_place {
+            return line[at..].starts_with('?');
+        }
+        from = at + 1;
+    }
+    false
+}
+
+/// Whether the word at `at` is in a clause that an event opens ("once that's confirmed, …",
+/// "after it's approved, …"): what the clause waits for, not what the speaker says of it.
+fn in_a_timing_clause(line: &str, at: usize) -> bool {
+    let start = line[..at].rfind(CLAUSE_END).into_iter().chain(line[..at].rfind(" - ").map(|k| k + 2)).max().map_or(0, |k| k + 1);
+    line[start..at].unicode_words().next().is_some_and(|w| cues::TIMING_WORDS.contains(&w.to_lowercase().as_str()))
+}
+
+/// The number a step takes from "final" or "last" before a marker ("final block:"): later than
+/// any other, so a set after the one before.
+const LAST_OF_A_LIST: u32 = u32::MAX;
 
 /// Emoji that agree in chat ("B for the mechanic 👍"); they are no words, so no cue.
 const AGREEING_EMOJI: [char; 4] = ['👍', '👌', '✅', '🆗'];

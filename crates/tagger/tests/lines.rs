@@ -593,6 +593,33 @@ fn regressions_from_the_twenty_seventh_phrasings() {
     c("playback: red robot to B; in the next breath, blue robot to C", "[summary] ({ST(rr,B)}, {ST(br,C)})");
 }
 
+/// What the `twenty-eighth` phrasings showed once corrected on: its words, lists numbered "#3"
+/// or "block 2:" and closed by "final block:", and agreement said where it is no answer.
+#[test]
+fn regressions_from_the_twenty_eighth_phrasings() {
+    let t = tagger("rescue");
+    let c = |line: &str, expected: &str| check(&t, line, expected);
+    // Its list markers, mid-line and misspelt.
+    c("red robot to B #2 red robot to C #3 blue robot to D", "[propose] ({ST(rr,B)}, {ST(rr,C)}, {ST(br,D)})");
+    c("block 1: red robot to B; block 2: red robot to C; final block: red robot to D", "[propose] ({ST(rr,B)}, {ST(rr,C)}, {ST(rr,D)})");
+    c("red robot to B; blokc 2: blue robot to C; finla block: the mechanic to D", "[propose] ({ST(rr,B)}, {ST(br,C)}, {ST(mech,D)})");
+    // Its same-time words keep the same agent in the set; its connectives open the next.
+    c("red robot to B; on another front, red robot to C", "[propose] ({ST(rr,B), ST(rr,C)})");
+    c("red robot to B; in the same sweep, blue robot to C; along the same timeline, blue robot to D", "[propose] ({ST(rr,B), ST(br,C), ST(br,D)})");
+    c("on entry, red robot to B; with that secured, red robot to C", "[propose] ({ST(rr,B)}, {ST(rr,C)})");
+    // A word of agreement that asks, past a list of places, or that a clause waits for, is no
+    // answer; said after the proposal, it agrees.
+    c("RR, you good to get to room A, room B and room H?", "[propose] ({ST(rr,A), ST(rr,B), ST(rr,H)})");
+    c("red robot to B; once that's confirmed, blue robot to C", "[propose] ({ST(rr,B)}, {ST(br,C)})");
+    c("the mechanic will get stuck into room G - confirmed", "[accept] ({ST(mech,G)})");
+    c("room B is now red medics's - top call", "[accept] ({ST(rm,B)})");
+    // Its act words.
+    c("red robot to F, wouldn't do that", "[reject] ({ST(rr,F)})");
+    c("withdraw red robot to H", "[reject] ({ST(rr,H)})");
+    c("robot blue takes on room C - leaves us exposed", "[reject] ({ST(br,C)})");
+    c("for posterity: red robot to B; soon after, blue robot to C", "[summary] ({ST(rr,B)}, {ST(br,C)})");
+}
+
 /// A number word that begins one of the mission's names is the name's, not a step marker's
 /// number (found in the `twenty-first` phrasings, once corrected on).
 #[test]
