@@ -66,13 +66,13 @@ pub struct TagEvalArgs {
     pub corpus: PathBuf,
     #[arg(long, default_value = "missions/rescue")]
     pub mission: PathBuf,
-    /// Which phrasings the chat is written with: `twenty-eighth` (the default: written without
-    /// reading the tagger after it was corrected on `twenty-seventh`, the only family still held
-    /// out); `twenty-seventh`, `twenty-sixth`, `twenty-fifth`, `twenty-fourth`, `twenty-third`, `twenty-second`, `twenty-first`, `twentieth`, `nineteenth`, `eighteenth`, `seventeenth`, `sixteenth`, `fifteenth`, `fourteenth`, `thirteenth`, `twelfth`, `eleventh`, `tenth`, `ninth`, `eighth`,
+    /// Which phrasings the chat is written with: `twenty-ninth` (the default: written without
+    /// reading the tagger after it was corrected on `twenty-eighth`, the only family still held
+    /// out); `twenty-eighth`, `twenty-seventh`, `twenty-sixth`, `twenty-fifth`, `twenty-fourth`, `twenty-third`, `twenty-second`, `twenty-first`, `twentieth`, `nineteenth`, `eighteenth`, `seventeenth`, `sixteenth`, `fifteenth`, `fourteenth`, `thirteenth`, `twelfth`, `eleventh`, `tenth`, `ninth`, `eighth`,
     /// `seventh`, `sixth`, `unseen`, `blind`, `fresh` and `heldout` (each scored blind once,
     /// then the tagger was corrected on its failures); or `dev` (what the tagger was written
     /// against).
-    #[arg(long, default_value = "twenty-eighth", value_parser = clap::builder::PossibleValuesParser::new(Phrasings::ALL.map(|(name, _)| name)))]
+    #[arg(long, default_value = "twenty-ninth", value_parser = clap::builder::PossibleValuesParser::new(Phrasings::ALL.map(|(name, _)| name)))]
     pub phrasings: String,
     /// Only the sessions of this split (default: test).
     #[arg(long, default_value = "test")]

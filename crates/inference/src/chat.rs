@@ -10,8 +10,8 @@
 //! hold, summaries for walkthroughs late in the session, acceptances for some single
 //! mentions of what it does hold.
 //!
-//! The phrasings come in twenty-eight families ([`Phrasings`]): `Dev`, the constructions a tagger
-//! may be written against, and twenty-seven written apart from it (other clause shapes, other
+//! The phrasings come in twenty-nine families ([`Phrasings`]): `Dev`, the constructions a tagger
+//! may be written against, and twenty-eight written apart from it (other clause shapes, other
 //! ordering and act words, places before agents, unknown verbs). `Heldout`, `Fresh`, `Blind`,
 //! `Unseen` (arrows and roster shorthand, verb-first calls to an agent, places handed to an agent),
 //! `Sixth` (places that fall to an agent, dispatches, "is to" and "ought to" orders, numbered
@@ -50,12 +50,12 @@
 //! of k" between sets, and its own act words) and `Fifteenth` (its own assignment verbs,
 //! joiners, order words, step numbering and act words), `Sixteenth`, `Seventeenth`,
 //! `Eighteenth`, `Nineteenth`, `Twentieth`, `TwentyFirst`, `TwentySecond`, `TwentyThird`,
-//! `TwentyFourth`, `TwentyFifth`, `TwentySixth` and `TwentySeventh` (likewise their own
-//! assignment verbs, joiners, order words, step numbering and act words) were each scored blind
-//! before the tagger was corrected on what they showed, so the tagger has now been corrected on
-//! all twenty-six. Only the latest, `TwentyEighth` (written without reading the tagger after it
-//! was corrected on `TwentySeventh`, likewise with its own assignment verbs, joiners, order
-//! words, step numbering and act words), is still held out.
+//! `TwentyFourth`, `TwentyFifth`, `TwentySixth`, `TwentySeventh` and `TwentyEighth` (likewise
+//! their own assignment verbs, joiners, order words, step numbering and act words) were each
+//! scored blind before the tagger was corrected on what they showed, so the tagger has now been
+//! corrected on all twenty-seven. Only the latest, `TwentyNinth` (written without reading the
+//! tagger after it was corrected on `TwentyEighth`, likewise with its own assignment verbs,
+//! joiners, order words, step numbering and act words), is still held out.
 
 use mission::Mission;
 use protocol::{Act, Predicate, Utterance};
@@ -146,13 +146,17 @@ pub enum Phrasings {
     /// `TwentySixth`; scored blind once, the tagger has since been corrected on it too.
     TwentySeventh,
     /// A twenty-eighth family, written without reading the tagger after it was corrected on
-    /// `TwentySeventh`: the only one held out now.
+    /// `TwentySeventh`; scored blind once, the tagger has since been corrected on it too.
     TwentyEighth,
+    /// A twenty-ninth family, written without reading the tagger after it was corrected on
+    /// `TwentyEighth`: the only one held out now.
+    TwentyNinth,
 }
 
 impl Phrasings {
     /// Every family by its name on the command line, the one still held out first.
-    pub const ALL: [(&'static str, Phrasings); 28] = [
+    pub const ALL: [(&'static str, Phrasings); 29] = [
+        ("twenty-ninth", Phrasings::TwentyNinth),
         ("twenty-eighth", Phrasings::TwentyEighth),
         ("twenty-seventh", Phrasings::TwentySeventh),
         ("twenty-sixth", Phrasings::TwentySixth),
@@ -810,6 +814,50 @@ fn clause(w: &Words, agent: &str, abbreviation: &str, places: &[String], ph: Phr
             _ if one_task => format!("{who} will get stuck into {list}"),
             _ => format!("{who} will get stuck in and {verb} {list}"),
         },
+        Phrasings::TwentyNinth => match rng.random_range(0..21) {
+            0 if one_task => format!("{who} presses on to {list}"),
+            0 => format!("{who} presses on to {verb} {list}"),
+            1 if one_task => format!("{list} is reserved for {who}"),
+            1 => format!("{verb} {list} is reserved for {who}"),
+            2 if one_task => format!("is {who} around for {list}?"),
+            2 => format!("is {who} around to {verb} {list}?"),
+            3 if one_task => format!("{who}, {list}, go go go"),
+            3 => format!("{who}, {verb} {list}, go go go"),
+            4 if one_task => format!("{list} calls for {who}"),
+            4 => format!("{verb} {list} calls for {who}"),
+            5 if one_task => format!("{who} reports to {list}"),
+            5 => format!("{who} reports in to {verb} {list}"),
+            6 if one_task => format!("{who}, new orders: {list}"),
+            6 => format!("{who}, new orders: {verb} {list}"),
+            7 if one_task => format!("{who} detours to {list}"),
+            7 => format!("{who} detours to {verb} {list}"),
+            8 if one_task => format!("{who} is rostered on {list}"),
+            8 => format!("{who} is rostered to {verb} {list}"),
+            9 if one_task => format!("{list} - {who}'s turf"),
+            9 => format!("{verb} {list} - {who}'s turf"),
+            10 if one_task => format!("{who}, hurry to {list}"),
+            10 => format!("{who}, hurry and {verb} {list}"),
+            11 if one_task => format!("{who} travels to {list}"),
+            11 => format!("{who} travels on to {verb} {list}"),
+            12 if one_task => format!("{who} is spoken for: {list}"),
+            12 => format!("{who} is spoken for: {verb} {list}"),
+            13 if one_task => format!("{who}'s destination: {list}"),
+            13 => format!("{who}'s mission: {verb} {list}"),
+            14 if one_task => format!("{who} aims for {list}"),
+            14 => format!("{who} aims to {verb} {list}"),
+            15 if one_task => format!("{who} speeds to {list}"),
+            15 => format!("{who} speeds out to {verb} {list}"),
+            16 if one_task => format!("{who} is due at {list}"),
+            16 => format!("{who} is due to {verb} {list}"),
+            17 if one_task => format!("{who} transfers to {list}"),
+            17 => format!("{who} transfers to {verb} {list}"),
+            18 if one_task => format!("{list} goes on {who}'s tab"),
+            18 => format!("{verb} {list} goes on {who}'s tab"),
+            19 if one_task => format!("{who} is the right fit for {list}"),
+            19 => format!("{who} is the right fit to {verb} {list}"),
+            _ if one_task => format!("{list} gets {who}'s attention"),
+            _ => format!("{verb} {list} gets {who}'s attention"),
+        },
     }
 }
 
@@ -874,6 +922,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
             Phrasings::TwentySixth => [" -- and in tempo with that -- ", "; full-duplex, ", ", tick-for-tick with that, ", "; dual-running: ", "; overlaid on that, "].choose(rng).expect("joiners"),
             Phrasings::TwentySeventh => ["; while they're at it, ", "; meantime, ", " (same time) ", "; while that's in hand, ", "; across that same span, "].choose(rng).expect("joiners"),
             Phrasings::TwentyEighth => ["; on another front, ", "; in the same sweep, ", "; along the same timeline, ", "; on the same go signal, "].choose(rng).expect("joiners"),
+            Phrasings::TwentyNinth => ["; on this same hop, ", "; in one shot, ", "; with that in progress, ", "; as we're doing that, "].choose(rng).expect("joiners"),
         };
         let set_text = clauses.join(joiner);
         previous_places = set.iter().map(|p| p.args()[1].clone()).collect();
@@ -904,6 +953,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     Phrasings::TwentySixth => ["chunk 1: ", "at the tip-off, ", "on activation, ", "tout de suite, ", "prologue: ", "at inception, ", "spearheading: "].choose(rng).expect("openers").to_string(),
                     Phrasings::TwentySeventh => ["window 1: ", "opening salvo: ", "at the jump-off, ", "from minute zero, ", "for openers, ", "as the lead item, "].choose(rng).expect("openers").to_string(),
                     Phrasings::TwentyEighth => ["block 1: ", "#1 ", "before anything moves, ", "on entry, ", "to get us going, "].choose(rng).expect("openers").to_string(),
+                    Phrasings::TwentyNinth => ["hop 1: ", "off we go: ", "on site, ", "preliminary: ", "earliest task: "].choose(rng).expect("openers").to_string(),
                     _ => "first ".to_string(),
                 }
             } else {
@@ -939,6 +989,7 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                 Phrasings::TwentySixth => ". Epilogue: ".into(),
                 Phrasings::TwentySeventh => "; and the closer: ".into(),
                 Phrasings::TwentyEighth => "; final block: ".into(),
+                Phrasings::TwentyNinth => "; endgame: ".into(),
             }
         } else {
             match ph {
@@ -1195,6 +1246,20 @@ fn sentence(w: &Words, u: &Utterance, ph: Phrasings, rng: &mut Pcg64) -> String 
                     9 => "; when we've got that, ".to_string(),
                     10 => "; soon after, ".to_string(),
                     _ => "; once that's in place, ".to_string(),
+                },
+                Phrasings::TwentyNinth => match rng.random_range(0..12) {
+                    0 => "; when they get back, ".to_string(),
+                    1 => "; with the results in, ".to_string(),
+                    2 => "; when that's resolved, ".to_string(),
+                    3 => format!("; hop {}: ", j + 1),
+                    4 => "; when they're available again, ".to_string(),
+                    5 => "; that finalised, ".to_string(),
+                    6 => "; that's the prelude to: ".to_string(),
+                    7 => "; dependent on that, ".to_string(),
+                    8 => "; when that's history, ".to_string(),
+                    9 => "; having got through that, ".to_string(),
+                    10 => "; with that banked, ".to_string(),
+                    _ => "; with that cracked, ".to_string(),
                 },
             }
         };
@@ -1563,6 +1628,26 @@ fn line(w: &Words, u: &Utterance, act: Act, ph: Phrasings, rng: &mut Pcg64) -> S
             10 => format!("{body} - any issues?"),
             11 => format!("is {body} doable?"),
             12 => format!("one way we could play it: {body}"),
+            _ => body,
+        },
+        (Act::Reject, Phrasings::TwentyNinth) => [format!("{body} - unsafe, no"), format!("{body} - not a fan"), format!("{body} - that's a mess"), format!("{body} - doesn't add up"), format!("{body}? we can't afford that"), format!("undo {body}"), format!("{body} - flat no"), format!("{body} - counterproductive"), format!("dump {body}"), format!("{body} - pointless"), format!("{body} - that wastes a unit")].choose(rng).expect("x").clone(),
+        (Act::Summary, Phrasings::TwentyNinth) => [format!("all steps: {body}"), format!("agenda: {body}"), format!("for clarity: {body}"), format!("pinning it down: {body}"), format!("board says: {body}"), format!("ledger: {body}"), format!("assembled plan: {body}"), format!("repeating for all: {body}"), format!("plan of attack: {body}"), format!("{body} - nothing left out"), format!("roll call: {body}")].choose(rng).expect("x").clone(),
+        (Act::Accept, Phrasings::TwentyNinth) => [format!("{body} - wise"), format!("{body} - logical"), format!("{body} - keep that"), format!("{body} 👌"), format!("{body} - efficient"), format!("{body} - that's clever"), format!("{body} - much better"), format!("{body} - clean"), format!("{body} - I'll take that"), format!("*nods* {body}"), format!("{body} - strong")].choose(rng).expect("x").clone(),
+        (Act::Propose, Phrasings::TwentyNinth) => match rng.random_range(0..19) {
+            0 => format!("could be {body}"),
+            1 => format!("{body} - anyone against?"),
+            2 => format!("{body} - better ideas?"),
+            3 => format!("pondering {body}"),
+            4 => format!("{body} - counterproposals?"),
+            5 => format!("alternatively, {body}"),
+            6 => format!("{body} - correct me"),
+            7 => format!("{body} - good or not?"),
+            8 => format!("here goes: {body}"),
+            9 => format!("mock-up: {body}"),
+            10 => format!("{body} - agreeable?"),
+            11 => format!("{body} - challenge it"),
+            12 => format!("tempted by {body}"),
+            13 => format!("proto-plan: {body}"),
             _ => body,
         },
         (Act::Propose, _) => {
