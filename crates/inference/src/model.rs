@@ -463,7 +463,15 @@ impl Schedule {
         if let Enablers::Domain { ground, ids } = &*enablers_from {
             // Rebuilt whole: a new element may bring about what an old one needs. The universe
             // grows an utterance at a time and holds tens to hundreds of elements.
-            let achieved: Vec<Vec<FactId>> = ids.iter().map(|a| a.map(|a| ground.achieves(a)).unwrap_or_default()).collect();
+            let mut achievers: FxHashMap<FactId, Vec<u32>> = FxHashMap::default();
+            for (y, a) in ids.iter().enumerate() {
+                for f in a.map(|a| ground.achieves(a)).unwrap_or_default() {
+                    let list = achievers.entry(f).or_default();
+                    if list.last() != Some(&(y as u32)) {
+                        list.push(y as u32);
+                    }
+                }
+            }
             *needs = ids
                 .iter()
                 .enumerate()
@@ -475,7 +483,7 @@ impl Schedule {
                     required
                         .into_iter()
                         .filter(|&f| !ground.initially(f))
-                        .map(|f| (0..ids.len()).filter(|&y| y != x && achieved[y].contains(&f)).map(|y| y as u32).collect::<Vec<u32>>())
+                        .map(|f| achievers.get(&f).map(|l| l.iter().copied().filter(|&y| y as usize != x).collect::<Vec<u32>>()).unwrap_or_default())
                         // A fact nothing in the universe brings about is the validator's
                         // business: a degraded problem's missing fact (assumed there), or an
                         // invalid plan.
@@ -626,26 +634,35 @@ impl Achievements {
     }
 }
 
-/// The most agents [`overlaps_by_bits`] counts for.
+/// The most agents [`busy_by_bits`] counts for.
 const OVERLAP_AGENTS: usize = 32;
 
 /// The agent of an action without arguments: no one's, so it overlaps nothing.
 const NO_AGENT: u16 = u16::MAX;
 
-/// Tasks beyond their agent's first in one step, for plans of at most 128 steps and
-/// [`OVERLAP_AGENTS`] agents: one bit per step per agent, on the stack, since the count is
-/// part of every likelihood.
-fn overlaps_by_bits(agent_of: &[u16], steps: &[i16]) -> usize {
-    let mut held = [0u128; OVERLAP_AGENTS];
+/// What [`Model::agent_load`] counts of a plan.
+#[derive(Debug, Clone, Copy)]
+struct AgentLoad {
+    /// Tasks beyond their agent's first in one step.
+    overlaps: usize,
+    /// Elements ready while their agent sat idle.
+    delayed: usize,
+}
+
+/// Each agent's busy steps, one bit per step, and the tasks beyond their agent's first in one
+/// step, for plans of at most 128 steps and [`OVERLAP_AGENTS`] agents: on the stack, since
+/// the overlap and delay priors read them at every likelihood, from this one pass.
+fn busy_by_bits(agent_of: &[u16], steps: &[i16]) -> ([u128; OVERLAP_AGENTS], usize) {
+    let mut busy = [0u128; OVERLAP_AGENTS];
     let mut overlaps = 0;
     for (x, &s) in steps.iter().enumerate() {
         if s >= 0 && agent_of[x] != NO_AGENT {
-            let (mask, bit) = (&mut held[agent_of[x] as usize], 1u128 << s);
+            let (mask, bit) = (&mut busy[agent_of[x] as usize], 1u128 << s);
             overlaps += usize::from(*mask & bit != 0);
             *mask |= bit;
         }
     }
-    overlaps
+    (busy, overlaps)
 }
 
 /// The elements of a plan ([`Model::delayed`]) that are ready at some step before their own
@@ -669,15 +686,9 @@ fn delayed_elements(needs: &[Vec<Vec<u32>>], agent_of: &[u16], steps: &[i16], id
     delayed
 }
 
-/// [`delayed_elements`] for plans of at most 128 steps and [`OVERLAP_AGENTS`] agents: each
-/// agent's busy steps as bits, on the stack.
-fn delayed_by_bits(needs: &[Vec<Vec<u32>>], agent_of: &[u16], steps: &[i16]) -> usize {
-    let mut busy = [0u128; OVERLAP_AGENTS];
-    for (x, &s) in steps.iter().enumerate() {
-        if s >= 0 && agent_of[x] != NO_AGENT {
-            busy[agent_of[x] as usize] |= 1u128 << s;
-        }
-    }
+/// [`delayed_elements`] for plans of at most 128 steps and [`OVERLAP_AGENTS`] agents, given
+/// each agent's busy steps ([`busy_by_bits`]).
+fn delayed_by_bits(needs: &[Vec<Vec<u32>>], agent_of: &[u16], steps: &[i16], busy: &[u128; OVERLAP_AGENTS]) -> usize {
     delayed_elements(needs, agent_of, steps, |a, from, to| {
         // The steps from..to, as bits (1 ≤ to ≤ 128, from < to).
         let window = (u128::MAX >> (128 - to)) & !((1u128 << from) - 1);
@@ -693,7 +704,7 @@ fn delayed_by_sorting(needs: &[Vec<Vec<u32>>], agent_of: &[u16], steps: &[i16]) 
     delayed_elements(needs, agent_of, steps, |a, from, to| (from..to).any(|j| busy.binary_search(&(a as u16, j as i16)).is_err()))
 }
 
-/// [`overlaps_by_bits`] for plans of any size.
+/// The overlaps of [`busy_by_bits`], for plans of any size.
 fn overlaps_by_sorting(agent_of: &[u16], steps: &[i16]) -> usize {
     let mut held: Vec<(u16, i16)> =
         steps.iter().enumerate().filter(|&(x, &s)| s >= 0 && agent_of[x] != NO_AGENT).map(|(x, &s)| (agent_of[x], s)).collect();
@@ -864,11 +875,10 @@ impl Model {
             };
             shape += weight * schedule.late(plan) as f64;
         }
-        if self.params.delay_weight != 0.0 {
-            shape += self.params.delay_weight * self.delayed(plan) as f64;
-        }
-        if self.params.overlap_weight != 0.0 {
-            shape += self.params.overlap_weight * self.overlaps(plan) as f64;
+        if self.params.delay_weight != 0.0 || self.params.overlap_weight != 0.0 {
+            let load = self.agent_load(plan, self.params.delay_weight != 0.0);
+            shape += self.params.delay_weight * load.delayed as f64;
+            shape += self.params.overlap_weight * load.overlaps as f64;
         }
         if let Some(achievements) = &self.achievements {
             shape += self.params.redundant_weight * achievements.redundant(plan) as f64;
@@ -884,11 +894,7 @@ impl Model {
 
     /// The plan's tasks that overlap another task of their agent in one step.
     pub fn overlaps(&self, plan: &PlanState) -> usize {
-        if self.agents.len() <= OVERLAP_AGENTS && plan.num_steps() <= 128 {
-            overlaps_by_bits(&self.agent_of, plan.raw_steps())
-        } else {
-            overlaps_by_sorting(&self.agent_of, plan.raw_steps())
-        }
+        self.agent_load(plan, false).overlaps
     }
 
     /// The plan's elements whose agent sits idle at an earlier step at which they could already
@@ -899,13 +905,23 @@ impl Model {
     /// about is never delayed (the plan is invalid, which the validator says). 0 unless the
     /// schedule reads a domain.
     pub fn delayed(&self, plan: &PlanState) -> usize {
-        let Some(schedule) = self.schedule.as_ref().filter(|s| matches!(s.enablers_from, Enablers::Domain { .. })) else {
-            return 0;
-        };
+        self.agent_load(plan, true).delayed
+    }
+
+    /// How the plan loads its agents: its overlapping tasks and, when `delays` is asked for and
+    /// the schedule reads a domain, its delayed elements — from one pass over the plan's
+    /// busy steps where they fit in bits.
+    fn agent_load(&self, plan: &PlanState, delays: bool) -> AgentLoad {
+        let needs = self.schedule.as_ref().filter(|s| delays && matches!(s.enablers_from, Enablers::Domain { .. })).map(|s| s.needs.as_slice());
+        let steps = plan.raw_steps();
         if self.agents.len() <= OVERLAP_AGENTS && plan.num_steps() <= 128 {
-            delayed_by_bits(&schedule.needs, &self.agent_of, plan.raw_steps())
+            let (busy, overlaps) = busy_by_bits(&self.agent_of, steps);
+            AgentLoad { overlaps, delayed: needs.map_or(0, |needs| delayed_by_bits(needs, &self.agent_of, steps, &busy)) }
         } else {
-            delayed_by_sorting(&schedule.needs, &self.agent_of, plan.raw_steps())
+            AgentLoad {
+                overlaps: overlaps_by_sorting(&self.agent_of, steps),
+                delayed: needs.map_or(0, |needs| delayed_by_sorting(needs, &self.agent_of, steps)),
+            }
         }
     }
 
@@ -1735,14 +1751,14 @@ mod tests {
     #[test]
     fn overlaps_are_counted_alike_by_bits_and_by_sorting() {
         // Agents 0, 0, 1, 0, 1; steps 0, 0, 0, 1, absent: the second task of agent 0 in step 0.
-        assert_eq!(overlaps_by_bits(&[0, 0, 1, 0, 1], &[0, 0, 0, 1, -1]), 1);
+        assert_eq!(busy_by_bits(&[0, 0, 1, 0, 1], &[0, 0, 0, 1, -1]).1, 1);
         assert_eq!(overlaps_by_sorting(&[0, 0, 1, 0, 1], &[0, 0, 0, 1, -1]), 1);
         let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
         for _ in 0..2000 {
             let n = rng.random_range(1..40);
             let agents: Vec<u16> = (0..n).map(|_| rng.random_range(0..OVERLAP_AGENTS as u16)).collect();
             let steps: Vec<i16> = (0..n).map(|_| rng.random_range(-1..128)).collect();
-            assert_eq!(overlaps_by_bits(&agents, &steps), overlaps_by_sorting(&agents, &steps), "{agents:?} {steps:?}");
+            assert_eq!(busy_by_bits(&agents, &steps).1, overlaps_by_sorting(&agents, &steps), "{agents:?} {steps:?}");
         }
     }
 
@@ -1752,11 +1768,11 @@ mod tests {
         // Agent 0 inspects (element 0) in step 0; agent 1, idle in step 1, visits the room
         // (element 1, needing element 0) in step 2 after another task in step 0 (element 2).
         let needs = vec![vec![], vec![vec![0]], vec![]];
-        assert_eq!(delayed_by_bits(&needs, &[0, 1, 1], &[0, 2, 0]), 1);
+        assert_eq!(delayed_by_bits(&needs, &[0, 1, 1], &[0, 2, 0], &busy_by_bits(&[0, 1, 1], &[0, 2, 0]).0), 1);
         assert_eq!(delayed_by_sorting(&needs, &[0, 1, 1], &[0, 2, 0]), 1);
         // Busy in step 1 as well: nothing waits.
         let needs = vec![vec![], vec![vec![0]], vec![], vec![]];
-        assert_eq!(delayed_by_bits(&needs, &[0, 1, 1, 1], &[0, 2, 0, 1]), 0);
+        assert_eq!(delayed_by_bits(&needs, &[0, 1, 1, 1], &[0, 2, 0, 1], &busy_by_bits(&[0, 1, 1, 1], &[0, 2, 0, 1]).0), 0);
         let mut rng = rand_pcg::Pcg64::seed_from_u64(11);
         for _ in 0..2000 {
             let n = rng.random_range(1..40);
@@ -1765,7 +1781,8 @@ mod tests {
             let needs: Vec<Vec<Vec<u32>>> = (0..n)
                 .map(|_| (0..rng.random_range(0..3)).map(|_| (0..rng.random_range(1..4)).map(|_| rng.random_range(0..n as u32)).collect()).collect())
                 .collect();
-            assert_eq!(delayed_by_bits(&needs, &agents, &steps), delayed_by_sorting(&needs, &agents, &steps), "{agents:?} {steps:?} {needs:?}");
+            let bits = delayed_by_bits(&needs, &agents, &steps, &busy_by_bits(&agents, &steps).0);
+            assert_eq!(bits, delayed_by_sorting(&needs, &agents, &steps), "{agents:?} {steps:?} {needs:?}");
         }
     }
 }

@@ -1612,7 +1612,6 @@ pub const ALL: &[(&str, Cue)] = &[
     ("once that's secured", Cue::Then),
     ("soon after", Cue::Then),
     ("leaves us exposed", Cue::Not),
-    ("leaves us exposd", Cue::Not),
     ("we'd lose time", Cue::Not),
     ("we would lose time", Cue::Not),
     ("wouldn't do that", Cue::Not),

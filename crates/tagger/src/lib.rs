@@ -847,7 +847,7 @@ fn asks_of_what_came(items: &[Item], idx: usize, line: &str) -> bool {
     if !line[end..].starts_with('?') {
         return false;
     }
-    let start = line[..from].rfind(CLAUSE_END).into_iter().chain(line[..from].rfind(" - ")).max().unwrap_or(0);
+    let start = clause_start(line, from);
     let names = |o: &&Item| matches!(o.meaning, Meaning::Agent(_) | Meaning::Place(_));
     start > 0 && !items.iter().filter(|o| o.span.0 >= start && o.span.0 < end).any(|o| names(&o)) && items.iter().any(|o| o.span.0 < start && names(&o))
 }
@@ -887,8 +887,13 @@ fn asks_after(items: &[Item], idx: usize, line: &str) -> bool {
 /// Whether the word at `at` is in a clause that an event opens ("once that's confirmed, …",
 /// "after it's approved, …"): what the clause waits for, not what the speaker says of it.
 fn in_a_timing_clause(line: &str, at: usize) -> bool {
-    let start = line[..at].rfind(CLAUSE_END).into_iter().chain(line[..at].rfind(" - ").map(|k| k + 2)).max().map_or(0, |k| k + 1);
-    line[start..at].unicode_words().next().is_some_and(|w| cues::TIMING_WORDS.contains(&w.to_lowercase().as_str()))
+    line[clause_start(line, at)..at].unicode_words().next().is_some_and(|w| cues::TIMING_WORDS.contains(&w.to_lowercase().as_str()))
+}
+
+/// Where the clause holding byte `at` starts: at the last clause end or spaced dash before it
+/// (the mark itself, which holds no word), or at the line's start.
+fn clause_start(line: &str, at: usize) -> usize {
+    line[..at].rfind(CLAUSE_END).into_iter().chain(line[..at].rfind(" - ")).max().unwrap_or(0)
 }
 
 /// The number a step takes from "final" or "last" before a marker ("final block:"): later than
