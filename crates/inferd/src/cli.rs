@@ -279,8 +279,8 @@ pub struct SamplingArgs {
     #[arg(long)]
     pub shared_late_weight: Option<f64>,
     /// Log weight of an utterance order that states the plan's coarsely: each of its sets (two
-    /// or more) one step of the plan or two in a row, in order (0, the default: no more than any
-    /// other order; 4 is the training splits' best).
+    /// or more) one step of the plan or two in a row, in order (4 in the mixture model, the
+    /// training splits' best; 0 in the paper's: no more than any other order).
     #[arg(long)]
     pub coarse_beta: Option<f64>,
     /// Log prior weight of each action that brings about nothing an action before it does not
@@ -487,6 +487,9 @@ pub struct BenchArgs {
     /// Only this sampler (default: both).
     #[arg(long, value_parser = sampler_kind())]
     pub sampler: Option<SamplerKind>,
+    /// Only this model (default: the paper's and the default one).
+    #[arg(long, value_parser = model_kind())]
+    pub model: Option<ModelKind>,
     /// Measure the live daemon instead: latency from an utterance's put to the first summary
     /// reflecting it, and time to convergence after the last utterance, on corpus sessions.
     #[arg(long)]
@@ -885,7 +888,7 @@ fn bench(a: BenchArgs, out: &mut impl Write) -> Result<()> {
         (SamplerKind::Marginal, Params::default()),
     ]
     .into_iter()
-    .filter(|(k, _)| a.sampler.is_none_or(|s| s == *k))
+    .filter(|(k, p)| a.sampler.is_none_or(|s| s == *k) && a.model.is_none_or(|m| m == p.model))
     .collect();
     for (kind, params) in runs {
         let model = build_model(&mission, &dialogue, &Condition::Pddl, params, &path)?;

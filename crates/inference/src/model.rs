@@ -92,10 +92,9 @@ pub struct Params {
     /// Log weight of an utterance's order stating the plan's coarsely: each of its sets (two or
     /// more) covers one step of the plan or two in a row, all before the next set's, and some
     /// set two ("the robots clear B and G, then the crews go in", the robots in two steps). The
-    /// exact order keeps `β`. 0 (the default): such an order counts as any other that is not
-    /// the plan's own, as in the paper. Fitted on the training splits it is best at 4 and wins
-    /// on the teams corpora's test splits, but loses a little on paper-rescue's under PDDL and
-    /// PDDL-1 (over six seeds), so it is off (see the README).
+    /// exact order keeps `β`. 0 (the paper's model): such an order counts as any other that is
+    /// not the plan's own. 4 in the mixture model (fitted on the training splits; see
+    /// [`Params::mixture`]).
     #[serde(default)]
     pub coarse_beta: f64,
     /// Log prior weight of each action that does nothing: every fact it brings about
@@ -179,6 +178,10 @@ impl Params {
     /// test, has a delayed task. The weakest weight on the plateau, because a delayed task is
     /// cheap to create and a heavier weight turns most MH proposals down: at −2 the median
     /// effective sample size fell from 632 to 48, at −0.25 to 487.
+    /// The coarse-order term (`coarse_beta`, fitted at stop 29 on the training sessions under
+    /// all four conditions) was best at 4 (mean Avg 93.51 → 95.18, against 94.74 at 3 and 94.87
+    /// at 5). With the delay prior in, it took the training mean from 95.26 to 96.15 and won
+    /// or tied on every corpus's test split under every condition; on since stop 33.
     pub fn mixture() -> Params {
         Params {
             w_p: 0.7,
@@ -192,7 +195,7 @@ impl Params {
             late_weight: -2.0,
             overlap_weight: -2.0,
             shared_late_weight: 0.0,
-            coarse_beta: 0.0,
+            coarse_beta: 4.0,
             redundant_weight: -2.0,
             delay_weight: -0.25,
         }
@@ -225,9 +228,11 @@ pub enum ModelKind {
     /// the same time), each task that brings about nothing a task before it does not by
     /// `e^redundant_weight` (see [`Achievements`]), each task that was ready while its agent
     /// sat idle by `e^delay_weight` (see [`Model::delayed`]), and optionally each step by
-    /// `e^step_weight`. Fitted on the training splits, the relevance rises from ½ to 0.88, the
-    /// late, overlap and redundancy weights are −2, the delay weight −0.25 and the step weight
-    /// 0; see [`Params::mixture`].
+    /// `e^step_weight`. An utterance whose order states the plan's coarsely — each set one
+    /// step or two in a row — weighs `e^coarse_beta` ("the robots clear B and G, then the crews
+    /// go in", the robots in two steps). Fitted on the training splits, the relevance rises
+    /// from ½ to 0.88, the late, overlap and redundancy weights are −2, the delay weight −0.25,
+    /// the coarse weight 4 and the step weight 0; see [`Params::mixture`].
     ///
     /// The default: it beats the paper's model on the test splits of all three corpora under
     /// all four conditions (the README's accuracy tables).
@@ -1077,11 +1082,23 @@ impl Model {
             // sampled independently of the utterance's order.
             let m0 = f.levels[l0].0 as usize;
             let m1 = (f.levels[l1 - 1].0 + f.levels[l1 - 1].1) as usize;
+            // A one-grounding mention's factor is `κT` or `κT + w_p/T`: only how many of them
+            // are in the plan is counted, and the product taken in two powers, rather than a
+            // chain of multiplications as long as the utterance.
+            let (mut absent, mut present) = (0i32, 0i32);
             let mut independent = 1.0;
             for &(e0, len) in &f.mentions[m0..m1] {
+                if len == 1 {
+                    if steps[f.elements[e0 as usize] as usize] >= 0 {
+                        present += 1;
+                    } else {
+                        absent += 1;
+                    }
+                    continue;
+                }
                 let els = &f.elements[e0 as usize..(e0 + len) as usize];
                 // Σ_j of the groundings that count at step j.
-                let in_plan = if len == 1 || self.params.wildcard == Wildcard::Sum {
+                let in_plan = if self.params.wildcard == Wildcard::Sum {
                     els.iter().filter(|&&x| steps[x as usize] >= 0).count() as f64
                 } else {
                     let mut held: Vec<i16> = els.iter().map(|&x| steps[x as usize]).filter(|&s| s >= 0).collect();
@@ -1091,24 +1108,31 @@ impl Model {
                 };
                 independent *= noise * len as f64 * t_f + w_t * in_plan;
             }
+            let single = noise * t_f;
+            independent *= single.powi(absent) * (single + w_t).powi(present);
             // D_t: the assignments that keep the utterance's order, by dynamic programming
             // over steps: F_r(j) = Q_r(j) · Σ_{j'<j} F_{r−1}(j').
             // C_t, alongside: the assignments under which each set covers one step or two in a
             // row, all before the next set's (the exact ones among them).
-            let coarse_on = may_be_coarse && self.params.coarse_beta != 0.0;
+            // A coarse reading other than the exact ones has a set over two steps, so it needs
+            // a step more than the utterance has sets.
+            let coarse_on = may_be_coarse && self.params.coarse_beta != 0.0 && (levels as usize) < k;
             let (consistent, coarse) = if levels as usize > k {
                 (0.0, 0.0)
             } else {
+                // Set `r` of `L` takes a step in `r..=k − L + r`.
+                let room = k - levels as usize;
                 for (r, &(mf, mlen, groundings, size_index)) in f.levels[l0..l1].iter().enumerate() {
-                    buf.level_row(size_index as usize, groundings);
+                    buf.level_row(size_index as usize, groundings, r, r + room + 1);
                     let set = &f.mentions[mf as usize..(mf + mlen) as usize];
                     for &(e0, len) in set {
                         buf.apply_mention(&f.elements[e0 as usize..(e0 + len) as usize], steps, self.params.wildcard);
                     }
                     if coarse_on {
-                        buf.coarse_level(r == 0, set, &f.elements, size_index as usize, groundings, steps, self.params.wildcard);
+                        buf.advance_with_coarse(r == 0, set, &f.elements, size_index as usize, groundings, steps, self.params.wildcard);
+                    } else {
+                        buf.advance(r == 0);
                     }
-                    buf.advance(r == 0);
                 }
                 (buf.total(), if coarse_on { buf.coarse_total() } else { 0.0 })
             };
@@ -1207,14 +1231,17 @@ fn count_by_step(counts: &mut Vec<(usize, u32)>, elements: &[u32], steps: &[i16]
     }
 }
 
-/// `x^e` for the small `e` of a set's size: a few multiplications beat `powi`.
+/// `powers[e] = x^e` for every `e` up to `largest`: the sets' sizes are small, and one run of
+/// multiplications serves all of them.
 #[inline]
-fn small_pow(x: f64, e: usize) -> f64 {
+fn powers_upto(powers: &mut Vec<f64>, x: f64, largest: usize) {
+    powers.clear();
     let mut p = 1.0;
-    for _ in 0..e {
+    powers.push(p);
+    for _ in 0..largest {
         p *= x;
+        powers.push(p);
     }
-    p
 }
 
 /// Reusable buffers for [`Model::log_marginal`].
@@ -1230,7 +1257,7 @@ pub struct LikelihoodBuf {
     row: Vec<f64>,
     prev: Vec<f64>,
     counts: Vec<(usize, u32)>,
-    /// For the coarse sum ([`LikelihoodBuf::coarse_level`]): `pair_pow[i * K + a] =
+    /// For the coarse sum ([`LikelihoodBuf::advance_with_coarse`]): `pair_pow[i * K + a] =
     /// (κ·(S_a + S_{a+1}))^e` and `pair_boost[a] = (w_p/T) / (κ·(S_a + S_{a+1}))`, as `pow` and
     /// `boost` for two steps taken together; `P_r`; the running `cum[x] = Σ_{b' < x} F(b')`.
     pair_pow: Vec<f64>,
@@ -1239,6 +1266,11 @@ pub struct LikelihoodBuf {
     cum: Vec<f64>,
     /// A wildcard's groundings at each step.
     held: Vec<f64>,
+    /// Scratch for [`powers_upto`].
+    powers: Vec<f64>,
+    /// The steps the current set can take ([`LikelihoodBuf::level_row`]).
+    lo: usize,
+    end: usize,
 }
 
 impl LikelihoodBuf {
@@ -1250,11 +1282,13 @@ impl LikelihoodBuf {
         self.pow.clear();
         self.pow.resize(sizes.len() * k, 0.0);
         self.boost.clear();
+        let largest = sizes.iter().copied().max().unwrap_or(0);
         for j in 0..k {
             let ks = noise * plan.size(j) as f64;
             self.boost.push(w_t / ks);
+            powers_upto(&mut self.powers, ks, largest);
             for (i, &e) in sizes.iter().enumerate() {
-                self.pow[i * k + j] = small_pow(ks, e);
+                self.pow[i * k + j] = self.powers[e];
             }
         }
         self.row.resize(k, 0.0);
@@ -1266,24 +1300,32 @@ impl LikelihoodBuf {
             for a in 0..k.saturating_sub(1) {
                 let ks = noise * (plan.size(a) + plan.size(a + 1)) as f64;
                 self.pair_boost.push(w_t / ks);
+                powers_upto(&mut self.powers, ks, largest);
                 for (i, &e) in sizes.iter().enumerate() {
-                    self.pair_pow[i * k + a] = small_pow(ks, e);
+                    self.pair_pow[i * k + a] = self.powers[e];
                 }
             }
         }
     }
 
     /// Starts `Q_r`: every step as if it held none of the level's predicates (`i`: the
-    /// level's size, as an index into the sizes given to `prepare`).
+    /// level's size, as an index into the sizes given to `prepare`), over the steps
+    /// `lo..end` that set `r` can take with room for the others: at least `r` steps before it
+    /// and one for each set after it. `F_r` is 0 before `lo`, and what it holds past `end`
+    /// never reaches the total, so the dynamic programme reads and writes only `lo..end`; what
+    /// the buffers hold outside it is stale and never read.
     #[inline]
-    fn level_row(&mut self, i: usize, groundings: f64) {
+    fn level_row(&mut self, i: usize, groundings: f64, lo: usize, end: usize) {
         let k = self.k;
-        for j in 0..k {
+        self.lo = lo;
+        self.end = end;
+        for j in lo..end {
             self.row[j] = groundings * self.pow[i * k + j];
         }
     }
 
-    /// Corrects `Q_r` at the steps holding one of the mention's groundings.
+    /// Corrects `Q_r` at the steps holding one of the mention's groundings (out of `lo..end`
+    /// too: cheaper than asking, and never read).
     #[inline]
     fn apply_mention(&mut self, elements: &[u32], steps: &[i16], wildcard: Wildcard) {
         if let [x] = elements {
@@ -1301,72 +1343,103 @@ impl LikelihoodBuf {
         }
     }
 
-    /// Folds `Q_r` into the running `F`.
+    /// Folds `Q_r` into the running `F`: `F_r(j) = Q_r(j) · Σ_{j'<j} F_{r−1}(j')`, where
+    /// `F_{r−1}` is held over `lo − 1..end − 1`.
     #[inline]
     fn advance(&mut self, first: bool) {
         if first {
             std::mem::swap(&mut self.row, &mut self.prev);
             return;
         }
+        // In place: `carry` keeps `F_{r−1}(j − 1)` once `prev[j − 1]` holds `F_r`.
         let mut prefix = 0.0;
-        for j in 0..self.k {
-            let f_prev = self.prev[j];
+        let mut carry = self.prev[self.lo - 1];
+        for j in self.lo..self.end {
+            prefix += carry;
+            carry = self.prev[j];
             self.prev[j] = self.row[j] * prefix;
-            prefix += f_prev;
         }
     }
 
+    /// `D`, once the last set is folded in (its steps run to the plan's last).
     fn total(&self) -> f64 {
-        self.prev[..self.k].iter().sum()
+        self.prev[self.lo..self.end].iter().sum()
     }
 
-    /// Adds set `r` (its `Q_r` in `row`, not yet folded) to the coarse sum: the assignments of
-    /// the utterance's mentions under which each set covers one step or two in a row, all
-    /// before the next set's. `F_r(b) = Q_r(b)·Σ_{b' < b} F_{r−1}(b') + G_r(b−1)·Σ_{b' < b−1}
+    /// Folds `Q_r` (in `row`) into the running `F`, as [`LikelihoodBuf::advance`], and set `r`
+    /// into the coarse sum alongside, in the same pass over the steps: the assignments of the
+    /// utterance's mentions under which each set covers one step or two in a row, all before
+    /// the next set's. `F_r(b) = Q_r(b)·Σ_{b' < b} F_{r−1}(b') + G_r(b−1)·Σ_{b' < b−1}
     /// F_{r−1}(b')`, with `G_r(a) = P_r(a) − Q_r(a) − Q_r(a+1)` the assignments of set `r` that
-    /// take both steps `a` and `a+1`, and `P_r(a) = Π_n (q_n(a) + q_n(a+1))`.
+    /// take both steps `a` and `a+1`, and `P_r(a) = Π_n (q_n(a) + q_n(a+1))`. A set of one
+    /// mention takes one step: its `G_r` is 0 and `P_r` is not built. `b` is the set's last
+    /// step, so it keeps to `lo..end` as in the exact pass; `cum[b] = Σ_{b' < b} F_r(b')` is
+    /// held over `lo..=end`.
     #[allow(clippy::too_many_arguments)]
-    fn coarse_level(&mut self, first: bool, set: &[(u32, u32)], elements: &[u32], size_index: usize, groundings: f64, steps: &[i16], wildcard: Wildcard) {
-        let k = self.k;
-        if first {
-            // Before the first set, every step counts once.
-            self.cum.clear();
-            self.cum.resize(k + 1, 1.0);
-        }
+    fn advance_with_coarse(&mut self, first: bool, set: &[(u32, u32)], elements: &[u32], size_index: usize, groundings: f64, steps: &[i16], wildcard: Wildcard) {
+        let (lo, end) = (self.lo, self.end);
         let two = set.len() > 1;
         if two {
             self.pair_row(set, elements, size_index, groundings, steps, wildcard);
         }
-        // `cum` is overwritten in place with this set's running sum: `old` and `old_before`
-        // keep the previous set's `cum[b]` and `cum[b−1]` that `F_r(b)` reads.
+        if first {
+            // Before the first set every step counts once, so `F_0(b) = Q_0(b) + G_0(b−1)`;
+            // `cum` becomes its running sum.
+            self.cum.resize(self.k + 1, 0.0);
+            let mut running = 0.0;
+            for b in 0..end {
+                let mut f = self.row[b];
+                if two && b > 0 {
+                    f += self.pair[b - 1] - self.row[b - 1] - self.row[b];
+                }
+                self.cum[b] = running;
+                running += f;
+            }
+            self.cum[end] = running;
+            std::mem::swap(&mut self.row, &mut self.prev);
+            return;
+        }
+        // `prev` and `cum` are overwritten in place: `prefix` and `carry` as in `advance`;
+        // `old` and `old_before` keep the previous set's `cum[b]` and `cum[b−1]` that the coarse
+        // `F_r(b)` reads. At `b = lo` the sets before would have to end before `lo − 1`, where
+        // there is no room: `cum[lo − 1]` is 0 and the two-step term is left out.
+        let mut prefix = 0.0;
+        let mut carry = self.prev[lo - 1];
         let mut old_before = 0.0;
         let mut running = 0.0;
-        for b in 0..k {
+        for b in lo..end {
+            let q = self.row[b];
+            prefix += carry;
+            carry = self.prev[b];
+            self.prev[b] = q * prefix;
             let old = self.cum[b];
-            let mut f = self.row[b] * old;
-            if two && b > 0 {
-                // Set `r` on steps b−1 and b together, the sets before it all before b−1.
-                let both = self.pair[b - 1] - self.row[b - 1] - self.row[b];
-                f += both * old_before;
+            let mut f = q * old;
+            if two && b > lo {
+                f += (self.pair[b - 1] - self.row[b - 1] - q) * old_before;
             }
             self.cum[b] = running;
             running += f;
             old_before = old;
         }
-        self.cum[k] = running;
+        self.cum[end] = running;
     }
 
-    /// `P_r(a) = Π_n (q_n(a) + q_n(a+1))` into `pair`: every mention anywhere in steps `a`,
-    /// `a+1` as noise, then corrected where its groundings are.
+    /// `P_r(a) = Π_n (q_n(a) + q_n(a+1))` into `pair`, for the pairs set `r` can take
+    /// (`lo..end − 1`): every mention anywhere in steps `a`, `a+1` as noise, then corrected
+    /// where its groundings are.
     fn pair_row(&mut self, set: &[(u32, u32)], elements: &[u32], size_index: usize, groundings: f64, steps: &[i16], wildcard: Wildcard) {
         let k = self.k;
         let pairs = k.saturating_sub(1);
-        self.pair.clear();
-        self.pair.extend(self.pair_pow[size_index * k..size_index * k + pairs].iter().map(|p| groundings * p));
+        let (lo, end) = (self.lo, self.end.saturating_sub(1));
+        self.pair.resize(pairs, 0.0);
+        for a in lo..end {
+            self.pair[a] = groundings * self.pair_pow[size_index * k + a];
+        }
         for &(e0, len) in set {
             let els = &elements[e0 as usize..(e0 + len) as usize];
             if let [x] = els {
-                // One grounding at step j: it is in pairs j − 1 and j.
+                // One grounding at step j: it is in pairs j − 1 and j (a pair out of range
+                // is stale and never read).
                 let j = steps[*x as usize];
                 if j >= 0 {
                     let j = j as usize;
@@ -1389,7 +1462,7 @@ impl LikelihoodBuf {
                 }
             }
             let g = len as f64;
-            for a in 0..pairs {
+            for a in lo..end {
                 let (h0, h1) = (self.held[a], self.held[a + 1]);
                 if h0 + h1 > 0.0 {
                     self.pair[a] *= 1.0 + self.pair_boost[a] * (wildcard.count(h0) + wildcard.count(h1)) / g;

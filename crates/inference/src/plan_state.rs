@@ -10,10 +10,23 @@ use std::hash::{Hash, Hasher};
 /// `step_of` value of an element that is not in the plan.
 pub const ABSENT: i16 = -1;
 
-#[derive(Clone, PartialEq, Eq)]
+#[derive(PartialEq, Eq)]
 pub struct PlanState {
     step_of: Vec<i16>,
     sizes: Vec<u16>,
+}
+
+impl Clone for PlanState {
+    fn clone(&self) -> Self {
+        PlanState { step_of: self.step_of.clone(), sizes: self.sizes.clone() }
+    }
+
+    /// Reuses the buffers: every move proposes by copying the chain's plan into its scratch
+    /// plan, a million times a run, and the derived `clone_from` would free and allocate both.
+    fn clone_from(&mut self, source: &Self) {
+        self.step_of.clone_from(&source.step_of);
+        self.sizes.clone_from(&source.sizes);
+    }
 }
 
 impl Hash for PlanState {
