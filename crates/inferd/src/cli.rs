@@ -877,6 +877,9 @@ fn bench(a: BenchArgs, out: &mut impl Write) -> Result<()> {
         writeln!(out, "{line}")?;
         return Ok(());
     }
+    if let (Some(SamplerKind::Paper), Some(m @ ModelKind::Mixture)) = (a.sampler, a.model) {
+        bail!("--sampler paper samples the paper's model only, not --model {m}");
+    }
     let mission = load_mission(&a.mission)?;
     let path = a.dialogue.unwrap_or_else(|| a.mission.join("dialogues/table1.dialogue"));
     let dialogue = load_dialogue(&path)?;
@@ -977,6 +980,13 @@ mod tests {
             c.limits,
             Limits { max_payload_bytes: 1000, max_predicates_per_utterance: 5, max_utterances_per_mission: 7, max_missions: 3, max_universe: 9 }
         );
+    }
+
+    #[test]
+    fn bench_refuses_the_paper_sampler_on_the_mixture() {
+        let cli = Cli::try_parse_from(["inferd", "bench", "--sampler", "paper", "--model", "mixture", "--mission", "no-such-mission"]).expect("the arguments parse");
+        let err = run(cli, &mut Vec::new()).expect_err("nothing to run");
+        assert_eq!(err.to_string(), "--sampler paper samples the paper's model only, not --model mixture");
     }
 
     #[test]
