@@ -6,9 +6,9 @@
 //! Timed on the first sessions of the three corpora the README reports (paper-rescue,
 //! teams-rescue, teams-flood, as `inferd corpus` writes them), under PDDL, each at the same
 //! plans — half of them the true plan with a few elements moved, as a chain near the mode
-//! proposes, half random — for the paper's model, the mixture without the coarse-order term, and the
-//! mixture. The models alternate within each round; the figures are medians over rounds of
-//! the time per call and of its ratio to the paper's model in the same round.
+//! proposes, half random — for the paper's model, the mixture without the coarse-order term,
+//! and the mixture. The models alternate within each round; the figures are medians over
+//! rounds of the time per call and of its ratio to the paper's model in the same round.
 
 use std::path::Path;
 use std::sync::Arc;
@@ -51,7 +51,7 @@ fn median(mut xs: Vec<f64>) -> f64 {
     xs[xs.len() / 2]
 }
 
-/// Every session's model under `params`, with the plans to score.
+/// Every session's model under `params`, its dialogue added utterance by utterance.
 fn models(cases: &[(Arc<Mission>, inference::corpus::Session)], params: Params) -> Vec<Model> {
     cases
         .iter()
