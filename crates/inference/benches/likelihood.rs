@@ -8,7 +8,9 @@
 //! plans — half of them the true plan with a few elements moved, as a chain near the mode
 //! proposes, half random — for the paper's model, the mixture without the coarse-order term,
 //! and the mixture. The models alternate within each round; the figures are medians over
-//! rounds of the time per call and of its ratio to the paper's model in the same round.
+//! rounds of the time per call and of its ratio to the paper's model in the same round. A line
+//! of its own times the mixture's plan-shape priors (`log_shape_prior`, part of each of its
+//! `log_marginal` calls) at the same plans, so that their share of a call shows.
 
 use std::path::Path;
 use std::sync::Arc;
@@ -107,6 +109,20 @@ fn main() {
             per_call[c].push(started.elapsed().as_secs_f64() * 1e9 / calls);
         }
     }
+    // The mixture's plan-shape priors alone (inside every `log_marginal` of the mixture), in
+    // rounds of their own after the pass's.
+    let mixture = all.last().expect("the mixture's models");
+    let mut shape = Vec::new();
+    for _ in 0..ROUNDS {
+        let started = Instant::now();
+        for (model, plans) in mixture.iter().zip(&plans) {
+            for plan in plans {
+                checksum += std::hint::black_box(model.log_shape_prior(std::hint::black_box(plan)));
+            }
+        }
+        shape.push(started.elapsed().as_secs_f64() * 1e9 / calls);
+    }
+    println!("{}", serde_json::json!({ "bench": "log_shape_prior", "model": "mixture", "sessions": cases.len(), "plans_per_session": PLANS_PER_SESSION, "rounds": ROUNDS, "ns_per_call_median": median(shape) }));
     for (c, (name, _)) in configs.iter().enumerate() {
         let ratio = median(per_call[c].iter().zip(&per_call[0]).map(|(x, p)| x / p).collect());
         let line = serde_json::json!({
