@@ -390,6 +390,9 @@ pub struct Model {
     flat: Flat,
     /// What enables what, for the schedule prior; `None` where it does not act.
     schedule: Option<Schedule>,
+    /// Where no schedule prior acts, what the actions share, for the climb's compaction
+    /// ([`Model::compaction`]); `None` where one does.
+    compaction: Option<Schedule>,
     /// What each action brings about, for the redundancy prior; `None` where it does not act.
     achievements: Option<Achievements>,
     /// Each universe element's agent (its first argument), as an index into `agents`;
@@ -767,6 +770,19 @@ impl Flat {
 
 impl Model {
     pub fn new(mission: Arc<Mission>, prior: Prior, params: Params) -> Model {
+        // The schedule prior reads what enables what from the domain where it holds the
+        // mission's own rules, and from the objects the actions share where a replaced
+        // domain may lack some (see `Prior::Partial`). Without its weight (the paper's
+        // model) there is nothing to schedule against.
+        let schedule = match &prior {
+            Prior::Pddl(task) | Prior::Partial { task, domain: Part::Kept, .. } => {
+                (params.late_weight != 0.0 || params.delay_weight != 0.0).then(|| Schedule::from_domain(task))
+            }
+            Prior::Partial { domain: Part::Replaced, .. } => (params.shared_late_weight != 0.0).then(Schedule::from_shared_objects),
+            Prior::Uniform => None,
+        };
+        // Without one, the climb still compacts plans by what their actions share.
+        let compaction = schedule.is_none().then(Schedule::from_shared_objects);
         Model {
             params,
             mission,
@@ -778,17 +794,8 @@ impl Model {
             e_beta_1: params.beta.exp() - 1.0,
             e_coarse_1: params.coarse_beta.exp() - 1.0,
             flat: Flat::default(),
-            // The schedule prior reads what enables what from the domain where it holds the
-            // mission's own rules, and from the objects the actions share where a replaced
-            // domain may lack some (see `Prior::Partial`). Without its weight (the paper's
-            // model) there is nothing to schedule against.
-            schedule: match &prior {
-                Prior::Pddl(task) | Prior::Partial { task, domain: Part::Kept, .. } => {
-                    (params.late_weight != 0.0 || params.delay_weight != 0.0).then(|| Schedule::from_domain(task))
-                }
-                Prior::Partial { domain: Part::Replaced, .. } => (params.shared_late_weight != 0.0).then(Schedule::from_shared_objects),
-                Prior::Uniform => None,
-            },
+            schedule,
+            compaction,
             // Any domain says what an action brings about, a replaced one included: what it
             // lacks (a rule, a precondition) does not make a repeated inspection less of one.
             // Without a domain, an action's task and objects do.
@@ -828,6 +835,9 @@ impl Model {
         }
         if let Some(schedule) = &mut self.schedule {
             schedule.grow(&self.universe);
+        }
+        if let Some(compaction) = &mut self.compaction {
+            compaction.grow(&self.universe);
         }
         if let Some(achievements) = &mut self.achievements {
             achievements.grow(&self.universe);
@@ -935,6 +945,16 @@ impl Model {
     /// `delay_weight`; or a replaced domain and a non-zero `shared_late_weight`).
     pub fn schedule(&self) -> Option<&Schedule> {
         self.schedule.as_ref()
+    }
+
+    /// What the actions share, where no schedule prior acts (PDDL-2 and No PDDL in the mixture
+    /// model, every condition in the paper's): the search compacts plans by it
+    /// ([`Schedule::compact`]: each task one step after the latest earlier one it shares an
+    /// agent or an object with) and climbs from them too, so that a plan strung out over many
+    /// steps, which no single move shortens without first lowering it, is tried laid out in
+    /// parallel. For the search only: it weighs nothing in the model.
+    pub fn compaction(&self) -> Option<&Schedule> {
+        self.compaction.as_ref()
     }
 
     /// What each action brings about, when the redundancy prior acts (a non-zero

@@ -413,7 +413,9 @@ pub fn run_marginal_with(model: &Model, schedule: &Schedule, seed: u64, mix: Mov
 /// 1. climb from the plans built from the dialogue ([`crate::search::dialogue_starts`]), so the
 ///    chains that start there start near a top (with [`Starts::Mixed`] and polishing);
 /// 2. the chains (each a [`Ladder`], one rung unless tempering): warm-up, then kept samples;
-/// 3. climb from each chain's best plan and its two best distinct samples;
+/// 3. climb from each chain's best plan and its two best distinct samples, from the tops of
+///    phase 1 again (only two chains start there), and, where no schedule prior acts, from each
+///    of those plans compacted ([`Model::compaction`]);
 /// 4. shake the best plan and climb again, within the budget set aside for it.
 ///
 /// The climbs' work comes out of the chains' budget, so the whole run does `schedule.mh_steps`.
@@ -665,11 +667,11 @@ impl MarginalRun {
         }
         self.done += n;
         if self.done >= self.per_rung {
-            self.end_chains();
+            self.end_chains(model);
         }
     }
 
-    fn end_chains(&mut self) {
+    fn end_chains(&mut self, model: &Model) {
         if !self.schedule.polish {
             self.phase = Phase::Done;
             return;
@@ -683,6 +685,15 @@ impl MarginalRun {
             mine.sort_by(|a, b| b.log_post.total_cmp(&a.log_post));
             mine.dedup_by(|a, b| a.plan == b.plan);
             starts.extend(mine.iter().take(2).map(|s| s.plan.clone()));
+        }
+        // The tops climbed from the dialogue's starts, which only some chains start from.
+        starts.extend(self.built.iter().cloned());
+        // Where no schedule prior acts, each of them compacted too: a plan strung out over many
+        // steps is a top no single move leaves, and its tasks laid out in parallel are climbed
+        // from as another start.
+        if let Some(compaction) = model.compaction() {
+            let compacted: Vec<PlanState> = starts.iter().filter_map(|p| compaction.compact(p)).collect();
+            starts.extend(compacted);
         }
         self.climbs = Climbs::of(&starts);
         self.phase = Phase::FinalClimbs;

@@ -12,8 +12,9 @@
 //! plan in gives the same plan out.
 //!
 //! [`dialogue_starts`] builds plans from the dialogue itself — its longest utterance laid out
-//! step by step, and every mentioned element ordered by where the talk puts it — as starting
-//! points for chains and for the climb, alongside random ones.
+//! step by step, and every mentioned element ordered by where the talk puts it, and where no
+//! schedule prior acts each of those compacted ([`Model::compaction`]) — as starting points for
+//! chains and for the climb, alongside random ones.
 
 use crate::model::{LikelihoodBuf, Model, PlanChecker};
 use crate::plan_state::PlanState;
@@ -312,8 +313,9 @@ fn shift_group(plan: &PlanState, group: &[usize], later: bool) -> Option<PlanSta
 /// Plans built from the dialogue, to start chains and climbs from: the utterance with the most
 /// sets laid out as steps (a walkthrough, usually), and every mentioned element placed by where
 /// the talk puts it relative to the rest (wildcards take their first grounding not already
-/// used); then each of those repaired into a valid plan ([`PlanChecker::repair`]) where it can
-/// be, so that some chains start among the plans the prior favours.
+/// used); where no schedule prior acts, each of those compacted by what its tasks share; then
+/// each repaired into a valid plan ([`PlanChecker::repair`]) where it can be, so that some
+/// chains start among the plans the prior favours.
 pub fn dialogue_starts(model: &Model) -> Vec<PlanState> {
     let n = model.universe_len();
     let mut out = Vec::new();
@@ -373,6 +375,12 @@ pub fn dialogue_starts(model: &Model) -> Vec<PlanState> {
         }
         out.push(PlanState::from_steps(n, &steps));
     }
+    // Where no schedule prior acts, each also compacted by what its tasks share: the two above
+    // are strung out (one set, or one mean position, per step), the plans teams make are not.
+    if let Some(compaction) = model.compaction() {
+        let compacted: Vec<PlanState> = out.iter().filter_map(|p| compaction.compact(p)).filter(|c| !out.contains(c)).collect();
+        out.extend(compacted);
+    }
     // Each repaired into a valid plan where the validator can make one (the elements it needs
     // beyond the start's, most-mentioned first).
     // The valid ones come first: they are the chains' starts ([`crate::sampler::Starts`]).
@@ -410,6 +418,31 @@ mod tests {
         assert_eq!(shift_group(&p, &[0, 3], true), Some(plan(&[&[1], &[2, 0], &[3]], 6)));
         assert_eq!(shift_group(&p, &[0, 3], false), Some(plan(&[&[0], &[1], &[2, 3]], 6)));
         assert_eq!(shift_group(&p, &[4, 5], true), None);
+    }
+
+    /// Where no schedule prior acts, the dialogue's starts include their layout compacted by
+    /// what the tasks share, beside the strung-out one the talk's positions give.
+    #[test]
+    fn dialogue_starts_include_the_compacted_layout_where_no_schedule_prior_acts() {
+        use crate::model::{Params, Prior};
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../missions/rescue");
+        let mission = std::sync::Arc::new(mission::Mission::load(root).expect("the rescue mission"));
+        let model_under = |prior: Prior| {
+            let mut model = Model::new(mission.clone(), prior, Params::mixture());
+            for u in ["({ST(rr,A)}, {ST(rr,B)}, {ST(br,C)})", "({ST(br,C)}, {ST(br,D)})"] {
+                model.add_utterance(&u.parse().expect("an utterance")).expect("it resolves");
+            }
+            model
+        };
+        let model = model_under(Prior::Uniform);
+        let plan = |text: &str| model.from_plan(&text.parse().expect("a plan")).expect("in the universe");
+        let starts = dialogue_starts(&model);
+        // By the talk's positions: rr,A first, rr,B and br,C halfway, br,D last.
+        assert!(starts.contains(&plan("({ST(rr,A)}, {ST(rr,B), ST(br,C)}, {ST(br,D)})")), "{starts:?}");
+        // Each robot's route from the first step, the two side by side.
+        assert!(starts.contains(&plan("({ST(rr,A), ST(br,C)}, {ST(rr,B), ST(br,D)})")), "{starts:?}");
+        // Under the specification the schedule prior acts, and reschedules by the validator.
+        assert!(model_under(Prior::Pddl(mission.task().clone())).compaction().is_none());
     }
 
     #[test]
