@@ -241,7 +241,8 @@ pub struct SamplingArgs {
     /// Seed of every random choice; the same seed gives the same result.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Multiplies the number of MH steps (the paper's schedule is 1.2 M, `--budget 1`).
+    /// Multiplies the number of MH steps (the paper's schedule is 1.2 M, `--budget 1`); the
+    /// marginal sampler's chains stop short of it once they have converged (`--no-early-stop`).
     #[arg(long, default_value_t = 1.0)]
     pub budget: f64,
     /// The model of the conversation: `mixture` (an utterance may speak of an alternative the
@@ -316,6 +317,10 @@ pub struct SamplingArgs {
     /// and substitutions.
     #[arg(long)]
     pub classic_moves: bool,
+    /// Marginal sampler: run every chain its whole share of the budget, instead of stopping the
+    /// chains once they have converged with 200 effective samples.
+    #[arg(long)]
+    pub no_early_stop: bool,
 }
 
 fn model_kind() -> impl clap::builder::TypedValueParser<Value = ModelKind> {
@@ -382,6 +387,9 @@ impl SamplingArgs {
             s.rungs = self.rungs.unwrap_or(s.rungs).max(1);
             s.hottest = self.hottest.unwrap_or(s.hottest);
             s.classic_moves = self.classic_moves;
+            if self.no_early_stop {
+                s.stop_ess = None;
+            }
         }
         s
     }

@@ -14,11 +14,13 @@ use std::time::{Duration, Instant};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
+use crate::diagnostics::Convergence;
 use crate::kernel::{ChainState, StepOutcome, mh_step, swap_log_acceptance};
 use crate::latent::sample_latents;
 use crate::model::{Latents, LikelihoodBuf, Model, PlanChecker};
 use crate::moves::MoveMix;
 use crate::plan_state::PlanState;
+use crate::summary::evidence;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -83,6 +85,11 @@ pub struct Schedule {
     pub hottest: f64,
     /// Marginal sampler: the first move mix ([`MoveMix::classic`]) instead of the default.
     pub classic_moves: bool,
+    /// Marginal sampler: end the chains before their share of `mh_steps` is spent once they
+    /// have converged ([`Convergence::DEFAULT`]) with at least this effective sample size,
+    /// judged at fixed points of each chain's run after its warm-up ([`STOP_CHECKS`] of them);
+    /// `None`: every chain runs its whole share. The climbs that follow are not cut.
+    pub stop_ess: Option<f64>,
 }
 
 /// Where the marginal sampler's chains start.
@@ -99,10 +106,24 @@ pub enum Starts {
 impl Schedule {
     /// The paper's schedule: 3000 sweeps × 400 MH steps, every 20th sweep kept.
     pub fn paper() -> Schedule {
-        Schedule { mh_steps: 1_200_000, mh_per_sweep: 400, thin: 20, chains: 1, warmup: 0.0, threads: 1, starts: Starts::Random, polish: false, rungs: 1, hottest: 1.0, classic_moves: false }
+        Schedule {
+            mh_steps: 1_200_000,
+            mh_per_sweep: 400,
+            thin: 20,
+            chains: 1,
+            warmup: 0.0,
+            threads: 1,
+            starts: Starts::Random,
+            polish: false,
+            rungs: 1,
+            hottest: 1.0,
+            classic_moves: false,
+            stop_ess: None,
+        }
     }
 
-    /// The marginal sampler with the same number of MH steps as the paper's schedule.
+    /// The marginal sampler with the same number of MH steps as the paper's schedule, at most
+    /// (its chains stop early once converged).
     pub fn marginal() -> Schedule {
         Schedule {
             mh_steps: 1_200_000,
@@ -116,6 +137,7 @@ impl Schedule {
             rungs: 1,
             hottest: 0.25,
             classic_moves: false,
+            stop_ess: Some(STOP_ESS),
         }
     }
 
@@ -628,7 +650,12 @@ impl MarginalRun {
 
     fn run_chains(&mut self, model: &Model, budget: u64, threads: usize) {
         let per_step = (self.ladders.len() * self.schedule.rungs.max(1)).max(1) as u64;
-        let n = (budget / per_step).max(1).min(self.per_rung - self.done);
+        let mut n = (budget / per_step).max(1).min(self.per_rung - self.done);
+        // Up to the next point where the chains are judged, and no further.
+        let every = self.check_every();
+        if let Some(every) = every {
+            n = n.min(every - self.done % every);
+        }
         let (done, warmup, thin) = (self.done, self.warmup, self.schedule.thin);
         let mix = &self.mix;
         let work = |c: usize, ladder: &mut Ladder, samples: &mut Vec<Sample>, trace: &mut Vec<f64>| {
@@ -666,9 +693,27 @@ impl MarginalRun {
             });
         }
         self.done += n;
-        if self.done >= self.per_rung {
+        let judged = every.is_some_and(|e| self.done % e == 0 && self.done > self.warmup);
+        if self.done >= self.per_rung || (judged && self.converged_enough()) {
             self.end_chains(model);
         }
+    }
+
+    /// The steps per rung between the points where the chains are judged for an early stop;
+    /// `None` when they run their whole share.
+    fn check_every(&self) -> Option<u64> {
+        self.schedule.stop_ess.map(|_| (self.per_rung / STOP_CHECKS).max(1))
+    }
+
+    /// Whether the chains have converged, with the effective sample size the schedule asks
+    /// for: the rule of every summary, on what they have kept so far and their best plan.
+    fn converged_enough(&self) -> bool {
+        let Some(stop_ess) = self.schedule.stop_ess else { return false };
+        let bests: Vec<Best> = self.ladders.iter().map(Ladder::best).collect();
+        let Some(best) = bests.iter().max_by(|a, b| a.log_post.total_cmp(&b.log_post)) else { return false };
+        let by_chain: Vec<Vec<&Sample>> = self.samples.iter().map(|s| s.iter().collect()).collect();
+        let assessment = Convergence::DEFAULT.assess(&evidence(&by_chain, &bests), (best.log_post, best.valid));
+        assessment.converged() && assessment.ess.is_some_and(|e| e >= stop_ess)
     }
 
     fn end_chains(&mut self, model: &Model) {
@@ -844,6 +889,15 @@ pub const KICK_STRENGTH: usize = 3;
 
 /// The final climb's share of a run's budget: one part in this many.
 pub const CLIMB_SHARE: u64 = 8;
+
+/// The effective sample size at which converged chains stop early ([`Schedule::stop_ess`]):
+/// the daemon's live chains stop at the same figure.
+pub const STOP_ESS: f64 = 200.0;
+
+/// How often the chains are judged for an early stop: at every one of this many equal parts of
+/// each chain's share that ends after its warm-up. Fixed points of each chain's own run, so the
+/// result does not depend on how a caller cuts the run into pieces.
+pub const STOP_CHECKS: u64 = 20;
 
 /// The paper sampler's chain: the plan and the latent steps.
 #[derive(Debug, Clone)]

@@ -116,8 +116,9 @@ fn check(kind: SamplerKind, model: &Model, schedule: Schedule, seed: u64) {
     assert!(tv <= bound, "{kind}: TV {tv:.4} exceeds the bound {bound:.4} (n_eff {n_eff:.0})");
 }
 
+/// The whole budget, never stopped early: the bound is on a fixed number of samples.
 fn marginal_schedule() -> Schedule {
-    Schedule { mh_steps: 400_000, mh_per_sweep: 0, thin: 10, chains: 4, warmup: 0.1, threads: 2, ..Schedule::marginal() }
+    Schedule { mh_steps: 400_000, mh_per_sweep: 0, thin: 10, chains: 4, warmup: 0.1, threads: 2, stop_ess: None, ..Schedule::marginal() }
 }
 
 fn paper_schedule() -> Schedule {

@@ -12,7 +12,7 @@ use inference::diagnostics::{Assessment, Convergence};
 use inference::model::{Model, Params, PlanChecker, Prior};
 use inference::moves::MoveMix;
 use inference::plan_state::PlanState;
-use inference::sampler::{MarginalChain, MarginalRun, Sample, SamplerKind, Schedule, Stats};
+use inference::sampler::{MarginalChain, MarginalRun, STOP_ESS, Sample, SamplerKind, Schedule, Stats};
 use inference::search::dialogue_starts;
 use inference::summary::{SummaryInput, evidence, summarize, summarize_input};
 
@@ -68,7 +68,7 @@ impl Default for SamplingSettings {
             thin: 25,
             window: 2_000,
             convergence: Convergence::DEFAULT,
-            stop_ess: 200.0,
+            stop_ess: STOP_ESS,
             max_steps: 1_500_000,
             publish_every: Duration::from_millis(200),
             final_run: Some(Schedule::marginal()),
