@@ -86,8 +86,9 @@ pub struct Schedule {
     /// Marginal sampler: the first move mix ([`MoveMix::classic`]) instead of the default.
     pub classic_moves: bool,
     /// Marginal sampler: end the chains before their share of `mh_steps` is spent once they
-    /// have converged ([`Convergence::DEFAULT`]) with at least this effective sample size,
-    /// judged at fixed points of each chain's run after its warm-up ([`STOP_CHECKS`] of them);
+    /// meet the convergence rule ([`Convergence::DEFAULT`], on the chains' own best plan: the
+    /// climbs come after) with at least this effective sample size and as many samples kept,
+    /// judged every `1/STOP_CHECKS` of each chain's share once its warm-up is over;
     /// `None`: every chain runs its whole share. The climbs that follow are not cut.
     pub stop_ess: Option<f64>,
 }
@@ -440,7 +441,8 @@ pub fn run_marginal_with(model: &Model, schedule: &Schedule, seed: u64, mix: Mov
 ///    of those plans compacted ([`Model::compaction`]);
 /// 4. shake the best plan and climb again, within the budget set aside for it.
 ///
-/// The climbs' work comes out of the chains' budget, so the whole run does `schedule.mh_steps`.
+/// The climbs' work comes out of the chains' budget, so the whole run does `schedule.mh_steps`,
+/// or less where the chains stop early ([`Schedule::stop_ess`]).
 pub struct MarginalRun {
     schedule: Schedule,
     seed: u64,
@@ -707,8 +709,12 @@ impl MarginalRun {
 
     /// Whether the chains have converged, with the effective sample size the schedule asks
     /// for: the rule of every summary, on what they have kept so far and their best plan.
+    /// As many samples as that are needed too: the ESS estimate can exceed the sample count.
     fn converged_enough(&self) -> bool {
         let Some(stop_ess) = self.schedule.stop_ess else { return false };
+        if (self.samples.iter().map(Vec::len).sum::<usize>() as f64) < stop_ess {
+            return false;
+        }
         let bests: Vec<Best> = self.ladders.iter().map(Ladder::best).collect();
         let Some(best) = bests.iter().max_by(|a, b| a.log_post.total_cmp(&b.log_post)) else { return false };
         let by_chain: Vec<Vec<&Sample>> = self.samples.iter().map(|s| s.iter().collect()).collect();
@@ -894,9 +900,10 @@ pub const CLIMB_SHARE: u64 = 8;
 /// the daemon's live chains stop at the same figure.
 pub const STOP_ESS: f64 = 200.0;
 
-/// How often the chains are judged for an early stop: at every one of this many equal parts of
-/// each chain's share that ends after its warm-up. Fixed points of each chain's own run, so the
-/// result does not depend on how a caller cuts the run into pieces.
+/// How often the chains are judged for an early stop: at the end of every one of this many
+/// equal parts of each chain's share (rounded down) that ends after its warm-up, about 15 with
+/// the default warm-up. Fixed points of each chain's own run, so the result does not depend on
+/// how a caller cuts the run into pieces.
 pub const STOP_CHECKS: u64 = 20;
 
 /// The paper sampler's chain: the plan and the latent steps.
