@@ -284,4 +284,10 @@ impl Assessment {
     pub fn converged(&self) -> bool {
         self.reasons.is_empty()
     }
+
+    /// Converged, and with at least `min_ess` effective samples: when chains may stop (the
+    /// daemon's live chains, and the offline run's, [`crate::sampler::Schedule::stop_ess`]).
+    pub fn converged_with_ess(&self, min_ess: f64) -> bool {
+        self.converged() && self.ess.is_some_and(|e| e >= min_ess)
+    }
 }

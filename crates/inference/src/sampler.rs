@@ -718,8 +718,7 @@ impl MarginalRun {
         let bests: Vec<Best> = self.ladders.iter().map(Ladder::best).collect();
         let Some(best) = bests.iter().max_by(|a, b| a.log_post.total_cmp(&b.log_post)) else { return false };
         let by_chain: Vec<Vec<&Sample>> = self.samples.iter().map(|s| s.iter().collect()).collect();
-        let assessment = Convergence::DEFAULT.assess(&evidence(&by_chain, &bests), (best.log_post, best.valid));
-        assessment.converged() && assessment.ess.is_some_and(|e| e >= stop_ess)
+        Convergence::DEFAULT.assess(&evidence(&by_chain, &bests), (best.log_post, best.valid)).converged_with_ess(stop_ess)
     }
 
     fn end_chains(&mut self, model: &Model) {
@@ -739,13 +738,8 @@ impl MarginalRun {
         }
         // The tops climbed from the dialogue's starts, which only some chains start from.
         starts.extend(self.built.iter().cloned());
-        // Where no schedule prior acts, each of them compacted too: a plan strung out over many
-        // steps is a top no single move leaves, and its tasks laid out in parallel are climbed
-        // from as another start.
-        if let Some(compaction) = model.compaction() {
-            let compacted: Vec<PlanState> = starts.iter().filter_map(|p| compaction.compact(p)).collect();
-            starts.extend(compacted);
-        }
+        // Where no schedule prior acts, each of them compacted too.
+        crate::search::add_compacted(model, &mut starts);
         self.climbs = Climbs::of(&starts);
         self.phase = Phase::FinalClimbs;
     }

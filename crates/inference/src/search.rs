@@ -310,6 +310,17 @@ fn shift_group(plan: &PlanState, group: &[usize], later: bool) -> Option<PlanSta
     Some(PlanState::from_steps(plan.universe_len(), &steps))
 }
 
+/// Adds to `plans` each of them compacted ([`Model::compaction`]: every task one step after the
+/// latest earlier one it shares an agent or an object with) where that is a new plan; nothing
+/// where a schedule prior acts. A plan strung out over many steps is often a top no single move
+/// leaves, and the same tasks laid out in parallel are worth climbing from too.
+pub fn add_compacted(model: &Model, plans: &mut Vec<PlanState>) {
+    if let Some(compaction) = model.compaction() {
+        let compacted: Vec<PlanState> = plans.iter().filter_map(|p| compaction.compact(p)).filter(|c| !plans.contains(c)).collect();
+        plans.extend(compacted);
+    }
+}
+
 /// Plans built from the dialogue, to start chains and climbs from: the utterance with the most
 /// sets laid out as steps (a walkthrough, usually), and every mentioned element placed by where
 /// the talk puts it relative to the rest (wildcards take their first grounding not already
@@ -377,10 +388,7 @@ pub fn dialogue_starts(model: &Model) -> Vec<PlanState> {
     }
     // Where no schedule prior acts, each also compacted by what its tasks share: the two above
     // are strung out (one set, or one mean position, per step), the plans teams make are not.
-    if let Some(compaction) = model.compaction() {
-        let compacted: Vec<PlanState> = out.iter().filter_map(|p| compaction.compact(p)).filter(|c| !out.contains(c)).collect();
-        out.extend(compacted);
-    }
+    add_compacted(model, &mut out);
     // Each repaired into a valid plan where the validator can make one (the elements it needs
     // beyond the start's, most-mentioned first).
     // The valid ones come first: they are the chains' starts ([`crate::sampler::Starts`]).

@@ -280,7 +280,7 @@ impl Live {
         self.sample_count += (steps / thin) * self.chains.len() as u64;
         self.steps_since_change += steps;
         let assessment = self.assess();
-        let enough = assessment.converged() && assessment.ess.is_some_and(|e| e >= self.settings.stop_ess);
+        let enough = assessment.converged_with_ess(self.settings.stop_ess);
         let done = enough || self.steps_since_change >= self.settings.max_steps;
         // Converged (or at the cap): before resting, the offline run, unless there is none.
         if done && let Some(schedule) = &self.settings.final_run {
