@@ -295,13 +295,8 @@ pub struct SamplingArgs {
     /// negative value as `--delay-weight=-2`.
     #[arg(long)]
     pub delay_weight: Option<f64>,
-    /// Log prior weight of each step at which an agent sits idle between two of its own tasks,
-    /// read from the plan alone (every condition). Write a negative value as
-    /// `--idle-weight=-1`.
-    #[arg(long)]
-    pub idle_weight: Option<f64>,
     /// Mixture model: log-odds added to the relevance of an utterance that a later one revises
-    /// (orders two of its predicates the other way round). Write a negative value as
+    /// (orders two of its one-grounding mentions the other way round). Write a negative value as
     /// `--revised-weight=-1`.
     #[arg(long)]
     pub revised_weight: Option<f64>,
@@ -368,7 +363,6 @@ impl SamplingArgs {
             coarse_beta: self.coarse_beta.unwrap_or(d.coarse_beta),
             redundant_weight: self.redundant_weight.unwrap_or(d.redundant_weight),
             delay_weight: self.delay_weight.unwrap_or(d.delay_weight),
-            idle_weight: self.idle_weight.unwrap_or(d.idle_weight),
             revised_weight: self.revised_weight.unwrap_or(d.revised_weight),
         }
     }

@@ -37,7 +37,6 @@ pub fn mixture_grid() -> Vec<Axis> {
         Axis { name: "coarse_beta", values: vec![0.0, 1.0, 2.0, 3.0, 4.0, 5.0] },
         Axis { name: "redundant_weight", values: vec![0.0, -0.5, -1.0, -2.0, -3.0, -5.0] },
         Axis { name: "delay_weight", values: vec![0.0, -0.5, -1.0, -2.0, -3.0, -5.0] },
-        Axis { name: "idle_weight", values: vec![0.0, -0.25, -0.5, -1.0, -2.0, -3.0] },
         Axis { name: "revised_weight", values: vec![0.0, -0.5, -1.0, -2.0, -3.0, -5.0] },
         Axis { name: "step_weight", values: vec![0.0, -0.25, -0.5, -1.0, -1.5, -2.5] },
         Axis { name: "relevance_last", values: vec![-1.0, 0.0, 1.0, 2.0, 3.0, 5.0] },
@@ -63,7 +62,6 @@ fn constant<'a>(params: &'a mut Params, name: &str) -> &'a mut f64 {
         "coarse_beta" => &mut params.coarse_beta,
         "redundant_weight" => &mut params.redundant_weight,
         "delay_weight" => &mut params.delay_weight,
-        "idle_weight" => &mut params.idle_weight,
         "revised_weight" => &mut params.revised_weight,
         other => panic!("no constant {other}"),
     }

@@ -117,18 +117,10 @@ pub struct Params {
     /// chains mix badly (see [`Params::mixture`]).
     #[serde(default)]
     pub delay_weight: f64,
-    /// Log prior weight of each step at which an agent sits idle between two of its own tasks
-    /// (a gap in its route: its steps from its first task to its last, less those it works
-    /// in). Read from the plan alone, so it acts under every specification and under none:
-    /// where the validator does not keep crews behind the inspections (PDDL-2, No PDDL),
-    /// nothing else stops a plan from spreading each agent's route over twice the steps it
-    /// needs, one task every other step. Negative: agents that keep working once started.
-    #[serde(default)]
-    pub idle_weight: f64,
     /// Mixture model: log-odds added to the relevance of an utterance that a later one revises
-    /// — orders two of its predicates the other way round ("E, A, F, B" then "E, F, A, B").
-    /// Teams converge: what they later put the other way round is an alternative they dropped.
-    /// Negative: a revised order speaks less of the final plan.
+    /// — orders two of its one-grounding mentions the other way round ("E, A, F, B" then
+    /// "E, F, A, B"). Teams converge: what they later put the other way round is an
+    /// alternative they dropped. Negative: a revised order speaks less of the final plan.
     #[serde(default)]
     pub revised_weight: f64,
 }
@@ -158,7 +150,6 @@ impl Params {
             coarse_beta: 0.0,
             redundant_weight: 0.0,
             delay_weight: 0.0,
-            idle_weight: 0.0,
             revised_weight: 0.0,
         }
     }
@@ -198,12 +189,10 @@ impl Params {
     /// all four conditions) was best at 4 (mean Avg 93.51 → 95.18, against 94.74 at 3 and 94.87
     /// at 5). With the delay prior in, it took the training mean from 95.26 to 96.15 and won
     /// or tied on every corpus's test split under every condition; on since stop 33.
-    /// The idle prior (`idle_weight`, tried at stop 35 on the training sessions under all four
-    /// conditions) took the mean Avg from 96.27 to 96.06 at −0.25 and 95.17 at −1: under PDDL-2
-    /// it takes the gaps out of strung-out plans that stay wrong (crews before the robots), so
-    /// it is off. The revision prior (`revised_weight`, stop 35) took the training mean from
-    /// 96.27 to 96.41 at −0.5, on a plateau to −2, but on the test splits it lost paper-rescue
-    /// under PDDL and PDDL-1 (one session, now a tie broken the other way), so it is off too.
+    /// The revision prior (`revised_weight`, stop 35, all four conditions) took the training
+    /// mean from 96.27 to 96.41 at −0.5, on a plateau to −2, but on the test splits it lost
+    /// paper-rescue under PDDL and PDDL-1 (one session, under PDDL now a tie broken the other
+    /// way), so it is off.
     pub fn mixture() -> Params {
         Params {
             w_p: 0.7,
@@ -220,7 +209,6 @@ impl Params {
             coarse_beta: 4.0,
             redundant_weight: -2.0,
             delay_weight: -0.25,
-            idle_weight: 0.0,
             revised_weight: 0.0,
         }
     }
@@ -679,8 +667,6 @@ struct AgentLoad {
     overlaps: usize,
     /// Elements ready while their agent sat idle.
     delayed: usize,
-    /// Steps at which an agent sits idle between two of its tasks.
-    idle: usize,
 }
 
 /// Each agent's busy steps, one bit per step, and the tasks beyond their agent's first in one
@@ -738,27 +724,14 @@ fn delayed_by_sorting(needs: &[Vec<Vec<u32>>], agent_of: &[u16], steps: &[i16]) 
     delayed_elements(needs, agent_of, steps, |a, from, to| (from..to).any(|j| busy.binary_search(&(a as u16, j as i16)).is_err()))
 }
 
-/// The steps between an agent's first and last busy step (one bit per step) at which it does
-/// nothing.
-fn idle_in_bits(busy: u128) -> usize {
-    if busy == 0 {
-        return 0;
-    }
-    let span = 128 - busy.leading_zeros() - busy.trailing_zeros();
-    (span - busy.count_ones()) as usize
-}
-
-/// The overlaps of [`busy_by_bits`] and the idle steps of [`idle_in_bits`], for plans of any
-/// size.
-fn overlaps_and_idle_by_sorting(agent_of: &[u16], steps: &[i16]) -> (usize, usize) {
+/// The overlaps of [`busy_by_bits`], for plans of any size.
+fn overlaps_by_sorting(agent_of: &[u16], steps: &[i16]) -> usize {
     let mut held: Vec<(u16, i16)> =
         steps.iter().enumerate().filter(|&(x, &s)| s >= 0 && agent_of[x] != NO_AGENT).map(|(x, &s)| (agent_of[x], s)).collect();
     let tasks = held.len();
     held.sort_unstable();
     held.dedup();
-    // Runs of one agent's busy steps, sorted: each gap between neighbours is idle.
-    let idle = held.windows(2).filter(|w| w[0].0 == w[1].0).map(|w| (w[1].1 - w[0].1 - 1) as usize).sum();
-    (tasks - held.len(), idle)
+    tasks - held.len()
 }
 
 /// Which utterances a later one revises: orders two of their one-grounding mentions the other
@@ -926,11 +899,11 @@ impl Model {
         let u = self.observations.len();
         let n = self.universe.len() as f64;
         let e_beta = self.params.beta.exp();
-        let revised = if self.params.revised_weight != 0.0 { revised_utterances(&self.observations) } else { vec![false; u] };
+        let revised = if self.params.revised_weight != 0.0 { revised_utterances(&self.observations) } else { Vec::new() };
         for (t, obs) in self.observations.iter().enumerate() {
             let at = if u > 1 { t as f64 / (u - 1) as f64 } else { 1.0 };
             let mut logit = self.params.relevance_first + (self.params.relevance_last - self.params.relevance_first) * at;
-            if revised[t] {
+            if revised.get(t).copied().unwrap_or(false) {
                 logit += self.params.revised_weight;
             }
             let lambda = 1.0 / (1.0 + (-logit).exp());
@@ -948,9 +921,7 @@ impl Model {
 
     /// `log p(plan)`'s part that depends on the plan's shape: `step_weight` per step,
     /// `late_weight` per action that starts later than its preconditions allow,
-    /// `overlap_weight` per task beyond an agent's first in a step, `delay_weight` per task
-    /// ready while its agent sat idle, `idle_weight` per step an agent sits idle between two
-    /// of its tasks, and `redundant_weight` per task that brings about nothing new.
+    /// and `overlap_weight` per task beyond an agent's first in a step.
     #[inline]
     pub fn log_shape_prior(&self, plan: &PlanState) -> f64 {
         let mut shape = self.params.step_weight * plan.num_steps() as f64;
@@ -961,11 +932,10 @@ impl Model {
             };
             shape += weight * schedule.late(plan) as f64;
         }
-        if self.params.delay_weight != 0.0 || self.params.overlap_weight != 0.0 || self.params.idle_weight != 0.0 {
+        if self.params.delay_weight != 0.0 || self.params.overlap_weight != 0.0 {
             let load = self.agent_load(plan, self.params.delay_weight != 0.0);
             shape += self.params.delay_weight * load.delayed as f64;
             shape += self.params.overlap_weight * load.overlaps as f64;
-            shape += self.params.idle_weight * load.idle as f64;
         }
         if let Some(achievements) = &self.achievements {
             shape += self.params.redundant_weight * achievements.redundant(plan) as f64;
@@ -995,12 +965,6 @@ impl Model {
         self.agent_load(plan, true).delayed
     }
 
-    /// The steps at which an agent of the plan sits idle between two of its own tasks (the
-    /// idle prior, [`Params::idle_weight`]), summed over the agents.
-    pub fn idle(&self, plan: &PlanState) -> usize {
-        self.agent_load(plan, false).idle
-    }
-
     /// How the plan loads its agents: its overlapping tasks and, when `delays` is asked for and
     /// the schedule reads a domain, its delayed elements — from one pass over the plan's
     /// busy steps where they fit in bits.
@@ -1009,14 +973,12 @@ impl Model {
         let steps = plan.raw_steps();
         if self.agents.len() <= OVERLAP_AGENTS && plan.num_steps() <= 128 {
             let (busy, overlaps) = busy_by_bits(&self.agent_of, steps);
-            AgentLoad {
-                overlaps,
-                delayed: needs.map_or(0, |needs| delayed_by_bits(needs, &self.agent_of, steps, &busy)),
-                idle: busy[..self.agents.len()].iter().map(|&mask| idle_in_bits(mask)).sum(),
-            }
+            AgentLoad { overlaps, delayed: needs.map_or(0, |needs| delayed_by_bits(needs, &self.agent_of, steps, &busy)) }
         } else {
-            let (overlaps, idle) = overlaps_and_idle_by_sorting(&self.agent_of, steps);
-            AgentLoad { overlaps, delayed: needs.map_or(0, |needs| delayed_by_sorting(needs, &self.agent_of, steps)), idle }
+            AgentLoad {
+                overlaps: overlaps_by_sorting(&self.agent_of, steps),
+                delayed: needs.map_or(0, |needs| delayed_by_sorting(needs, &self.agent_of, steps)),
+            }
         }
     }
 
@@ -1920,26 +1882,18 @@ mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
 
-    /// The two ways of counting an agent's overlapping tasks and idle steps agree, and count
-    /// what they say.
+    /// The two ways of counting an agent's overlapping tasks agree, and count what they say.
     #[test]
-    fn overlaps_and_idle_steps_are_counted_alike_by_bits_and_by_sorting() {
+    fn overlaps_are_counted_alike_by_bits_and_by_sorting() {
         // Agents 0, 0, 1, 0, 1; steps 0, 0, 0, 1, absent: the second task of agent 0 in step 0.
         assert_eq!(busy_by_bits(&[0, 0, 1, 0, 1], &[0, 0, 0, 1, -1]).1, 1);
-        assert_eq!(overlaps_and_idle_by_sorting(&[0, 0, 1, 0, 1], &[0, 0, 0, 1, -1]), (1, 0));
-        // Agent 0 busy in steps 0 and 3 (idle in 1 and 2), agent 1 in step 2 alone.
-        let (agents, steps) = ([0, 1, 0], [3, 2, 0]);
-        let (busy, _) = busy_by_bits(&agents, &steps);
-        assert_eq!((idle_in_bits(busy[0]), idle_in_bits(busy[1])), (2, 0));
-        assert_eq!(overlaps_and_idle_by_sorting(&agents, &steps), (0, 2));
+        assert_eq!(overlaps_by_sorting(&[0, 0, 1, 0, 1], &[0, 0, 0, 1, -1]), 1);
         let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
         for _ in 0..2000 {
             let n = rng.random_range(1..40);
             let agents: Vec<u16> = (0..n).map(|_| rng.random_range(0..OVERLAP_AGENTS as u16)).collect();
             let steps: Vec<i16> = (0..n).map(|_| rng.random_range(-1..128)).collect();
-            let (busy, overlaps) = busy_by_bits(&agents, &steps);
-            let idle = busy.iter().map(|&mask| idle_in_bits(mask)).sum();
-            assert_eq!((overlaps, idle), overlaps_and_idle_by_sorting(&agents, &steps), "{agents:?} {steps:?}");
+            assert_eq!(busy_by_bits(&agents, &steps).1, overlaps_by_sorting(&agents, &steps), "{agents:?} {steps:?}");
         }
     }
 

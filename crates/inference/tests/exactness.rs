@@ -326,74 +326,6 @@ fn delayed_by_names(model: &Model, steps: &[Vec<usize>]) -> usize {
     delayed
 }
 
-/// The steps at which an agent of the tiny mission sits idle between two of its own tasks,
-/// counted from the tasks' names: for each agent, the steps from its first task's to its
-/// last's at which it has none.
-fn idle_by_names(model: &Model, steps: &[Vec<usize>]) -> usize {
-    let agents: std::collections::BTreeSet<&String> = model.universe().iter().map(|c| &c.args()[0]).collect();
-    let busy = |agent: &str, j: usize| steps[j].iter().any(|&y| model.universe()[y].args()[0] == agent);
-    agents
-        .into_iter()
-        .map(|agent| {
-            let worked: Vec<usize> = (0..steps.len()).filter(|&j| busy(agent, j)).collect();
-            match (worked.first(), worked.last()) {
-                (Some(&first), Some(&last)) => (first..=last).filter(|&j| !busy(agent, j)).count(),
-                _ => 0,
-            }
-        })
-        .sum()
-}
-
-/// The idle prior is exactly `idle_weight` per step an agent sits idle between two of its
-/// tasks, for every plan of the tiny mission, under every kind of specification and under
-/// none: it reads the plan alone.
-#[test]
-fn the_idle_prior_is_its_weight_per_idle_step() {
-    let weight = -0.7;
-    let (with, without) = (Params { idle_weight: weight, ..Params::mixture() }, Params { idle_weight: 0.0, ..Params::mixture() });
-    for (with, without) in [
-        (tiny(true, with), tiny(true, without)),
-        (tiny_degraded(with), tiny_degraded(without)),
-        (tiny_replaced_domain(with), tiny_replaced_domain(without)),
-        (tiny(false, with), tiny(false, without)),
-    ] {
-        let mut buf = LikelihoodBuf::default();
-        let mut idle_plans = 0;
-        for plan in PlanState::enumerate(with.universe_len()).into_iter().filter(|p| !p.is_empty()) {
-            let idle = idle_by_names(&with, &plan.to_steps());
-            idle_plans += usize::from(idle > 0);
-            assert_eq!(with.idle(&plan), idle, "{plan:?}");
-            let difference = with.log_marginal(&plan, &mut buf) - without.log_marginal(&plan, &mut buf);
-            assert!((difference - weight * idle as f64).abs() < 1e-9, "{plan:?}: {difference} for {idle} idle steps");
-        }
-        assert!(idle_plans > 100, "the tiny mission has plans with idle agents ({idle_plans})");
-    }
-}
-
-/// An agent is idle at a step between two of its tasks where it has none; before its first
-/// task and after its last it is not waiting for anything of its own.
-#[test]
-fn idle_steps_are_those_between_an_agents_tasks() {
-    let model = tiny(false, Params { idle_weight: -1.0, ..Params::mixture() });
-    let check = |text: &str, idle: usize| {
-        let plan = model.from_plan(&text.parse::<Plan>().unwrap()).unwrap();
-        assert_eq!(model.idle(&plan), idle, "idle steps in {text}");
-    };
-    check("({ST(r1,A), ST(r2,B)}, {ST(m1,A)})", 0);
-    // r2 starts late: not idle between tasks.
-    check("({ST(r1,A)}, {ST(r2,B)})", 0);
-    check("({ST(r1,A)}, {ST(m1,A)}, {ST(r1,B)})", 1);
-    check("({ST(r1,A)}, {ST(r2,B)}, {ST(m1,A)}, {ST(r1,B)})", 2);
-    // Two tasks in one step are an overlap, not idling.
-    check("({ST(r1,A), ST(r1,B)}, {ST(m1,A)})", 0);
-}
-
-#[test]
-fn marginal_sampler_matches_the_mixture_model_with_the_idle_prior() {
-    let model = tiny(false, Params { idle_weight: -1.2, ..Params::mixture() });
-    check(SamplerKind::Marginal, &model, marginal_schedule(), 29);
-}
-
 /// The delay prior is exactly `delay_weight` per delayed task, counted here from the tasks'
 /// names, for every plan of the tiny mission, under the full and the degraded problem (which
 /// lacks A's patient: the fact is the validator's to assume, not a wait); it does not act
@@ -644,8 +576,7 @@ fn the_marginal_likelihood_is_the_brute_force_sum_over_latent_steps() {
     let overlapping = Params { overlap_weight: -0.9, late_weight: 0.0, ..mixture_other };
     let coarse = Params { coarse_beta: 1.7, ..mixture_other };
     let coarse_paper = Params { coarse_beta: 2.5, wildcard: Wildcard::Once, ..Params::paper() };
-    let idling = Params { idle_weight: -0.8, overlap_weight: -0.6, ..mixture_other };
-    for params in [Params::paper(), Params { w_p: 0.6, alpha: 3.0, beta: 2.0, ..Params::paper() }, once, mixture, mixture_other, scheduled, overlapping, coarse, coarse_paper, idling] {
+    for params in [Params::paper(), Params { w_p: 0.6, alpha: 3.0, beta: 2.0, ..Params::paper() }, once, mixture, mixture_other, scheduled, overlapping, coarse, coarse_paper] {
         assert_matches_brute_force(&tiny(true, params));
     }
 }
@@ -683,27 +614,23 @@ fn marginal_sampler_matches_the_mixture_model_with_coarse_orders() {
 }
 
 /// Whether a later utterance than `t` orders two of `t`'s one-grounding mentions the other way
-/// round, by looking at every pair of them in every later utterance.
+/// round, by looking at every pair of them, in every set each is in, in every later utterance.
 fn revised_by_brute_force(model: &Model, t: usize) -> bool {
     let observations = model.observations();
-    // The set each one-grounding element is in, per utterance.
-    let set_of = |u: usize, x: u32| {
-        observations[u].levels.iter().position(|set| set.iter().any(|m| m.elements == [x]))
+    // The sets a one-grounding element is in, in utterance `u`.
+    let sets_of = |u: usize, x: u32| -> Vec<usize> {
+        observations[u].levels.iter().enumerate().filter(|(_, set)| set.iter().any(|m| m.elements == [x])).map(|(r, _)| r).collect()
     };
+    let before = |u: usize, x: u32, y: u32| sets_of(u, x).iter().any(|&a| sets_of(u, y).iter().any(|&b| a < b));
     let singles: Vec<u32> = observations[t].mentions().filter(|m| m.elements.len() == 1).map(|m| m.elements[0]).collect();
-    singles.iter().any(|&x| {
-        singles.iter().any(|&y| {
-            x != y
-                && set_of(t, x) < set_of(t, y)
-                && (t + 1..observations.len()).any(|later| matches!((set_of(later, x), set_of(later, y)), (Some(a), Some(b)) if b < a))
-        })
-    })
+    singles.iter().any(|&x| singles.iter().any(|&y| x != y && before(t, x, y) && (t + 1..observations.len()).any(|later| before(later, y, x))))
 }
 
-/// A dialogue of the tiny mission in which a later utterance revises an earlier one: U2 puts
-/// r1's rooms the other way round from U1; U3's order U4 does not reverse.
+/// A dialogue of the tiny mission in which later utterances revise earlier ones: U2 puts r1's
+/// rooms the other way round from U1; U5 names r2's inspection again after the medic's visit to
+/// A, which reverses U4's order by its second mention only; nothing reverses U3's.
 fn revised_dialogue(params: Params) -> Model {
-    let dialogue = "U1: ({ST(r1,A)}, {ST(r1,B)}, {ST(m1,A)})\nU2: ({ST(r1,B)}, {ST(r1,A)})\nU3: ({ST(m1,B)}, {ST(r2,B)})\nU4: ({ST(r2,B)}, {ST(m1,A)})\n";
+    let dialogue = "U1: ({ST(r1,A)}, {ST(r1,B)}, {ST(m1,A)})\nU2: ({ST(r1,B)}, {ST(r1,A)})\nU3: ({ST(m1,B)}, {ST(r2,B)})\nU4: ({ST(r2,B)}, {ST(m1,A)})\nU5: ({ST(r2,B)}, {ST(m1,A)}, {ST(r2,B)})\n";
     let dialogue: Dialogue = dialogue.parse().unwrap();
     let mission = tiny_mission();
     let mut model = Model::new(mission.clone(), Prior::Pddl(mission.task().clone()), params);
@@ -719,8 +646,9 @@ fn revised_dialogue(params: Params) -> Model {
 #[test]
 fn a_revised_utterance_is_the_brute_force_sum_with_its_relevance_shifted() {
     let model = revised_dialogue(Params { revised_weight: -1.7, ..Params::mixture() });
-    assert_eq!(inference::model::revised_utterances(model.observations()), vec![true, false, false, false]);
-    assert_eq!((0..4).map(|t| revised_by_brute_force(&model, t)).collect::<Vec<_>>(), vec![true, false, false, false]);
+    let expected = vec![true, false, false, true, false];
+    assert_eq!(inference::model::revised_utterances(model.observations()), expected);
+    assert_eq!((0..5).map(|t| revised_by_brute_force(&model, t)).collect::<Vec<_>>(), expected);
     for params in [Params { revised_weight: -1.7, ..Params::mixture() }, Params { revised_weight: 2.0, relevance_first: -1.0, ..Params::mixture() }] {
         assert_matches_brute_force(&revised_dialogue(params));
     }
@@ -776,8 +704,7 @@ fn assert_matches_brute_force(model: &Model) {
             + params.late_weight * late as f64
             + params.overlap_weight * overlaps as f64
             + params.redundant_weight * redundant as f64
-            + params.delay_weight * delayed_by_names(model, &steps) as f64
-            + params.idle_weight * idle_by_names(model, &steps) as f64;
+            + params.delay_weight * delayed_by_names(model, &steps) as f64;
         for (t, obs) in model.observations().iter().enumerate() {
             let mentions: Vec<&[u32]> = obs.mentions().map(|m| m.elements.as_slice()).collect();
             let relative: Vec<usize> = obs.levels.iter().enumerate().flat_map(|(r, l)| std::iter::repeat_n(r, l.len())).collect();
