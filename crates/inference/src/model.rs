@@ -742,17 +742,16 @@ pub fn revised_utterances(observations: &[Observation]) -> Vec<bool> {
     let mut revised = vec![false; observations.len()];
     let mut pairs = Vec::new();
     for (t, obs) in observations.iter().enumerate().rev() {
+        // Its one-grounding mentions with their sets, in order.
+        let singles: Vec<(usize, u32)> = obs
+            .levels
+            .iter()
+            .enumerate()
+            .flat_map(|(r, set)| set.iter().filter_map(move |m| if let [x] = m.elements[..] { Some((r, x)) } else { None }))
+            .collect();
         pairs.clear();
-        for (a, set) in obs.levels.iter().enumerate() {
-            for after in &obs.levels[a + 1..] {
-                for x in set.iter().filter_map(|m| <[u32; 1]>::try_from(m.elements.as_slice()).ok()) {
-                    for y in after.iter().filter_map(|m| <[u32; 1]>::try_from(m.elements.as_slice()).ok()) {
-                        if x != y {
-                            pairs.push((x[0], y[0]));
-                        }
-                    }
-                }
-            }
+        for (i, &(a, x)) in singles.iter().enumerate() {
+            pairs.extend(singles[i + 1..].iter().filter(|&&(b, y)| a < b && x != y).map(|&(_, y)| (x, y)));
         }
         revised[t] = pairs.iter().any(|&(x, y)| later.contains(&(y, x)));
         later.extend(pairs.iter().copied());

@@ -597,7 +597,15 @@ fn the_coarse_order_term_is_the_brute_force_sum_over_latent_steps() {
 /// The tiny mission with a dialogue of sets of several mentions (one a wildcard) before and
 /// after others, and a single set of three: where coarse readings differ from exact ones.
 fn coarse_dialogue(params: Params) -> Model {
-    let dialogue = "U1: ({ST(r1,A), ST(r2,B)}, {ST(m1,A)})\nU2: ({ST(r1,A)}, {ST(r,B), ST(m1,B)}, {ST(m1,A)})\nU3: ({ST(r1,B), ST(r1,A)}, {ST(m1,A), ST(m1,B)})\nU4: ({ST(r1,A), ST(r2,B), ST(m1,A)})\n";
+    tiny_talking(
+        "U1: ({ST(r1,A), ST(r2,B)}, {ST(m1,A)})\nU2: ({ST(r1,A)}, {ST(r,B), ST(m1,B)}, {ST(m1,A)})\nU3: ({ST(r1,B), ST(r1,A)}, {ST(m1,A), ST(m1,B)})\nU4: ({ST(r1,A), ST(r2,B), ST(m1,A)})\n",
+        params,
+    )
+}
+
+/// The tiny mission under its full specification with `dialogue` instead of its own, over the
+/// same five predicates.
+fn tiny_talking(dialogue: &str, params: Params) -> Model {
     let dialogue: Dialogue = dialogue.parse().unwrap();
     let mission = tiny_mission();
     let mut model = Model::new(mission.clone(), Prior::Pddl(mission.task().clone()), params);
@@ -630,15 +638,10 @@ fn revised_by_brute_force(model: &Model, t: usize) -> bool {
 /// rooms the other way round from U1; U5 names r2's inspection again after the medic's visit to
 /// A, which reverses U4's order by its second mention only; nothing reverses U3's.
 fn revised_dialogue(params: Params) -> Model {
-    let dialogue = "U1: ({ST(r1,A)}, {ST(r1,B)}, {ST(m1,A)})\nU2: ({ST(r1,B)}, {ST(r1,A)})\nU3: ({ST(m1,B)}, {ST(r2,B)})\nU4: ({ST(r2,B)}, {ST(m1,A)})\nU5: ({ST(r2,B)}, {ST(m1,A)}, {ST(r2,B)})\n";
-    let dialogue: Dialogue = dialogue.parse().unwrap();
-    let mission = tiny_mission();
-    let mut model = Model::new(mission.clone(), Prior::Pddl(mission.task().clone()), params);
-    for u in dialogue.utterances() {
-        model.add_utterance(u).unwrap();
-    }
-    assert_eq!(model.universe_len(), 5);
-    model
+    tiny_talking(
+        "U1: ({ST(r1,A)}, {ST(r1,B)}, {ST(m1,A)})\nU2: ({ST(r1,B)}, {ST(r1,A)})\nU3: ({ST(m1,B)}, {ST(r2,B)})\nU4: ({ST(r2,B)}, {ST(m1,A)})\nU5: ({ST(r2,B)}, {ST(m1,A)}, {ST(r2,B)})\n",
+        params,
+    )
 }
 
 /// A revised utterance's relevance shifted by `revised_weight`, by the same brute force; and
