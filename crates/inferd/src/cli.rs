@@ -316,7 +316,7 @@ pub struct SamplingArgs {
     /// hottest at inverse temperature --hottest.
     #[arg(long)]
     pub rungs: Option<usize>,
-    #[arg(long)]
+    #[arg(long, value_parser = inverse_temperature)]
     pub hottest: Option<f64>,
     /// Marginal sampler: the first move mix (relocate, swap, merge/split), without exchanges
     /// and substitutions.
@@ -931,6 +931,7 @@ fn bench(a: BenchArgs, out: &mut impl Write) -> Result<()> {
                 "validations": run.stats.validations,
                 "climb_evaluations": run.stats.climb_evaluations,
                 "validity_cache_hits": run.stats.cache_hits,
+                "screened": run.stats.screened,
                 "target_seconds": if kind == SamplerKind::Marginal { Some(1.0) } else { None },
             })
         )?;
@@ -997,6 +998,17 @@ mod tests {
     }
 
     #[test]
+    fn hottest_must_be_an_inverse_temperature() {
+        for (value, ok) in [("0.25", true), ("1", true), ("0", false), ("-0.5", false), ("1.5", false), ("NaN", false), ("hot", false)] {
+            let parsed = Cli::try_parse_from(["inferd", "infer", "d.dialogue", "--hottest", value]);
+            assert_eq!(parsed.is_ok(), ok, "--hottest {value}");
+            if let Err(e) = parsed {
+                assert!(e.to_string().contains("--hottest"), "{e}");
+            }
+        }
+    }
+
+    #[test]
     fn bench_refuses_the_paper_sampler_on_the_mixture() {
         let cli = Cli::try_parse_from(["inferd", "bench", "--sampler", "paper", "--model", "mixture", "--mission", "no-such-mission"]).expect("the arguments parse");
         let err = run(cli, &mut Vec::new()).expect_err("nothing to run");
@@ -1009,6 +1021,13 @@ mod tests {
         let err = Cli::try_parse_from(["inferd", "run", "--user", "inferd"]).expect_err("no password");
         assert!(err.to_string().contains("expected USER:PASSWORD"), "{err}");
     }
+}
+
+/// `--hottest`: a tempered rung samples `π^β`, and the screened kernel's stage one divides by
+/// `β`, so only `0 < β ≤ 1` is a temperature.
+fn inverse_temperature(s: &str) -> Result<f64, String> {
+    let beta: f64 = s.parse().map_err(|e| format!("{s:?} is not a number: {e}"))?;
+    if beta > 0.0 && beta <= 1.0 { Ok(beta) } else { Err(format!("{s} is not an inverse temperature in (0, 1]")) }
 }
 
 fn tag_cmd(a: TagArgs, out: &mut impl Write) -> Result<()> {

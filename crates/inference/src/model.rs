@@ -919,27 +919,91 @@ impl Model {
     }
 
     /// `log p(plan)`'s part that depends on the plan's shape: `step_weight` per step,
-    /// `late_weight` per action that starts later than its preconditions allow,
-    /// and `overlap_weight` per task beyond an agent's first in a step.
+    /// `late_weight` (or `shared_late_weight`) per action that starts later than its
+    /// preconditions allow, `delay_weight` per action ready while its agent sat idle,
+    /// `overlap_weight` per task beyond an agent's first in a step, and `redundant_weight` per
+    /// action that brings about nothing new.
     #[inline]
     pub fn log_shape_prior(&self, plan: &PlanState) -> f64 {
-        let mut shape = self.params.step_weight * plan.num_steps() as f64;
-        if let Some(schedule) = &self.schedule {
-            let weight = match schedule.enablers_from {
-                Enablers::Domain { .. } => self.params.late_weight,
-                Enablers::SharedObjects { .. } => self.params.shared_late_weight,
-            };
-            shape += weight * schedule.late(plan) as f64;
+        self.log_shape_prior_above(plan, f64::NEG_INFINITY).expect("every prior is above -∞")
+    }
+
+    /// [`Model::log_shape_prior`], or `None` when it is at most `floor`: the terms are counted
+    /// cheapest first, and as soon as those counted, with each term left at its most (nothing
+    /// for a penalty, no bound for a bonus), come to `floor` or less, the rest are not counted
+    /// (on a plan too large for the bit pass, the overlaps and delays are counted together).
+    /// The screened kernel needs no more of a proposal the prior rejects
+    /// ([`crate::kernel::mh_step_screened`]). The value returned is summed in one order, the
+    /// same whichever terms were counted first.
+    pub fn log_shape_prior_above(&self, plan: &PlanState, floor: f64) -> Option<f64> {
+        let p = &self.params;
+        let late_weight = self.schedule.as_ref().map_or(0.0, |s| match s.enablers_from {
+            Enablers::Domain { .. } => p.late_weight,
+            Enablers::SharedObjects { .. } => p.shared_late_weight,
+        });
+        let redundant_weight = if self.achievements.is_some() { p.redundant_weight } else { 0.0 };
+        let most = |w: f64| if w > 0.0 { f64::INFINITY } else { 0.0 };
+        let (mut late, mut delayed, mut overlaps, mut redundant) = (0, 0, 0, 0);
+        let steps = p.step_weight * plan.num_steps() as f64;
+        // What the terms counted so far and the most the others can add come to.
+        let mut known = steps;
+        let mut left = [late_weight, redundant_weight, p.overlap_weight, p.delay_weight].map(most);
+        let at_most_floor = |known: f64, left: &[f64; 4]| known + left.iter().sum::<f64>() <= floor;
+        if at_most_floor(known, &left) {
+            return None;
         }
-        if self.params.delay_weight != 0.0 || self.params.overlap_weight != 0.0 {
-            let load = self.agent_load(plan, self.params.delay_weight != 0.0);
-            shape += self.params.delay_weight * load.delayed as f64;
-            shape += self.params.overlap_weight * load.overlaps as f64;
+        if let Some(schedule) = self.schedule.as_ref().filter(|_| late_weight != 0.0) {
+            late = schedule.late(plan);
+            known += late_weight * late as f64;
+            left[0] = 0.0;
+            if at_most_floor(known, &left) {
+                return None;
+            }
         }
-        if let Some(achievements) = &self.achievements {
-            shape += self.params.redundant_weight * achievements.redundant(plan) as f64;
+        if let Some(achievements) = self.achievements.as_ref().filter(|_| redundant_weight != 0.0) {
+            redundant = achievements.redundant(plan);
+            known += redundant_weight * redundant as f64;
+            left[1] = 0.0;
+            if at_most_floor(known, &left) {
+                return None;
+            }
         }
-        shape
+        if p.overlap_weight != 0.0 || p.delay_weight != 0.0 {
+            // The overlaps come from the pass that finds each agent's busy steps, which the
+            // delays then read: the costlier count, left for last.
+            let needs = self
+                .schedule
+                .as_ref()
+                .filter(|s| p.delay_weight != 0.0 && matches!(s.enablers_from, Enablers::Domain { .. }))
+                .map(|s| s.needs.as_slice());
+            let raw = plan.raw_steps();
+            if self.agents.len() <= OVERLAP_AGENTS && plan.num_steps() <= 128 {
+                let busy;
+                (busy, overlaps) = busy_by_bits(&self.agent_of, raw);
+                known += p.overlap_weight * overlaps as f64;
+                left[2] = 0.0;
+                if at_most_floor(known, &left) {
+                    return None;
+                }
+                delayed = needs.map_or(0, |needs| delayed_by_bits(needs, &self.agent_of, raw, &busy));
+            } else {
+                overlaps = overlaps_by_sorting(&self.agent_of, raw);
+                delayed = needs.map_or(0, |needs| delayed_by_sorting(needs, &self.agent_of, raw));
+            }
+        }
+        // In one order whatever the order of counting, each term where it can act.
+        let mut shape = steps;
+        if self.schedule.is_some() {
+            shape += late_weight * late as f64;
+        }
+        if p.delay_weight != 0.0 || p.overlap_weight != 0.0 {
+            shape += p.delay_weight * delayed as f64;
+            shape += p.overlap_weight * overlaps as f64;
+        }
+        if self.achievements.is_some() {
+            shape += redundant_weight * redundant as f64;
+        }
+        (shape > floor).then_some(shape)
     }
 
     /// The agent of universe element `x` (its first argument), numbered in the order agents
@@ -1118,8 +1182,16 @@ impl Model {
     /// `p(s'_t | s_t)` (in the paper's model; the mixture model keeps them, as its mixture
     /// needs): the plan's marginal log likelihood — plus [`Model::log_shape_prior`], so that
     /// every sampler and climb that scores plans by this sees the whole of the model's prior
-    /// but validity. `-∞` for the empty plan.
+    /// but validity. `-∞` for the empty plan; with no utterances, the shape prior alone.
     pub fn log_marginal(&self, plan: &PlanState, buf: &mut LikelihoodBuf) -> f64 {
+        self.log_dialogue(plan, buf) + self.log_shape_prior(plan)
+    }
+
+    /// [`Model::log_marginal`] without the shape prior: the dialogue's marginal log likelihood
+    /// alone, the costly part, which a chain computes only for proposals the prior lets
+    /// through ([`crate::kernel::mh_step_screened`]). `-∞` for the empty plan; 0 with no
+    /// utterances.
+    pub fn log_dialogue(&self, plan: &PlanState, buf: &mut LikelihoodBuf) -> f64 {
         if self.observations.is_empty() {
             return 0.0;
         }
@@ -1207,7 +1279,7 @@ impl Model {
                 product = 1.0;
             }
         }
-        total + product.ln() + self.log_shape_prior(plan)
+        total + product.ln()
     }
 
     /// `Σ_{t,n} log q_n(s_t^n)`: the plan's log likelihood given the latent steps (the paper

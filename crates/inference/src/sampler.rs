@@ -15,7 +15,7 @@ use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
 use crate::diagnostics::Convergence;
-use crate::kernel::{ChainState, StepOutcome, mh_step, swap_log_acceptance};
+use crate::kernel::{ChainState, StepOutcome, mh_step, mh_step_screened, swap_log_acceptance};
 use crate::latent::sample_latents;
 use crate::model::{Latents, LikelihoodBuf, Model, PlanChecker};
 use crate::moves::MoveMix;
@@ -229,6 +229,9 @@ pub struct Stats {
     pub accepted: u64,
     pub validations: u64,
     pub cache_hits: u64,
+    /// Proposals rejected on the prior alone, without their likelihood
+    /// ([`StepOutcome::Screened`]; marginal chains only).
+    pub screened: u64,
     /// Likelihoods computed by climbs ([`crate::search::climb`]), outside any chain.
     pub climb_evaluations: u64,
 }
@@ -240,6 +243,7 @@ impl Stats {
         self.accepted += o.accepted;
         self.validations += o.validations;
         self.cache_hits += o.cache_hits;
+        self.screened += o.screened;
         self.climb_evaluations += o.climb_evaluations;
     }
 
@@ -320,8 +324,8 @@ impl MarginalChain {
         let mut buf = LikelihoodBuf::default();
         let random = random_plan(model.universe_len(), &mut rng);
         let plan = start.filter(|p| !p.is_empty()).unwrap_or(random);
-        let log_lik = model.log_marginal(&plan, &mut buf);
-        let state = ChainState::new(plan, log_lik, &mut checker);
+        let (log_lik, log_shape) = scores(model, &plan, &mut buf);
+        let state = ChainState::with_shape(plan, log_lik, log_shape, &mut checker);
         let best = Best::new(&state.plan, state.log_density(model), state.valid);
         MarginalChain { proposal: state.plan.clone(), state, rng, checker, buf, best, stats: Stats::default(), beta: 1.0, since_kept: 0 }
     }
@@ -348,7 +352,7 @@ impl MarginalChain {
     pub fn jump_to(&mut self, model: &Model, plan: PlanState) {
         self.state.plan = plan;
         self.state.plan.grow(model.universe_len());
-        self.state.log_lik = model.log_marginal(&self.state.plan, &mut self.buf);
+        (self.state.log_lik, self.state.log_shape) = scores(model, &self.state.plan, &mut self.buf);
         self.state.valid = self.checker.set_current(&self.state.plan);
         let here = self.state.log_density(model);
         self.best.offer(&self.state.plan, here, self.state.valid);
@@ -367,7 +371,7 @@ impl MarginalChain {
         if self.state.plan.is_empty() && model.universe_len() > 0 {
             self.state.plan = random_plan(model.universe_len(), &mut self.rng);
         }
-        self.state.log_lik = model.log_marginal(&self.state.plan, &mut self.buf);
+        (self.state.log_lik, self.state.log_shape) = scores(model, &self.state.plan, &mut self.buf);
         self.state.valid = self.checker.set_current(&self.state.plan);
         self.best.rescore(model, &mut self.checker, &mut self.buf);
         let here = self.state.log_density(model);
@@ -382,12 +386,22 @@ impl MarginalChain {
     /// every `thin` steps.
     pub fn run(&mut self, model: &Model, mix: &MoveMix, steps: u64, thin: u64, mut keep: impl FnMut(&PlanState, f64, bool)) {
         let buf = &mut self.buf;
-        let mut log_lik = |p: &PlanState| model.log_marginal(p, buf);
+        let mut log_shape = |p: &PlanState, floor: f64| model.log_shape_prior_above(p, floor);
+        let mut log_dialogue = |p: &PlanState| model.log_dialogue(p, buf);
         let before = (self.checker.misses, self.checker.hits);
         for _ in 0..steps {
             let mv = mix.choose(&mut self.rng);
-            let outcome =
-                mh_step(&mut self.state, &mut self.proposal, mv, model, &mut self.checker, &mut log_lik, self.beta, &mut self.rng);
+            let outcome = mh_step_screened(
+                &mut self.state,
+                &mut self.proposal,
+                mv,
+                model,
+                &mut self.checker,
+                &mut log_shape,
+                &mut log_dialogue,
+                self.beta,
+                &mut self.rng,
+            );
             self.stats.mh_steps += 1;
             match outcome {
                 StepOutcome::Accepted => {
@@ -397,6 +411,10 @@ impl MarginalChain {
                     self.best.offer(&self.state.plan, d, self.state.valid);
                 }
                 StepOutcome::Rejected => self.stats.proposed += 1,
+                StepOutcome::Screened => {
+                    self.stats.proposed += 1;
+                    self.stats.screened += 1;
+                }
                 StepOutcome::Stayed => {}
             }
             self.since_kept += 1;
@@ -408,6 +426,12 @@ impl MarginalChain {
         self.stats.validations += self.checker.misses - before.0;
         self.stats.cache_hits += self.checker.hits - before.1;
     }
+}
+
+/// A plan's `log_lik` for a marginal chain, and the shape prior's part of it.
+fn scores(model: &Model, plan: &PlanState, buf: &mut LikelihoodBuf) -> (f64, f64) {
+    let shape = model.log_shape_prior(plan);
+    (model.log_dialogue(plan, buf) + shape, shape)
 }
 
 /// Runs the marginal sampler: `schedule.chains` chains on `schedule.threads` threads.
@@ -944,7 +968,7 @@ impl PaperChain {
                     self.stats.proposed += 1;
                     self.stats.accepted += 1;
                 }
-                StepOutcome::Rejected => self.stats.proposed += 1,
+                StepOutcome::Rejected | StepOutcome::Screened => self.stats.proposed += 1,
                 StepOutcome::Stayed => {}
             }
         }

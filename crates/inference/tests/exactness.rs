@@ -885,6 +885,149 @@ fn kernels_leave_the_posterior_stationary(model: &Model) {
     }
 }
 
+/// The shape prior from each term's own count ([`Schedule::late`], [`Model::delayed`],
+/// [`Model::overlaps`], [`Achievements::redundant`]), summed term by term in the documented
+/// order, each where it can act.
+fn shape_by_terms(model: &Model, plan: &PlanState) -> f64 {
+    let p = model.params();
+    let mut shape = p.step_weight * plan.num_steps() as f64;
+    if let Some(schedule) = model.schedule() {
+        let weight = match schedule.enablers_from() {
+            Enablers::Domain { .. } => p.late_weight,
+            Enablers::SharedObjects { .. } => p.shared_late_weight,
+        };
+        shape += weight * schedule.late(plan) as f64;
+    }
+    if p.delay_weight != 0.0 || p.overlap_weight != 0.0 {
+        shape += p.delay_weight * model.delayed(plan) as f64;
+        shape += p.overlap_weight * model.overlaps(plan) as f64;
+    }
+    if let Some(achievements) = model.achievements() {
+        shape += p.redundant_weight * achievements.redundant(plan) as f64;
+    }
+    shape
+}
+
+/// The shape prior with a floor is the sum of its terms' counts, to the bit, where that is above
+/// the floor, and `None` exactly where it is not: for every plan of the tiny mission, floors
+/// around each plan's own value, under a domain and a replaced one (shared objects), with and
+/// without the redundancy prior, with weights no binary fraction holds, and with bonuses
+/// (positive weights), which bound nothing.
+#[test]
+fn the_shape_prior_above_a_floor_is_the_shape_prior_or_none() {
+    let odd = Params { delay_weight: -0.7, overlap_weight: -1.3, late_weight: -0.1, redundant_weight: -2.9, ..Params::mixture() };
+    let bonus = Params { step_weight: 0.5, overlap_weight: 1.0, ..Params::mixture() };
+    let models = [
+        tiny(true, Params::mixture()),
+        tiny(true, odd),
+        tiny(true, bonus),
+        tiny(true, Params { redundant_weight: 0.0, ..Params::mixture() }),
+        tiny_replaced_domain(Params { shared_late_weight: -1.5, ..Params::mixture() }),
+    ];
+    assert!(models[3].achievements().is_none() && models[4].schedule().is_some());
+    for model in &models {
+        let mut low = 0;
+        for plan in PlanState::enumerate(model.universe_len()) {
+            let shape = shape_by_terms(model, &plan);
+            assert_eq!(model.log_shape_prior(&plan).to_bits(), shape.to_bits(), "{plan:?}");
+            for floor in [f64::NEG_INFINITY, shape - 2.5, shape - 1e-9, shape, shape + 1e-9, shape + 0.25, shape + 3.0, -0.5, 0.0] {
+                let above = model.log_shape_prior_above(&plan, floor);
+                let expected = (shape > floor).then_some(shape);
+                assert_eq!(above.map(f64::to_bits), expected.map(f64::to_bits), "{plan:?} at floor {floor}: {above:?}, not {expected:?}");
+            }
+            low += usize::from(shape < -2.0);
+        }
+        assert!(low > 0, "no plan has two penalties: no floor could cut a count short");
+    }
+}
+
+/// The screened (delayed-acceptance) kernel itself, run from every plan of the tiny mission
+/// under the mixture model, whose shape priors and valid-plan prior make stage one bite, at
+/// `β = 1` and on a tempered rung's `π^½`: each transition's frequency matches `q(y|x)·a₁·a₂`,
+/// the two stages' acceptance; that kernel leaves the exact target stationary; the accepted
+/// plan's cached scores are its own; and the dialogue's likelihood is computed for exactly
+/// the proposals stage one lets through, with the shape prior's floor cutting counts short on
+/// the way. Somewhere `a₁·a₂` differs from the plain step's acceptance by more than the
+/// frequencies' tolerance, so a kernel that ignored the stages would fail.
+#[test]
+fn the_screened_kernel_accepts_by_both_stages_and_leaves_the_posterior_stationary() {
+    use inference::kernel::{ChainState, StepOutcome, mh_step_screened};
+    use rand::SeedableRng;
+    let model = tiny(true, Params { alpha: 3.0, ..Params::mixture() });
+    let exact = exact(&model);
+    let index: HashMap<&PlanState, usize> = exact.iter().enumerate().map(|(i, (p, _))| (p, i)).collect();
+    let mut checker = PlanChecker::new(&model);
+    let mut buf = LikelihoodBuf::default();
+    let shape: Vec<f64> = exact.iter().map(|(p, _)| model.log_shape_prior(p)).collect();
+    let prior: Vec<f64> = exact.iter().zip(&shape).map(|((p, _), s)| model.log_prior(checker.is_valid(p)) + s).collect();
+    let dialogue: Vec<f64> = exact.iter().map(|(p, _)| model.log_dialogue(p, &mut buf)).collect();
+    assert!(shape.iter().any(|&s| s != 0.0), "the shape prior never acts: stage one would test validity alone");
+    let draws = 2_000u32;
+    let moves: Vec<Box<dyn Move>> = vec![Box::new(Relocate), Box::new(MergeSplit)];
+    // The posterior itself, and a tempered rung's `π^β`, which stage one divides by.
+    for beta in [1.0, 0.5] {
+        let z: f64 = exact.iter().map(|(_, p)| p.powf(beta)).sum();
+        let target: Vec<f64> = exact.iter().map(|(_, p)| p.powf(beta) / z).collect();
+        let mut widest_gap = 0.0f64;
+        let mut cut_short = 0u32;
+        for mv in &moves {
+            let mut rng = rand_pcg::Pcg64::seed_from_u64(11);
+            let mut flow = vec![0.0f64; exact.len()];
+            for (i, (x, _)) in exact.iter().enumerate() {
+                let mut landed: HashMap<PlanState, u32> = HashMap::new();
+                let (mut judged, mut computed) = (0u32, 0u32);
+                for _ in 0..draws {
+                    let mut state = ChainState::with_shape(x.clone(), dialogue[i] + shape[i], shape[i], &mut checker);
+                    let mut proposal = x.clone();
+                    let mut log_shape = |p: &PlanState, floor: f64| {
+                        let above = model.log_shape_prior_above(p, floor);
+                        cut_short += u32::from(above.is_none());
+                        above
+                    };
+                    let mut log_dialogue = |p: &PlanState| {
+                        computed += 1;
+                        model.log_dialogue(p, &mut buf)
+                    };
+                    let outcome =
+                        mh_step_screened(&mut state, &mut proposal, mv.as_ref(), &model, &mut checker, &mut log_shape, &mut log_dialogue, beta, &mut rng);
+                    if matches!(outcome, StepOutcome::Accepted | StepOutcome::Rejected) {
+                        judged += 1;
+                    }
+                    if state.plan != *x {
+                        assert_eq!(outcome, StepOutcome::Accepted);
+                        let j = index[&state.plan];
+                        assert_eq!((state.log_lik, state.log_shape), (dialogue[j] + shape[j], shape[j]), "{}: the accepted plan's cached scores", mv.name());
+                        *landed.entry(state.plan).or_default() += 1;
+                    }
+                }
+                assert_eq!(computed, judged, "{}: likelihoods computed from {x:?} beyond the proposals stage one passed", mv.name());
+                let mut stay = 1.0;
+                for (y, q) in mv.outcomes(x) {
+                    let j = index[&y];
+                    let back: f64 = mv.outcomes(&y).iter().filter(|(z, _)| z == x).map(|(_, q)| q).sum();
+                    let ratio = back.ln() - q.ln();
+                    let stage_one = (beta * (prior[j] - prior[i]) + ratio).min(0.0);
+                    let a = (stage_one + (beta * (dialogue[j] - dialogue[i])).min(0.0)).exp();
+                    let plain = (beta * (prior[j] + dialogue[j] - prior[i] - dialogue[i]) + ratio).exp().min(1.0);
+                    let f = f64::from(landed.get(&y).copied().unwrap_or(0)) / f64::from(draws);
+                    let p = q * a;
+                    let tolerance = 6.0 * (p * (1.0 - p) / f64::from(draws)).sqrt() + 1.0 / f64::from(draws);
+                    assert!((f - p).abs() <= tolerance, "{} at β {beta}: {x:?} -> {y:?} taken {f:.4} of the time, q·a₁·a₂ = {p:.4}", mv.name());
+                    widest_gap = widest_gap.max(q * (plain - a) - 2.0 * tolerance);
+                    flow[j] += target[i] * p;
+                    stay -= p;
+                }
+                flow[i] += target[i] * stay;
+            }
+            let worst = flow.iter().zip(&target).map(|(f, p)| (f - p).abs()).fold(0.0, f64::max);
+            eprintln!("{} screened at β {beta}: max |(πP − π)(y)| = {worst:.2e}", mv.name());
+            assert!(worst < 1e-12, "{} at β {beta}: the screened kernel moves the target by {worst:.2e}", mv.name());
+        }
+        assert!(widest_gap > 0.0, "β {beta}: two stages never accept visibly less than one: the test cannot tell the kernels apart");
+        assert!(cut_short > 0, "β {beta}: the shape prior's floor never cut a count short: its shortcut went untested");
+    }
+}
+
 /// The tempering swap's acceptance keeps the product target `π(x)·π(y)^β` exactly: for every
 /// pair of plans of the tiny mission, what flows into `(y, x)` — the swap from `(x, y)`, and
 /// `(y, x)` refusing its own swap — is its own mass.

@@ -262,6 +262,7 @@ impl Live {
             self.stats.mh_steps += after.mh_steps - before.mh_steps;
             self.stats.proposed += after.proposed - before.proposed;
             self.stats.accepted += after.accepted - before.accepted;
+            self.stats.screened += after.screened - before.screened;
             let window = &mut self.window[c];
             if window.len() > self.settings.window {
                 let excess = window.len() - self.settings.window;
