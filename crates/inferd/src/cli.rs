@@ -1000,7 +1000,8 @@ mod tests {
     #[test]
     fn hottest_must_be_an_inverse_temperature() {
         for (value, ok) in [("0.25", true), ("1", true), ("0", false), ("-0.5", false), ("1.5", false), ("NaN", false), ("hot", false)] {
-            let parsed = Cli::try_parse_from(["inferd", "infer", "d.dialogue", "--hottest", value]);
+            let flag = format!("--hottest={value}");
+            let parsed = Cli::try_parse_from(["inferd", "infer", "d.dialogue", flag.as_str()]);
             assert_eq!(parsed.is_ok(), ok, "--hottest {value}");
             if let Err(e) = parsed {
                 assert!(e.to_string().contains("--hottest"), "{e}");

@@ -498,7 +498,20 @@ mod tests {
 
     #[test]
     fn an_answer_put_back_as_an_utterance_settles_the_question() {
-        let settings = SamplingSettings { final_run: Some(Schedule { mh_steps: 60_000, ..Schedule::marginal() }), max_steps: 20_000, ..SamplingSettings::default() };
+        // Whatever the seed: the claim is about the posterior, not one chain's luck.
+        for seed in 1..=3 {
+            answer_settles_the_question(seed);
+        }
+    }
+
+    fn answer_settles_the_question(seed: u64) {
+        // After the answer the posterior puts the asked order at about 0.975 (`inferd infer` on
+        // the same four utterances: 0.96–0.99 over three seeds), worth 0.17 bits; settling asks
+        // for under half of the ~0.55 bits the question was worth, a share above about 0.956.
+        // With 60k final steps and ~90 samples one chain's luck could cross that margin; 240k
+        // steps kept every 100th (1,800 samples) estimate the share well within it.
+        let final_run = Some(Schedule { mh_steps: 240_000, thin: 100, ..Schedule::marginal() });
+        let settings = SamplingSettings { seed, final_run, max_steps: 20_000, ..SamplingSettings::default() };
         let mut live = Live::new(MissionName::new("ask").unwrap(), rescue(), settings);
         let mix = MoveMix::marginal();
         // The team said the red robot's route both ways.
@@ -517,6 +530,6 @@ mod tests {
         assert!(step(first) < step(then), "the plan follows the answer: {}", summary.plan);
         let after = live.questions().expect("questions again");
         let same = after.questions.iter().find(|q| q.about == asked.about);
-        assert!(same.is_none_or(|q| q.gain_bits < asked.gain_bits / 2.0), "settled: {asked:?} then {after:?}");
+        assert!(same.is_none_or(|q| q.gain_bits < asked.gain_bits / 2.0), "seed {seed}: settled: {asked:?} then {after:?}");
     }
 }
