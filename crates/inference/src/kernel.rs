@@ -7,7 +7,7 @@
 use rand::Rng;
 
 use crate::model::{Model, PlanChecker};
-use crate::moves::Move;
+use crate::moves::{Move, Ratio};
 use crate::plan_state::PlanState;
 
 /// A chain's current plan with its cached scores.
@@ -73,12 +73,10 @@ pub fn mh_step(
     beta: f64,
     rng: &mut impl Rng,
 ) -> StepOutcome {
-    let Some(ratio) = mv.propose(&state.plan, proposal, &mut *rng as &mut dyn rand::RngCore) else {
-        return StepOutcome::Stayed;
+    let ratio = match propose(state, proposal, mv, rng) {
+        Ok(ratio) => ratio,
+        Err(outcome) => return outcome,
     };
-    if ratio.log_reverse == f64::NEG_INFINITY {
-        return StepOutcome::Rejected; // no move leads back: detailed balance forbids it
-    }
     let new_lik = log_lik(proposal);
     if new_lik == f64::NEG_INFINITY {
         return StepOutcome::Rejected;
@@ -90,14 +88,35 @@ pub fn mh_step(
     }
     let valid = checker.check_proposal(&state.plan, proposal);
     if log_u < base + beta * model.log_prior(valid) {
-        std::mem::swap(&mut state.plan, proposal);
-        state.log_lik = new_lik;
-        state.valid = valid;
-        checker.accept();
-        StepOutcome::Accepted
+        let log_shape = state.log_shape;
+        accept(state, proposal, new_lik, log_shape, valid, checker)
     } else {
         StepOutcome::Rejected
     }
+}
+
+/// Has `mv` write its proposal into `proposal`, and gives its ratio — or what the step comes
+/// to without one: `Stayed` when the move does not apply, `Rejected` when no move leads back,
+/// which detailed balance forbids.
+fn propose(state: &ChainState, proposal: &mut PlanState, mv: &dyn Move, rng: &mut impl Rng) -> Result<Ratio, StepOutcome> {
+    let Some(ratio) = mv.propose(&state.plan, proposal, &mut *rng as &mut dyn rand::RngCore) else {
+        return Err(StepOutcome::Stayed);
+    };
+    if ratio.log_reverse == f64::NEG_INFINITY {
+        return Err(StepOutcome::Rejected);
+    }
+    Ok(ratio)
+}
+
+/// Moves the chain to the proposal it accepted, with the proposal's scores; the old plan
+/// becomes the scratch plan.
+fn accept(state: &mut ChainState, proposal: &mut PlanState, log_lik: f64, log_shape: f64, valid: bool, checker: &mut PlanChecker) -> StepOutcome {
+    std::mem::swap(&mut state.plan, proposal);
+    state.log_lik = log_lik;
+    state.log_shape = log_shape;
+    state.valid = valid;
+    checker.accept();
+    StepOutcome::Accepted
 }
 
 /// One delayed-acceptance MH step (Christen and Fox, 2005), for a target that splits into the
@@ -130,12 +149,10 @@ pub fn mh_step_screened(
     beta: f64,
     rng: &mut impl Rng,
 ) -> StepOutcome {
-    let Some(ratio) = mv.propose(&state.plan, proposal, &mut *rng as &mut dyn rand::RngCore) else {
-        return StepOutcome::Stayed;
+    let ratio = match propose(state, proposal, mv, rng) {
+        Ok(ratio) => ratio,
+        Err(outcome) => return outcome,
     };
-    if ratio.log_reverse == f64::NEG_INFINITY {
-        return StepOutcome::Rejected; // no move leads back: detailed balance forbids it
-    }
     debug_assert!(beta > 0.0, "an inverse temperature is positive, not {beta}");
     let log_u = rng.random::<f64>().ln();
     // Stage one, on the prior. `ln u < 0`, so `ln u < ln a₁` is `ln u < stage_one`. Even as a
@@ -161,12 +178,7 @@ pub fn mh_step_screened(
     }
     let stage_two = (beta * (dialogue - (state.log_lik - state.log_shape))).min(0.0);
     if log_u < stage_one.min(0.0) + stage_two {
-        std::mem::swap(&mut state.plan, proposal);
-        state.log_lik = dialogue + shape;
-        state.log_shape = shape;
-        state.valid = valid;
-        checker.accept();
-        StepOutcome::Accepted
+        accept(state, proposal, dialogue + shape, shape, valid, checker)
     } else {
         StepOutcome::Rejected
     }

@@ -654,6 +654,34 @@ impl Achievements {
     }
 }
 
+/// The shape prior's terms as [`Model::log_shape_prior_above`] counts them: their sum so far,
+/// and the most each term not yet counted can add — nothing for a penalty, no bound for a
+/// bonus — against the floor the prior must pass.
+struct Tally {
+    known: f64,
+    left: [f64; 4],
+    floor: f64,
+}
+
+impl Tally {
+    /// `known` counted, and the terms of these weights still to count.
+    fn new(known: f64, weights: [f64; 4], floor: f64) -> Tally {
+        Tally { known, left: weights.map(|w| if w > 0.0 { f64::INFINITY } else { 0.0 }), floor }
+    }
+
+    /// Whether the prior can still be above the floor.
+    fn above(&self) -> bool {
+        self.known + self.left.iter().sum::<f64>() > self.floor
+    }
+
+    /// Counts term `i`, `n` times its `weight`; then [`Tally::above`].
+    fn add(&mut self, i: usize, weight: f64, n: usize) -> bool {
+        self.known += weight * n as f64;
+        self.left[i] = 0.0;
+        self.above()
+    }
+}
+
 /// The most agents [`busy_by_bits`] counts for.
 const OVERLAP_AGENTS: usize = 32;
 
@@ -942,29 +970,21 @@ impl Model {
             Enablers::SharedObjects { .. } => p.shared_late_weight,
         });
         let redundant_weight = if self.achievements.is_some() { p.redundant_weight } else { 0.0 };
-        let most = |w: f64| if w > 0.0 { f64::INFINITY } else { 0.0 };
         let (mut late, mut delayed, mut overlaps, mut redundant) = (0, 0, 0, 0);
         let steps = p.step_weight * plan.num_steps() as f64;
-        // What the terms counted so far and the most the others can add come to.
-        let mut known = steps;
-        let mut left = [late_weight, redundant_weight, p.overlap_weight, p.delay_weight].map(most);
-        let at_most_floor = |known: f64, left: &[f64; 4]| known + left.iter().sum::<f64>() <= floor;
-        if at_most_floor(known, &left) {
+        let mut tally = Tally::new(steps, [late_weight, redundant_weight, p.overlap_weight, p.delay_weight], floor);
+        if !tally.above() {
             return None;
         }
         if let Some(schedule) = self.schedule.as_ref().filter(|_| late_weight != 0.0) {
             late = schedule.late(plan);
-            known += late_weight * late as f64;
-            left[0] = 0.0;
-            if at_most_floor(known, &left) {
+            if !tally.add(0, late_weight, late) {
                 return None;
             }
         }
         if let Some(achievements) = self.achievements.as_ref().filter(|_| redundant_weight != 0.0) {
             redundant = achievements.redundant(plan);
-            known += redundant_weight * redundant as f64;
-            left[1] = 0.0;
-            if at_most_floor(known, &left) {
+            if !tally.add(1, redundant_weight, redundant) {
                 return None;
             }
         }
@@ -980,9 +1000,7 @@ impl Model {
             if self.agents.len() <= OVERLAP_AGENTS && plan.num_steps() <= 128 {
                 let busy;
                 (busy, overlaps) = busy_by_bits(&self.agent_of, raw);
-                known += p.overlap_weight * overlaps as f64;
-                left[2] = 0.0;
-                if at_most_floor(known, &left) {
+                if !tally.add(2, p.overlap_weight, overlaps) {
                     return None;
                 }
                 delayed = needs.map_or(0, |needs| delayed_by_bits(needs, &self.agent_of, raw, &busy));
