@@ -45,7 +45,11 @@ pub struct SamplingSettings {
     /// Once converged, sampling goes on until this many effective samples (a better MAP and
     /// steadier marginals for little CPU), then stops until the next utterance.
     pub stop_ess: f64,
-    /// Stop sampling after this many MH steps per chain without a change, converged or not.
+    /// Stop the live chains after this many MH steps per chain without a change, converged or
+    /// not, and start the offline run. Chains that have not agreed by then mostly hold modes
+    /// they do not cross, and the offline run is what the conversation ends on: past this, live
+    /// steps only delay it (stop 36: at 500k rather than 1.5M, agreement after the last
+    /// utterance came 2–3× sooner in `inferd bench --live`).
     pub max_steps: u64,
     /// At most one summary per this interval while sampling (plus one per change).
     pub publish_every: Duration,
@@ -69,7 +73,7 @@ impl Default for SamplingSettings {
             window: 2_000,
             convergence: Convergence::DEFAULT,
             stop_ess: STOP_ESS,
-            max_steps: 1_500_000,
+            max_steps: 500_000,
             publish_every: Duration::from_millis(200),
             final_run: Some(Schedule::marginal()),
             final_slice: 20_000,
