@@ -958,8 +958,7 @@ impl Model {
 
     /// [`Model::log_shape_prior`], or `None` when it is at most `floor`: the terms are counted
     /// cheapest first, and as soon as those counted, with each term left at its most (nothing
-    /// for a penalty, no bound for a bonus), come to `floor` or less, the rest are not counted
-    /// (on a plan too large for the bit pass, the overlaps and delays are counted together).
+    /// for a penalty, no bound for a bonus), come to `floor` or less, the rest are not counted.
     /// The screened kernel needs no more of a proposal the prior rejects
     /// ([`crate::kernel::mh_step_screened`]). The value returned is summed in one order, the
     /// same whichever terms were counted first.
@@ -989,25 +988,10 @@ impl Model {
             }
         }
         if p.overlap_weight != 0.0 || p.delay_weight != 0.0 {
-            // The overlaps come from the pass that finds each agent's busy steps, which the
-            // delays then read: the costlier count, left for last.
-            let needs = self
-                .schedule
-                .as_ref()
-                .filter(|s| p.delay_weight != 0.0 && matches!(s.enablers_from, Enablers::Domain { .. }))
-                .map(|s| s.needs.as_slice());
-            let raw = plan.raw_steps();
-            if self.agents.len() <= OVERLAP_AGENTS && plan.num_steps() <= 128 {
-                let busy;
-                (busy, overlaps) = busy_by_bits(&self.agent_of, raw);
-                if !tally.add(2, p.overlap_weight, overlaps) {
-                    return None;
-                }
-                delayed = needs.map_or(0, |needs| delayed_by_bits(needs, &self.agent_of, raw, &busy));
-            } else {
-                overlaps = overlaps_by_sorting(&self.agent_of, raw);
-                delayed = needs.map_or(0, |needs| delayed_by_sorting(needs, &self.agent_of, raw));
-            }
+            // The costliest count, left for last: the delays, which read the busy steps the
+            // overlaps are counted from.
+            let load = self.agent_load(plan, p.delay_weight != 0.0, |overlaps| tally.add(2, p.overlap_weight, overlaps))?;
+            (overlaps, delayed) = (load.overlaps, load.delayed);
         }
         // In one order whatever the order of counting, each term where it can act.
         let mut shape = steps;
@@ -1032,7 +1016,7 @@ impl Model {
 
     /// The plan's tasks that overlap another task of their agent in one step.
     pub fn overlaps(&self, plan: &PlanState) -> usize {
-        self.agent_load(plan, false).overlaps
+        self.agent_load(plan, false, |_| true).expect("told to go on").overlaps
     }
 
     /// The plan's elements whose agent sits idle at an earlier step at which they could already
@@ -1043,23 +1027,22 @@ impl Model {
     /// about is never delayed (the plan is invalid, which the validator says). 0 unless the
     /// schedule reads a domain.
     pub fn delayed(&self, plan: &PlanState) -> usize {
-        self.agent_load(plan, true).delayed
+        self.agent_load(plan, true, |_| true).expect("told to go on").delayed
     }
 
     /// How the plan loads its agents: its overlapping tasks and, when `delays` is asked for and
     /// the schedule reads a domain, its delayed elements — from one pass over the plan's
-    /// busy steps where they fit in bits.
-    fn agent_load(&self, plan: &PlanState, delays: bool) -> AgentLoad {
+    /// busy steps where they fit in bits. The overlaps are counted first, and `go_on` told
+    /// them: `None`, with the delays never counted, if it says they are not worth it.
+    fn agent_load(&self, plan: &PlanState, delays: bool, go_on: impl FnOnce(usize) -> bool) -> Option<AgentLoad> {
         let needs = self.schedule.as_ref().filter(|s| delays && matches!(s.enablers_from, Enablers::Domain { .. })).map(|s| s.needs.as_slice());
         let steps = plan.raw_steps();
         if self.agents.len() <= OVERLAP_AGENTS && plan.num_steps() <= 128 {
             let (busy, overlaps) = busy_by_bits(&self.agent_of, steps);
-            AgentLoad { overlaps, delayed: needs.map_or(0, |needs| delayed_by_bits(needs, &self.agent_of, steps, &busy)) }
+            go_on(overlaps).then(|| AgentLoad { overlaps, delayed: needs.map_or(0, |needs| delayed_by_bits(needs, &self.agent_of, steps, &busy)) })
         } else {
-            AgentLoad {
-                overlaps: overlaps_by_sorting(&self.agent_of, steps),
-                delayed: needs.map_or(0, |needs| delayed_by_sorting(needs, &self.agent_of, steps)),
-            }
+            let overlaps = overlaps_by_sorting(&self.agent_of, steps);
+            go_on(overlaps).then(|| AgentLoad { overlaps, delayed: needs.map_or(0, |needs| delayed_by_sorting(needs, &self.agent_of, steps)) })
         }
     }
 
