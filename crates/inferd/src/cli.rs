@@ -12,7 +12,7 @@ use protocol::Dialogue;
 use inference::chat::Phrasings;
 use inference::corpus;
 use inference::eval::{self, Condition};
-use inference::model::{Model, ModelKind, Params, Wildcard};
+use inference::model::{Model, ModelKind, NoiseOrder, Params, Wildcard};
 use inference::sampler::{self, SamplerKind, Schedule, Starts};
 use inference::summary::summarize;
 
@@ -300,6 +300,12 @@ pub struct SamplingArgs {
     /// `--revised-weight=-1`.
     #[arg(long)]
     pub revised_weight: Option<f64>,
+    /// What an utterance's order says when one of its mentions is noise (not drawn from its own
+    /// step: a typo, a dropped alternative): `placed`, the paper's — the noise mention's latent
+    /// step takes part in the order — or `unordered`: such an utterance states no order of the
+    /// plan. Default: the model's own.
+    #[arg(long, value_parser = noise_order())]
+    pub noise_order: Option<NoiseOrder>,
     /// How a wildcard mention counts a step holding several of its groundings: summed, as the
     /// paper (default), or once.
     #[arg(long, default_value = "sum", value_parser = wildcard())]
@@ -338,6 +344,11 @@ fn wildcard() -> impl clap::builder::TypedValueParser<Value = Wildcard> {
     clap::builder::PossibleValuesParser::new(["sum", "once"]).map(|s| if s == "once" { Wildcard::Once } else { Wildcard::Sum })
 }
 
+fn noise_order() -> impl clap::builder::TypedValueParser<Value = NoiseOrder> {
+    use clap::builder::TypedValueParser as _;
+    clap::builder::PossibleValuesParser::new(["placed", "unordered"]).map(|s| s.parse::<NoiseOrder>().expect("one of the listed names"))
+}
+
 fn starts() -> impl clap::builder::TypedValueParser<Value = Starts> {
     use clap::builder::TypedValueParser as _;
     clap::builder::PossibleValuesParser::new(["random", "mixed"])
@@ -364,6 +375,7 @@ impl SamplingArgs {
             redundant_weight: self.redundant_weight.unwrap_or(d.redundant_weight),
             delay_weight: self.delay_weight.unwrap_or(d.delay_weight),
             revised_weight: self.revised_weight.unwrap_or(d.revised_weight),
+            noise_order: self.noise_order.unwrap_or(d.noise_order),
         }
     }
 

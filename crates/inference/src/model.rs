@@ -123,6 +123,42 @@ pub struct Params {
     /// alternative they dropped. Negative: a revised order speaks less of the final plan.
     #[serde(default)]
     pub revised_weight: f64,
+    /// What an utterance's order says when one of its mentions is noise (a mention not drawn
+    /// from its own step: a typo, a dropped alternative): see [`NoiseOrder`].
+    #[serde(default)]
+    pub noise_order: NoiseOrder,
+}
+
+/// Whether a noise mention takes part in its utterance's order.
+///
+/// In the paper's model a noise mention still has a latent step (drawn `∝ S_j`, as every
+/// mention's), and the utterance's order is judged on every mention's step. An utterance
+/// whose order the plan contradicts is then explained by making the contradicting mention
+/// noise and placing it at a step between its neighbours — and a plan whose tasks are strung
+/// out over many steps has many such steps to offer: under PDDL-2, where no schedule prior
+/// acts, that slack made a 13-step plan outscore the true 6-step one by 2–3 nats on
+/// paper-rescue's training sessions, nearly all of it from utterances the team revised away.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum NoiseOrder {
+    /// The paper's: a noise mention's latent step takes part in the order.
+    #[default]
+    Placed,
+    /// A noise mention has no step: an utterance with one states no order of the plan, its
+    /// order uniform over the weak orderings of its mentions (`1/R_t`); the order term
+    /// (`e^β`, the coarse `e^{β_c}`) applies when every mention is drawn from its own step.
+    Unordered,
+}
+
+impl std::str::FromStr for NoiseOrder {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "placed" => Ok(NoiseOrder::Placed),
+            "unordered" => Ok(NoiseOrder::Unordered),
+            other => Err(format!("no noise order `{other}` (placed or unordered)")),
+        }
+    }
 }
 
 impl Default for Params {
@@ -151,6 +187,7 @@ impl Params {
             redundant_weight: 0.0,
             delay_weight: 0.0,
             revised_weight: 0.0,
+            noise_order: NoiseOrder::Placed,
         }
     }
 
@@ -210,6 +247,7 @@ impl Params {
             redundant_weight: -2.0,
             delay_weight: -0.25,
             revised_weight: 0.0,
+            noise_order: NoiseOrder::Placed,
         }
     }
 
@@ -799,9 +837,10 @@ struct Flat {
     elements: Vec<u32>,
     /// Distinct level sizes, for the power table.
     level_sizes: Vec<usize>,
-    /// Per utterance, `(c1, c0)`: its term of the likelihood is `c1·(paper's sum) + c0`
-    /// (`(1, 0)` in the paper's model; see [`Model::reweigh`]).
-    weights: Vec<(f64, f64)>,
+    /// Per utterance, `(c1, c0, c_r)`: its term of the likelihood is `c1·(paper's sum) + c0`
+    /// (`(1, 0)` in the paper's model; see [`Model::reweigh`]); with [`NoiseOrder::Unordered`]
+    /// `c1·(the sum over mentions all heard) + c_r·(the rest) + c0`.
+    weights: Vec<(f64, f64, f64)>,
     /// Per utterance, whether a reading of it can be coarse: only an order is (one set states
     /// none), and sets of one mention each take one step each.
     may_be_coarse: Vec<bool>,
@@ -828,7 +867,7 @@ impl Flat {
             self.levels.push((first_mention, level.len() as u32, groundings, size_index as u32));
         }
         self.utterances.push((first_level, obs.levels.len() as u32));
-        self.weights.push((1.0, 0.0));
+        self.weights.push((1.0, 0.0, 0.0));
         self.may_be_coarse.push(obs.levels.len() > 1 && obs.levels.iter().any(|l| l.len() > 1));
     }
 }
@@ -920,7 +959,7 @@ impl Model {
     /// `R_t` weak orderings of the utterance's mentions,
     /// `p(utterance_t | plan) = λ_t·(Σ_s e^{β·[s' = f(s)]} Π_n q_n)/Z_t + (1 − λ_t)·Π_n(|G_n|/N)/R_t`.
     fn reweigh(&mut self) {
-        if self.params.model == ModelKind::Paper {
+        if self.params.model == ModelKind::Paper && self.params.noise_order == NoiseOrder::Placed {
             return;
         }
         let u = self.observations.len();
@@ -933,7 +972,7 @@ impl Model {
             if revised.get(t).copied().unwrap_or(false) {
                 logit += self.params.revised_weight;
             }
-            let lambda = 1.0 / (1.0 + (-logit).exp());
+            let lambda = if self.params.model == ModelKind::Paper { 1.0 } else { 1.0 / (1.0 + (-logit).exp()) };
             let r = weak_orderings(obs.len());
             // Room for the coarse readings: at most as many as a plan whose mentions all take
             // steps of their own has (its n steps run together in ones and twos, less the
@@ -942,7 +981,7 @@ impl Model {
             let coarse = self.e_coarse_1 * (runs_of_ones_and_twos(obs.len()) - 1.0).max(0.0);
             let z = e_beta + r - 1.0 + coarse;
             let background: f64 = obs.mentions().map(|m| m.elements.len() as f64 / n).product::<f64>() / r;
-            self.flat.weights[t] = (lambda / z, (1.0 - lambda) * background);
+            self.flat.weights[t] = (lambda / z, (1.0 - lambda) * background, lambda / r);
         }
     }
 
@@ -1193,6 +1232,21 @@ impl Model {
     /// through ([`crate::kernel::mh_step_screened`]). `-∞` for the empty plan; 0 with no
     /// utterances.
     pub fn log_dialogue(&self, plan: &PlanState, buf: &mut LikelihoodBuf) -> f64 {
+        self.dialogue_terms(plan, buf, |_, _| {})
+    }
+
+    /// Each utterance's log likelihood under `plan`, in the dialogue's order: their sum is
+    /// [`Model::log_dialogue`] (to rounding). What tells two plans apart, utterance by utterance.
+    pub fn log_utterances(&self, plan: &PlanState, buf: &mut LikelihoodBuf) -> Vec<f64> {
+        let mut out = vec![f64::NEG_INFINITY; self.observations.len()];
+        self.dialogue_terms(plan, buf, |t, p| out[t] = p.ln());
+        out
+    }
+
+    /// The dialogue's log likelihood, handing each utterance's probability to `each` on the
+    /// way (a no-op for [`Model::log_dialogue`], which the compiler removes).
+    #[inline]
+    fn dialogue_terms(&self, plan: &PlanState, buf: &mut LikelihoodBuf, mut each: impl FnMut(usize, f64)) -> f64 {
         if self.observations.is_empty() {
             return 0.0;
         }
@@ -1206,11 +1260,13 @@ impl Model {
         let w_t = w / t_f;
         let noise = (1.0 - w) / (n * t_f);
         let f = &self.flat;
-        buf.prepare(plan, &f.level_sizes, noise, w_t, self.params.coarse_beta != 0.0);
+        let unordered = self.params.noise_order == NoiseOrder::Unordered;
+        buf.prepare(plan, &f.level_sizes, noise, w_t, self.params.coarse_beta != 0.0, unordered);
         let steps = plan.raw_steps();
         let mut total = 0.0;
         let mut product = 1.0;
-        for ((&(first_level, levels), &(c1, c0)), &may_be_coarse) in f.utterances.iter().zip(&f.weights).zip(&f.may_be_coarse) {
+        let mut t_index = 0;
+        for ((&(first_level, levels), &(c1, c0, c_r)), &may_be_coarse) in f.utterances.iter().zip(&f.weights).zip(&f.may_be_coarse) {
             let (l0, l1) = (first_level as usize, (first_level + levels) as usize);
             // Π_n Σ_j q_n(j) = Π_n (κ_n T + (w_p/T)·#groundings in the plan): the mentions
             // sampled independently of the utterance's order.
@@ -1221,6 +1277,9 @@ impl Model {
             // chain of multiplications as long as the utterance.
             let (mut absent, mut present) = (0i32, 0i32);
             let mut independent = 1.0;
+            // Π_n (w_p/T)·#groundings in the plan: every mention drawn from its own step, the
+            // assignments whose order counts under `NoiseOrder::Unordered`.
+            let mut heard = 1.0;
             for &(e0, len) in &f.mentions[m0..m1] {
                 if len == 1 {
                     if steps[f.elements[e0 as usize] as usize] >= 0 {
@@ -1241,9 +1300,11 @@ impl Model {
                     held.len() as f64
                 };
                 independent *= noise * len as f64 * t_f + w_t * in_plan;
+                heard *= w_t * in_plan;
             }
             let single = noise * t_f;
             independent *= single.powi(absent) * (single + w_t).powi(present);
+            heard = if absent > 0 { 0.0 } else { heard * w_t.powi(present) };
             // D_t: the assignments that keep the utterance's order, by dynamic programming
             // over steps: F_r(j) = Q_r(j) · Σ_{j'<j} F_{r−1}(j').
             // C_t, alongside: the assignments under which each set covers one step or two in a
@@ -1251,16 +1312,22 @@ impl Model {
             // A coarse reading other than the exact ones has a set over two steps, so it needs
             // a step more than the utterance has sets.
             let coarse_on = may_be_coarse && self.params.coarse_beta != 0.0 && (levels as usize) < k;
-            let (consistent, coarse) = if levels as usize > k {
+            // Unordered noise: with no assignment of every mention to its own step, nothing is
+            // ordered.
+            let (consistent, coarse) = if levels as usize > k || (unordered && heard == 0.0) {
                 (0.0, 0.0)
             } else {
                 // Set `r` of `L` takes a step in `r..=k − L + r`.
                 let room = k - levels as usize;
                 for (r, &(mf, mlen, groundings, size_index)) in f.levels[l0..l1].iter().enumerate() {
-                    buf.level_row(size_index as usize, groundings, r, r + room + 1);
                     let set = &f.mentions[mf as usize..(mf + mlen) as usize];
-                    for &(e0, len) in set {
-                        buf.apply_mention(&f.elements[e0 as usize..(e0 + len) as usize], steps, self.params.wildcard);
+                    if unordered {
+                        buf.heard_row(set, &f.elements, steps, self.params.wildcard, r, r + room + 1);
+                    } else {
+                        buf.level_row(size_index as usize, groundings, r, r + room + 1);
+                        for &(e0, len) in set {
+                            buf.apply_mention(&f.elements[e0 as usize..(e0 + len) as usize], steps, self.params.wildcard);
+                        }
                     }
                     if coarse_on {
                         buf.advance_with_coarse(r == 0, set, &f.elements, size_index as usize, groundings, steps, self.params.wildcard);
@@ -1273,7 +1340,15 @@ impl Model {
             // The subtraction in `G_r` can leave the coarse sum a hair under the exact one where
             // the two agree.
             let coarse = (coarse - consistent).max(0.0);
-            product *= c1 * (independent + self.e_beta_1 * consistent + self.e_coarse_1 * coarse) + c0;
+            let term = if unordered {
+                // An utterance with a noise mention: its order uniform, whatever the plan.
+                c1 * (heard + self.e_beta_1 * consistent + self.e_coarse_1 * coarse) + c_r * (independent - heard) + c0
+            } else {
+                c1 * (independent + self.e_beta_1 * consistent + self.e_coarse_1 * coarse) + c0
+            };
+            each(t_index, term);
+            t_index += 1;
+            product *= term;
             // Keep the running product inside f64's range without a log per utterance.
             if !(1e-250..=1e250).contains(&product) {
                 total += product.ln();
@@ -1405,12 +1480,29 @@ pub struct LikelihoodBuf {
     /// The steps the current set can take ([`LikelihoodBuf::level_row`]).
     lo: usize,
     end: usize,
+    /// [`NoiseOrder::Unordered`]: the rows hold only the mentions heard from their own steps
+    /// (`w_p/T` per grounding that counts), and `hits[j]` how many of the set's mentions have
+    /// one at step `j`.
+    heard: bool,
+    w_t: f64,
+    hits: Vec<u32>,
 }
 
 impl LikelihoodBuf {
-    fn prepare(&mut self, plan: &PlanState, sizes: &[usize], noise: f64, w_t: f64, coarse: bool) {
+    fn prepare(&mut self, plan: &PlanState, sizes: &[usize], noise: f64, w_t: f64, coarse: bool, heard: bool) {
         let k = plan.num_steps();
         self.k = k;
+        self.heard = heard;
+        self.w_t = w_t;
+        if heard {
+            // Only the mentions heard from their steps enter the rows: no noise powers.
+            self.row.resize(k, 0.0);
+            self.prev.resize(k, 0.0);
+            if coarse {
+                self.pair.resize(k.saturating_sub(1), 0.0);
+            }
+            return;
+        }
         self.sizes.clear();
         self.sizes.extend_from_slice(sizes);
         self.pow.clear();
@@ -1455,6 +1547,40 @@ impl LikelihoodBuf {
         self.end = end;
         for j in lo..end {
             self.row[j] = groundings * self.pow[i * k + j];
+        }
+    }
+
+    /// `Q_r` of the mentions heard from their own steps ([`NoiseOrder::Unordered`]):
+    /// `Π_n (w_p/T)·(its groundings that count at j)`, 0 at a step where one of the set's
+    /// mentions has none, over `lo..end` as [`LikelihoodBuf::level_row`].
+    fn heard_row(&mut self, set: &[(u32, u32)], elements: &[u32], steps: &[i16], wildcard: Wildcard, lo: usize, end: usize) {
+        self.lo = lo;
+        self.end = end;
+        self.hits.clear();
+        self.hits.resize(self.k, 0);
+        self.row[lo..end].fill(1.0);
+        let w_t = self.w_t;
+        for &(e0, len) in set {
+            let els = &elements[e0 as usize..(e0 + len) as usize];
+            if let [x] = els {
+                let s = steps[*x as usize];
+                if s >= 0 {
+                    self.row[s as usize] *= w_t;
+                    self.hits[s as usize] += 1;
+                }
+                continue;
+            }
+            count_by_step(&mut self.counts, els, steps);
+            for &(j, m) in &self.counts {
+                self.row[j] *= w_t * wildcard.count(m as f64);
+                self.hits[j] += 1;
+            }
+        }
+        let n = set.len() as u32;
+        for j in lo..end {
+            if self.hits[j] != n {
+                self.row[j] = 0.0;
+            }
         }
     }
 
@@ -1566,6 +1692,24 @@ impl LikelihoodBuf {
         let pairs = k.saturating_sub(1);
         let (lo, end) = (self.lo, self.end.saturating_sub(1));
         self.pair.resize(pairs, 0.0);
+        if self.heard {
+            // Each mention heard from step `a` or `a+1`: `Π_n (w_p/T)·(its counts at a and a+1)`.
+            self.pair[lo..end].fill(1.0);
+            for &(e0, len) in set {
+                self.held.clear();
+                self.held.resize(k, 0.0);
+                for &x in &elements[e0 as usize..(e0 + len) as usize] {
+                    let j = steps[x as usize];
+                    if j >= 0 {
+                        self.held[j as usize] += 1.0;
+                    }
+                }
+                for a in lo..end {
+                    self.pair[a] *= self.w_t * (wildcard.count(self.held[a]) + wildcard.count(self.held[a + 1]));
+                }
+            }
+            return;
+        }
         for a in lo..end {
             self.pair[a] = groundings * self.pair_pow[size_index * k + a];
         }

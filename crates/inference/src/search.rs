@@ -7,8 +7,9 @@
 //! it scores every plan one move away — each element moved to every placement (the
 //! [`Relocate`](crate::moves::Relocate) neighbourhood), two steps swapped, two adjacent steps
 //! merged, a step moved elsewhere, two elements' steps exchanged, an element replaced by one
-//! outside the plan at its step, and an agent's whole sequence shifted by a step — takes the
-//! best, and repeats until no neighbour is better. Deterministic, no random choice: the same
+//! outside the plan at its step, an agent's whole sequence shifted by a step, and each
+//! ordered utterance's order laid out as stated ([`stated_orders`]) — takes the best, and
+//! repeats until no neighbour is better. Deterministic, no random choice: the same
 //! plan in gives the same plan out.
 //!
 //! [`dialogue_starts`] builds plans from the dialogue itself — its longest utterance laid out
@@ -45,6 +46,7 @@ pub fn climb(
     for _ in 0..max_rounds {
         candidates.clear();
         neighbours(&current, &groups, &mut candidates);
+        stated_orders(model, &current, &mut candidates);
         if rescheduling {
             route_neighbours(model, &current, &groups, checker, &mut candidates);
         }
@@ -200,6 +202,61 @@ pub fn neighbours(plan: &PlanState, groups: &[Vec<usize>], out: &mut Vec<PlanSta
             if let Some(p) = shift_group(plan, g, later) {
                 push_new(out, plan, p);
             }
+        }
+    }
+}
+
+/// Plans in which one utterance's order holds as stated: for each utterance of two sets or
+/// more whose mentions each name one element, all in the plan, the elements of each set are
+/// taken out and put together at one step, the sets' steps in the utterance's order — each
+/// set at the earliest step one of its elements held, or the latest, and at least one step
+/// after the set before it. The rest of the plan stays where it was. A single move does not
+/// get there: a summary ("the robots clear H and A, then G and C while the crews go in")
+/// that the plan misses in three places is worth nothing until all three are mended.
+pub fn stated_orders(model: &Model, plan: &PlanState, out: &mut Vec<PlanState>) {
+    let n = plan.universe_len();
+    'utterances: for obs in model.observations() {
+        if obs.levels.len() < 2 {
+            continue;
+        }
+        let mut sets: Vec<Vec<usize>> = Vec::with_capacity(obs.levels.len());
+        for level in &obs.levels {
+            let mut set = Vec::with_capacity(level.len());
+            for m in level {
+                match m.elements.as_slice() {
+                    [x] if plan.step_of(*x as usize).is_some() => set.push(*x as usize),
+                    _ => continue 'utterances,
+                }
+            }
+            sets.push(set);
+        }
+        // An element named in two sets cannot keep both.
+        let mut all: Vec<usize> = sets.iter().flatten().copied().collect();
+        all.sort_unstable();
+        if all.windows(2).any(|w| w[0] == w[1]) {
+            continue;
+        }
+        for latest in [false, true] {
+            let mut steps = plan.to_steps();
+            let mut at = Vec::with_capacity(sets.len());
+            let mut floor = 0usize;
+            for set in &sets {
+                let held = set.iter().map(|&x| plan.step_of(x).expect("in the plan"));
+                let a = if latest { held.max() } else { held.min() }.expect("a set is not empty").max(floor);
+                at.push(a);
+                floor = a + 1;
+            }
+            for step in &mut steps {
+                step.retain(|x| all.binary_search(x).is_err());
+            }
+            for (set, &a) in sets.iter().zip(&at) {
+                if a >= steps.len() {
+                    steps.resize_with(a + 1, Vec::new);
+                }
+                steps[a].extend_from_slice(set);
+            }
+            steps.retain(|s| !s.is_empty());
+            push_new(out, plan, PlanState::from_steps(n, &steps));
         }
     }
 }

@@ -16,7 +16,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use inference::diagnostics::ess;
-use inference::model::{Achieved, Enablers, LikelihoodBuf, Model, ModelKind, Params, PlanChecker, Prior, Wildcard};
+use inference::model::{Achieved, Enablers, LikelihoodBuf, Model, ModelKind, NoiseOrder, Params, PlanChecker, Prior, Wildcard};
 use inference::plan_state::PlanState;
 use inference::moves::{Exchange, MergeSplit, Move, MoveMix, PaperPredicate, PaperSwap, Ratio, Relocate, Substitute};
 use inference::sampler::{self, Run, SamplerKind, Schedule};
@@ -445,11 +445,17 @@ fn the_paper_moves_need_their_hastings_correction() {
 
 /// The paper's term for one utterance, by brute force over every latent assignment of its
 /// mentions to steps: `Σ_s e^{β·[s' = f(s)]} Π_n p(s_n) p(p_n | s_n)`, the normaliser `Z` of
-/// `p(s' | s)` left out (it is the same for every plan).
-fn paper_term(plan: &PlanState, mentions: &[&[u32]], relative: &[usize], params: &Params, n: f64) -> f64 {
+/// `p(s' | s)` left out (it is the same for every plan); and 0.
+///
+/// With [`NoiseOrder::Unordered`], each mention's `p(p_n | s_n)` splits into its two causes,
+/// heard from step `s_n` (`w_p·[p_n ∈ s_n]/S_j`) or noise (`(1 − w_p)·|G_n|/N`): the first
+/// number sums `e^{β·[s' = f(s)]}` over the assignments with every mention heard, the second
+/// the rest, whose order is uniform (weight 1, over `R` rather than `Z`).
+fn paper_term(plan: &PlanState, mentions: &[&[u32]], relative: &[usize], params: &Params, n: f64) -> (f64, f64) {
     let k = plan.num_steps();
     let t = plan.len() as f64;
     let mut sum = 0.0;
+    let mut unordered = 0.0;
     let mut s = vec![0usize; mentions.len()];
     loop {
         // p(s'|s) ∝ e^β when the dense ranking of s is the utterance's order.
@@ -467,13 +473,14 @@ fn paper_term(plan: &PlanState, mentions: &[&[u32]], relative: &[usize], params:
                 std::cmp::Ordering::Greater => true,
             })
         });
-        let mut term = if ranks == relative {
+        let order = if ranks == relative {
             params.beta.exp()
         } else if coarse {
             params.coarse_beta.exp()
         } else {
             1.0
         };
+        let (mut every, mut heard) = (1.0, 1.0);
         for (m, &j) in mentions.iter().zip(&s) {
             let size = plan.size(j) as f64;
             let mut here = m.iter().filter(|&&x| plan.step_of(x as usize) == Some(j)).count() as f64;
@@ -481,10 +488,17 @@ fn paper_term(plan: &PlanState, mentions: &[&[u32]], relative: &[usize], params:
                 here = here.min(1.0);
             }
             let p_s = size / t;
-            let p_p = params.w_p * here / size + (1.0 - params.w_p) * m.len() as f64 / n;
-            term *= p_s * p_p;
+            let from_step = params.w_p * here / size;
+            every *= p_s * (from_step + (1.0 - params.w_p) * m.len() as f64 / n);
+            heard *= p_s * from_step;
         }
-        sum += term;
+        match params.noise_order {
+            NoiseOrder::Placed => sum += order * every,
+            NoiseOrder::Unordered => {
+                sum += order * heard;
+                unordered += every - heard;
+            }
+        }
         // next assignment
         let mut i = 0;
         while i < s.len() {
@@ -499,7 +513,7 @@ fn paper_term(plan: &PlanState, mentions: &[&[u32]], relative: &[usize], params:
             break;
         }
     }
-    sum
+    (sum, unordered)
 }
 
 /// The number of weak orderings of `n` things, by brute force: the relative orders (dense
@@ -551,7 +565,8 @@ fn utterance_probability_shifted(plan: &PlanState, mentions: &[&[u32]], relative
         .count() as f64;
     let coarse = (params.coarse_beta.exp() - 1.0) * (runs - 1.0);
     let z = params.beta.exp() + r - 1.0 + coarse;
-    let paper = paper_term(plan, mentions, relative, params, n) / z;
+    let (ordered, unordered) = paper_term(plan, mentions, relative, params, n);
+    let paper = ordered / z + unordered / r;
     match params.model {
         ModelKind::Paper => paper,
         ModelKind::Mixture => {
@@ -576,7 +591,10 @@ fn the_marginal_likelihood_is_the_brute_force_sum_over_latent_steps() {
     let overlapping = Params { overlap_weight: -0.9, late_weight: 0.0, ..mixture_other };
     let coarse = Params { coarse_beta: 1.7, ..mixture_other };
     let coarse_paper = Params { coarse_beta: 2.5, wildcard: Wildcard::Once, ..Params::paper() };
-    for params in [Params::paper(), Params { w_p: 0.6, alpha: 3.0, beta: 2.0, ..Params::paper() }, once, mixture, mixture_other, scheduled, overlapping, coarse, coarse_paper] {
+    let unordered = Params { noise_order: NoiseOrder::Unordered, ..mixture };
+    let unordered_other = Params { noise_order: NoiseOrder::Unordered, wildcard: Wildcard::Once, ..coarse };
+    let unordered_paper = Params { noise_order: NoiseOrder::Unordered, ..Params::paper() };
+    for params in [Params::paper(), Params { w_p: 0.6, alpha: 3.0, beta: 2.0, ..Params::paper() }, once, mixture, mixture_other, scheduled, overlapping, coarse, coarse_paper, unordered, unordered_other, unordered_paper] {
         assert_matches_brute_force(&tiny(true, params));
     }
 }
@@ -591,6 +609,7 @@ fn the_coarse_order_term_is_the_brute_force_sum_over_latent_steps() {
     let once = Params { wildcard: Wildcard::Once, ..mixture };
     for params in [mixture, paper, once, Params { coarse_beta: 0.0, ..mixture }] {
         assert_matches_brute_force(&coarse_dialogue(params));
+        assert_matches_brute_force(&coarse_dialogue(Params { noise_order: NoiseOrder::Unordered, ..params }));
     }
 }
 
@@ -614,6 +633,13 @@ fn tiny_talking(dialogue: &str, params: Params) -> Model {
     }
     assert_eq!(model.universe_len(), 5);
     model
+}
+
+#[test]
+fn marginal_sampler_matches_the_mixture_model_with_unordered_noise() {
+    let params = Params { noise_order: NoiseOrder::Unordered, coarse_beta: 2.0, ..Params::mixture() };
+    check(SamplerKind::Marginal, &coarse_dialogue(params), marginal_schedule(), 27);
+    check(SamplerKind::Marginal, &tiny(true, Params { noise_order: NoiseOrder::Unordered, ..Params::mixture() }), marginal_schedule(), 28);
 }
 
 #[test]
@@ -1058,4 +1084,20 @@ fn tempering_swaps_leave_the_tempered_product_stationary() {
 fn the_tempered_sampler_matches_the_exact_posterior_on_its_cold_chain() {
     let schedule = Schedule { rungs: 3, hottest: 0.2, ..marginal_schedule() };
     check(SamplerKind::Marginal, &tiny(true, Params::paper()), Schedule { mh_steps: 3 * schedule.mh_steps, ..schedule }, 14);
+}
+
+/// Each utterance's log likelihood, as `log_utterances` gives it, sums to the dialogue's, for
+/// every plan of the tiny mission and both noise orders.
+#[test]
+fn the_utterances_log_likelihoods_sum_to_the_dialogues() {
+    for params in [Params::mixture(), Params { noise_order: NoiseOrder::Unordered, ..Params::mixture() }, Params::paper()] {
+        let model = coarse_dialogue(params);
+        let mut buf = LikelihoodBuf::default();
+        for plan in PlanState::enumerate(model.universe_len()).into_iter().filter(|p| !p.is_empty()) {
+            let terms = model.log_utterances(&plan, &mut buf);
+            assert_eq!(terms.len(), model.observations().len());
+            let whole = model.log_dialogue(&plan, &mut buf);
+            assert!((terms.iter().sum::<f64>() - whole).abs() < 1e-9 * whole.abs().max(1.0), "{plan:?}: {terms:?} vs {whole}");
+        }
+    }
 }

@@ -72,6 +72,81 @@ fn a_strung_out_top_compacted_and_climbed_again_ends_higher() {
     };
     check("rescue", Generator::Teams, "teams-02", "none");
     check("rescue", Generator::Teams, "teams-08", "pddl-2");
-    check("flood", Generator::Teams, "teams-07", "pddl-2");
-    check("rescue", Generator::Paper, "session-02", "none");
+    check("flood", Generator::Teams, "teams-03", "pddl-2");
+    check("rescue", Generator::Paper, "session-05", "none");
+    // (Flood's teams-07 under PDDL-2 and the paper generator's session-02 under No PDDL were
+    // such sessions until the climb tried the utterances' stated orders, which now take their
+    // starts to tops that compaction does not improve.)
+}
+
+/// The tiny mission (robots r1, r2; medic m1; rooms A, B) under No PDDL, with `dialogue` after
+/// a first utterance that names every task in one set (which states no order).
+fn tiny_talking(dialogue: &str) -> Model {
+    let dialogue = format!("U0: ({{ST(r1,A), ST(r2,A), ST(m1,A), ST(r2,B), ST(r1,B)}})\n{dialogue}");
+    let mission = Arc::new(Mission::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/tiny")).expect("the tiny mission loads"));
+    let mut model = Model::new(mission, inference::model::Prior::Uniform, Params::mixture());
+    for u in dialogue.parse::<protocol::Dialogue>().expect("a dialogue").utterances() {
+        model.add_utterance(u).expect("the tiny mission's words");
+    }
+    model
+}
+
+/// `stated_orders` of `plan` under `dialogue`: exactly the plans `expected` lists (in the
+/// notation, in any order).
+fn check_stated(dialogue: &str, plan: &str, expected: &[&str]) {
+    let model = tiny_talking(dialogue);
+    let plan = model.from_plan(&plan.parse().expect("a plan")).expect("the plan's words are the dialogue's");
+    let mut out = Vec::new();
+    search::stated_orders(&model, &plan, &mut out);
+    let mut got: Vec<String> = out.iter().map(|p| model.to_plan(p).to_string()).collect();
+    got.sort();
+    got.dedup();
+    let mut want: Vec<String> = expected.iter().map(|p| model.to_plan(&model.from_plan(&p.parse().expect("a plan")).unwrap()).to_string()).collect();
+    want.sort();
+    assert_eq!(got, want, "under {dialogue:?}");
+}
+
+#[test]
+fn a_stated_order_is_laid_out_at_the_earliest_or_the_latest_step_its_sets_held() {
+    let talk = "U1: ({ST(r1,A)}, {ST(m1,A)}, {ST(r2,B)})\n";
+    // The plan has the medic first: each set goes to its elements' step, one after another.
+    check_stated(
+        talk,
+        "({ST(m1,A)}, {ST(r1,A)}, {ST(r2,B)})",
+        &["({ST(r1,A)}, {ST(m1,A)}, {ST(r2,B)})"],
+    );
+    // Already as stated: nothing new.
+    check_stated(talk, "({ST(r1,A)}, {ST(m1,A)}, {ST(r2,B)})", &[]);
+    // The rest of the plan stays where it was; a set past the plan's end gets a step of its own.
+    check_stated(
+        talk,
+        "({ST(r2,B), ST(r2,A)}, {ST(r1,A), ST(m1,A)})",
+        &["({ST(r2,A)}, {ST(r1,A)}, {ST(m1,A)}, {ST(r2,B)})"],
+    );
+    // A set of two held at two steps: together at the earlier, or at the later, around what
+    // stays.
+    check_stated(
+        "U1: ({ST(r1,A), ST(r2,B)}, {ST(m1,A)})\n",
+        "({ST(r1,A)}, {ST(r2,A)}, {ST(r2,B)}, {ST(m1,A)})",
+        &["({ST(r1,A), ST(r2,B)}, {ST(r2,A)}, {ST(m1,A)})", "({ST(r2,A)}, {ST(r1,A), ST(r2,B)}, {ST(m1,A)})"],
+    );
+    // A later set held before an earlier one: at least a step after it.
+    check_stated(
+        "U1: ({ST(r1,A), ST(r2,B)}, {ST(m1,A)})\n",
+        "({ST(m1,A)}, {ST(r1,A)}, {ST(r2,B)})",
+        &["({ST(r1,A), ST(r2,B)}, {ST(m1,A)})"],
+    );
+}
+
+#[test]
+fn an_order_the_plan_cannot_take_as_stated_is_left_alone() {
+    let plan = "({ST(m1,A)}, {ST(r1,A)}, {ST(r2,B)})";
+    // One set: no order.
+    check_stated("U1: ({ST(r1,A), ST(m1,A)})\n", plan, &[]);
+    // A mention outside the plan.
+    check_stated("U1: ({ST(r1,B)}, {ST(m1,A)})\n", plan, &[]);
+    // A wildcard: which of its groundings the team meant is not said.
+    check_stated("U1: ({ST(r,A)}, {ST(m1,A)})\n", plan, &[]);
+    // One element in two sets.
+    check_stated("U1: ({ST(r1,A)}, {ST(m1,A)}, {ST(r1,A)})\n", plan, &[]);
 }
