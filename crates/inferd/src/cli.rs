@@ -12,7 +12,7 @@ use protocol::Dialogue;
 use inference::chat::Phrasings;
 use inference::corpus;
 use inference::eval::{self, Condition};
-use inference::model::{Model, ModelKind, NoiseOrder, Params, Wildcard};
+use inference::model::{Model, ModelKind, Params, Wildcard};
 use inference::sampler::{self, SamplerKind, Schedule, Starts};
 use inference::summary::summarize;
 
@@ -300,12 +300,12 @@ pub struct SamplingArgs {
     /// `--revised-weight=-1`.
     #[arg(long)]
     pub revised_weight: Option<f64>,
-    /// What an utterance's order says when one of its mentions is noise (not drawn from its own
-    /// step: a typo, a dropped alternative): `placed`, the paper's — the noise mention's latent
-    /// step takes part in the order — or `unordered`: such an utterance states no order of the
-    /// plan. Default: the model's own.
-    #[arg(long, value_parser = noise_order())]
-    pub noise_order: Option<NoiseOrder>,
+    /// The share of utterances whose order speaks only for the mentions heard from their own
+    /// steps, so that one with a noise mention (a typo, a dropped alternative) states no order
+    /// of the plan; the rest are read as the paper reads them, a noise mention's latent step
+    /// ordered with the others. 0 (the default): the paper's reading; 1: the other alone.
+    #[arg(long, value_parser = share)]
+    pub unordered_share: Option<f64>,
     /// How a wildcard mention counts a step holding several of its groundings: summed, as the
     /// paper (default), or once.
     #[arg(long, default_value = "sum", value_parser = wildcard())]
@@ -344,9 +344,10 @@ fn wildcard() -> impl clap::builder::TypedValueParser<Value = Wildcard> {
     clap::builder::PossibleValuesParser::new(["sum", "once"]).map(|s| if s == "once" { Wildcard::Once } else { Wildcard::Sum })
 }
 
-fn noise_order() -> impl clap::builder::TypedValueParser<Value = NoiseOrder> {
-    use clap::builder::TypedValueParser as _;
-    clap::builder::PossibleValuesParser::new(["placed", "unordered"]).map(|s| s.parse::<NoiseOrder>().expect("one of the listed names"))
+/// A probability: a number in [0, 1].
+fn share(s: &str) -> Result<f64, String> {
+    let x: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
+    if (0.0..=1.0).contains(&x) { Ok(x) } else { Err(format!("{x} is not a share: it must be in [0, 1]")) }
 }
 
 fn starts() -> impl clap::builder::TypedValueParser<Value = Starts> {
@@ -375,7 +376,7 @@ impl SamplingArgs {
             redundant_weight: self.redundant_weight.unwrap_or(d.redundant_weight),
             delay_weight: self.delay_weight.unwrap_or(d.delay_weight),
             revised_weight: self.revised_weight.unwrap_or(d.revised_weight),
-            noise_order: self.noise_order.unwrap_or(d.noise_order),
+            unordered_share: self.unordered_share.unwrap_or(d.unordered_share),
         }
     }
 
@@ -389,10 +390,13 @@ impl SamplingArgs {
     }
 
     /// The paper sampler samples the paper's model only (its latent steps have no place for the
-    /// mixture's alternatives).
+    /// mixture's alternatives, nor for a noise mention without a step).
     pub fn check(&self) -> Result<()> {
         if self.sampler == SamplerKind::Paper && self.model() != ModelKind::Paper {
             bail!("--sampler paper samples the paper's model only, not --model {}", self.model());
+        }
+        if self.sampler == SamplerKind::Paper && self.unordered_share.is_some_and(|u| u != 0.0) {
+            bail!("--sampler paper samples the paper's model only, with every noise mention's step ordered: not --unordered-share");
         }
         Ok(())
     }
@@ -1011,14 +1015,29 @@ mod tests {
 
     #[test]
     fn hottest_must_be_an_inverse_temperature() {
-        for (value, ok) in [("0.25", true), ("1", true), ("0", false), ("-0.5", false), ("1.5", false), ("NaN", false), ("hot", false)] {
-            let flag = format!("--hottest={value}");
-            let parsed = Cli::try_parse_from(["inferd", "infer", "d.dialogue", flag.as_str()]);
-            assert_eq!(parsed.is_ok(), ok, "--hottest {value}");
+        check_values("--hottest", &[("0.25", true), ("1", true), ("0", false), ("-0.5", false), ("1.5", false), ("NaN", false), ("hot", false)]);
+    }
+
+    /// `inferd infer` with `flag=value` parses exactly where `ok` says, and a refusal names
+    /// the flag.
+    fn check_values(flag: &str, cases: &[(&str, bool)]) {
+        for &(value, ok) in cases {
+            let arg = format!("{flag}={value}");
+            let parsed = Cli::try_parse_from(["inferd", "infer", "d.dialogue", arg.as_str()]);
+            assert_eq!(parsed.is_ok(), ok, "{flag} {value}");
             if let Err(e) = parsed {
-                assert!(e.to_string().contains("--hottest"), "{e}");
+                assert!(e.to_string().contains(flag), "{e}");
             }
         }
+    }
+
+    #[test]
+    fn the_unordered_share_must_be_a_share_and_not_for_the_paper_sampler() {
+        check_values("--unordered-share", &[("0", true), ("0.3", true), ("1", true), ("-0.1", false), ("1.5", false), ("NaN", false), ("half", false)]);
+        let Command::Infer(a) = Cli::try_parse_from(["inferd", "infer", "d.dialogue", "--sampler", "paper", "--unordered-share", "0.5"]).expect("the arguments parse").command else {
+            panic!("an infer command")
+        };
+        assert!(a.sampling.check().expect_err("the paper sampler has no unordered reading").to_string().contains("--unordered-share"));
     }
 
     #[test]

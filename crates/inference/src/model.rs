@@ -123,42 +123,22 @@ pub struct Params {
     /// alternative they dropped. Negative: a revised order speaks less of the final plan.
     #[serde(default)]
     pub revised_weight: f64,
-    /// What an utterance's order says when one of its mentions is noise (a mention not drawn
-    /// from its own step: a typo, a dropped alternative): see [`NoiseOrder`].
+    /// How often an utterance's order speaks only for the mentions heard from their own steps.
+    ///
+    /// In the paper's model (0) a noise mention — one not drawn from its own step: a typo, a
+    /// dropped alternative — still has a latent step (drawn `∝ S_j`, as every mention's), and
+    /// the utterance's order is judged on every mention's step. An utterance whose order the
+    /// plan contradicts is then explained by making the contradicting mention noise and
+    /// placing it at a step between its neighbours — and a plan whose tasks are strung out
+    /// over many steps has many such steps to offer: under PDDL-2, where no schedule prior
+    /// acts, that slack made 11–13-step plans outscore the true 6–7-step ones by 0.5–2.9 nats
+    /// on paper-rescue's training sessions, nearly all of it from utterances the team revised
+    /// away. With this share `u` of its utterances, a speaker states the order of the mentions
+    /// heard from their steps only: an utterance with a noise mention then states no order
+    /// (uniform over its `R_t` weak orderings), and the order terms (`e^β`, the coarse
+    /// `e^{β_c}`) apply when every mention is heard. 1: that reading alone.
     #[serde(default)]
-    pub noise_order: NoiseOrder,
-}
-
-/// Whether a noise mention takes part in its utterance's order.
-///
-/// In the paper's model a noise mention still has a latent step (drawn `∝ S_j`, as every
-/// mention's), and the utterance's order is judged on every mention's step. An utterance
-/// whose order the plan contradicts is then explained by making the contradicting mention
-/// noise and placing it at a step between its neighbours — and a plan whose tasks are strung
-/// out over many steps has many such steps to offer: under PDDL-2, where no schedule prior
-/// acts, that slack made a 13-step plan outscore the true 6-step one by 2–3 nats on
-/// paper-rescue's training sessions, nearly all of it from utterances the team revised away.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum NoiseOrder {
-    /// The paper's: a noise mention's latent step takes part in the order.
-    #[default]
-    Placed,
-    /// A noise mention has no step: an utterance with one states no order of the plan, its
-    /// order uniform over the weak orderings of its mentions (`1/R_t`); the order term
-    /// (`e^β`, the coarse `e^{β_c}`) applies when every mention is drawn from its own step.
-    Unordered,
-}
-
-impl std::str::FromStr for NoiseOrder {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "placed" => Ok(NoiseOrder::Placed),
-            "unordered" => Ok(NoiseOrder::Unordered),
-            other => Err(format!("no noise order `{other}` (placed or unordered)")),
-        }
-    }
+    pub unordered_share: f64,
 }
 
 impl Default for Params {
@@ -187,7 +167,7 @@ impl Params {
             redundant_weight: 0.0,
             delay_weight: 0.0,
             revised_weight: 0.0,
-            noise_order: NoiseOrder::Placed,
+            unordered_share: 0.0,
         }
     }
 
@@ -247,7 +227,7 @@ impl Params {
             redundant_weight: -2.0,
             delay_weight: -0.25,
             revised_weight: 0.0,
-            noise_order: NoiseOrder::Placed,
+            unordered_share: 0.0,
         }
     }
 
@@ -838,8 +818,9 @@ struct Flat {
     /// Distinct level sizes, for the power table.
     level_sizes: Vec<usize>,
     /// Per utterance, `(c1, c0, c_r)`: its term of the likelihood is `c1·(paper's sum) + c0`
-    /// (`(1, 0)` in the paper's model; see [`Model::reweigh`]); with [`NoiseOrder::Unordered`]
-    /// `c1·(the sum over mentions all heard) + c_r·(the rest) + c0`.
+    /// (`(1, 0)` in the paper's model; see [`Model::reweigh`]); with an unordered share `u`,
+    /// `c1·((1 − u)·(paper's sum) + u·(its sum over mentions all heard)) + u·c_r·(the rest) + c0`
+    /// ([`Params::unordered_share`]).
     weights: Vec<(f64, f64, f64)>,
     /// Per utterance, whether a reading of it can be coarse: only an order is (one set states
     /// none), and sets of one mention each take one step each.
@@ -959,7 +940,7 @@ impl Model {
     /// `R_t` weak orderings of the utterance's mentions,
     /// `p(utterance_t | plan) = λ_t·(Σ_s e^{β·[s' = f(s)]} Π_n q_n)/Z_t + (1 − λ_t)·Π_n(|G_n|/N)/R_t`.
     fn reweigh(&mut self) {
-        if self.params.model == ModelKind::Paper && self.params.noise_order == NoiseOrder::Placed {
+        if self.params.model == ModelKind::Paper && self.params.unordered_share == 0.0 {
             return;
         }
         let u = self.observations.len();
@@ -1260,8 +1241,8 @@ impl Model {
         let w_t = w / t_f;
         let noise = (1.0 - w) / (n * t_f);
         let f = &self.flat;
-        let unordered = self.params.noise_order == NoiseOrder::Unordered;
-        buf.prepare(plan, &f.level_sizes, noise, w_t, self.params.coarse_beta != 0.0, unordered);
+        let u = self.params.unordered_share;
+        buf.prepare(plan, &f.level_sizes, noise, w_t, self.params.coarse_beta != 0.0, u < 1.0);
         let steps = plan.raw_steps();
         let mut total = 0.0;
         let mut product = 1.0;
@@ -1278,7 +1259,7 @@ impl Model {
             let (mut absent, mut present) = (0i32, 0i32);
             let mut independent = 1.0;
             // Π_n (w_p/T)·#groundings in the plan: every mention drawn from its own step, the
-            // assignments whose order counts under `NoiseOrder::Unordered`.
+            // assignments whose order counts in the unordered reading.
             let mut heard = 1.0;
             for &(e0, len) in &f.mentions[m0..m1] {
                 if len == 1 {
@@ -1304,7 +1285,7 @@ impl Model {
             }
             let single = noise * t_f;
             independent *= single.powi(absent) * (single + w_t).powi(present);
-            heard = if absent > 0 { 0.0 } else { heard * w_t.powi(present) };
+            heard = if absent > 0 || u == 0.0 { 0.0 } else { heard * w_t.powi(present) };
             // D_t: the assignments that keep the utterance's order, by dynamic programming
             // over steps: F_r(j) = Q_r(j) · Σ_{j'<j} F_{r−1}(j').
             // C_t, alongside: the assignments under which each set covers one step or two in a
@@ -1312,39 +1293,22 @@ impl Model {
             // A coarse reading other than the exact ones has a set over two steps, so it needs
             // a step more than the utterance has sets.
             let coarse_on = may_be_coarse && self.params.coarse_beta != 0.0 && (levels as usize) < k;
-            // Unordered noise: with no assignment of every mention to its own step, nothing is
-            // ordered.
-            let (consistent, coarse) = if levels as usize > k || (unordered && heard == 0.0) {
-                (0.0, 0.0)
-            } else {
-                // Set `r` of `L` takes a step in `r..=k − L + r`.
-                let room = k - levels as usize;
-                for (r, &(mf, mlen, groundings, size_index)) in f.levels[l0..l1].iter().enumerate() {
-                    let set = &f.mentions[mf as usize..(mf + mlen) as usize];
-                    if unordered {
-                        buf.heard_row(set, &f.elements, steps, self.params.wildcard, r, r + room + 1);
-                    } else {
-                        buf.level_row(size_index as usize, groundings, r, r + room + 1);
-                        for &(e0, len) in set {
-                            buf.apply_mention(&f.elements[e0 as usize..(e0 + len) as usize], steps, self.params.wildcard);
-                        }
-                    }
-                    if coarse_on {
-                        buf.advance_with_coarse(r == 0, set, &f.elements, size_index as usize, groundings, steps, self.params.wildcard);
-                    } else {
-                        buf.advance(r == 0);
-                    }
-                }
-                (buf.total(), if coarse_on { buf.coarse_total() } else { 0.0 })
-            };
-            // The subtraction in `G_r` can leave the coarse sum a hair under the exact one where
-            // the two agree.
-            let coarse = (coarse - consistent).max(0.0);
-            let term = if unordered {
-                // An utterance with a noise mention: its order uniform, whatever the plan.
-                c1 * (heard + self.e_beta_1 * consistent + self.e_coarse_1 * coarse) + c_r * (independent - heard) + c0
-            } else {
+            let levels = levels as usize;
+            // The paper's reading (every mention's latent step ordered), and the unordered one
+            // (the heard mentions' only; with no assignment of every mention to its own step,
+            // nothing is ordered).
+            let placed = if u < 1.0 && levels <= k { self.order_sums(buf, &f.levels[l0..l1], k, steps, coarse_on, false) } else { (0.0, 0.0) };
+            let term = if u == 0.0 {
+                let (consistent, coarse) = placed;
                 c1 * (independent + self.e_beta_1 * consistent + self.e_coarse_1 * coarse) + c0
+            } else {
+                let (consistent, coarse) = placed;
+                let placed = independent + self.e_beta_1 * consistent + self.e_coarse_1 * coarse;
+                let (consistent, coarse) = if heard > 0.0 && levels <= k { self.order_sums(buf, &f.levels[l0..l1], k, steps, coarse_on, true) } else { (0.0, 0.0) };
+                let heard_sum = heard + self.e_beta_1 * consistent + self.e_coarse_1 * coarse;
+                // An utterance with a noise mention, read the second way: its order uniform,
+                // whatever the plan.
+                c1 * ((1.0 - u) * placed + u * heard_sum) + u * c_r * (independent - heard) + c0
             };
             each(t_index, term);
             t_index += 1;
@@ -1356,6 +1320,40 @@ impl Model {
             }
         }
         total + product.ln()
+    }
+
+    /// `D_t` and `C_t − D_t` of one utterance (its sets `levels`), by the dynamic programme over
+    /// steps: `F_r(j) = Q_r(j) · Σ_{j'<j} F_{r−1}(j')`, the assignments that keep the utterance's
+    /// order, and alongside (`coarse_on`) those under which each set covers one step or two in
+    /// a row, all before the next set's, less the exact ones. `heard`: over the mentions heard
+    /// from their own steps alone (the unordered reading), else every mention's latent step.
+    #[inline]
+    fn order_sums(&self, buf: &mut LikelihoodBuf, levels: &[(u32, u32, f64, u32)], k: usize, steps: &[i16], coarse_on: bool, heard: bool) -> (f64, f64) {
+        let f = &self.flat;
+        buf.heard = heard;
+        // Set `r` of `L` takes a step in `r..=k − L + r`.
+        let room = k - levels.len();
+        for (r, &(mf, mlen, groundings, size_index)) in levels.iter().enumerate() {
+            let set = &f.mentions[mf as usize..(mf + mlen) as usize];
+            if heard {
+                buf.heard_row(set, &f.elements, steps, self.params.wildcard, r, r + room + 1);
+            } else {
+                buf.level_row(size_index as usize, groundings, r, r + room + 1);
+                for &(e0, len) in set {
+                    buf.apply_mention(&f.elements[e0 as usize..(e0 + len) as usize], steps, self.params.wildcard);
+                }
+            }
+            if coarse_on {
+                buf.advance_with_coarse(r == 0, set, &f.elements, size_index as usize, groundings, steps, self.params.wildcard);
+            } else {
+                buf.advance(r == 0);
+            }
+        }
+        let consistent = buf.total();
+        // The subtraction in `G_r` can leave the coarse sum a hair under the exact one where
+        // the two agree.
+        let coarse = if coarse_on { (buf.coarse_total() - consistent).max(0.0) } else { 0.0 };
+        (consistent, coarse)
     }
 
     /// `Σ_{t,n} log q_n(s_t^n)`: the plan's log likelihood given the latent steps (the paper
@@ -1480,27 +1478,24 @@ pub struct LikelihoodBuf {
     /// The steps the current set can take ([`LikelihoodBuf::level_row`]).
     lo: usize,
     end: usize,
-    /// [`NoiseOrder::Unordered`]: the rows hold only the mentions heard from their own steps
-    /// (`w_p/T` per grounding that counts), and `hits[j]` how many of the set's mentions have
-    /// one at step `j`.
+    /// The unordered reading ([`Params::unordered_share`]): the rows hold only the mentions heard
+    /// from their own steps (`w_p/T` per grounding that counts), and `hits[j]` how many of the
+    /// set's mentions have one at step `j`.
     heard: bool,
     w_t: f64,
     hits: Vec<u32>,
 }
 
 impl LikelihoodBuf {
-    fn prepare(&mut self, plan: &PlanState, sizes: &[usize], noise: f64, w_t: f64, coarse: bool, heard: bool) {
+    /// `placed`: the paper's reading will be summed, which needs the noise powers.
+    fn prepare(&mut self, plan: &PlanState, sizes: &[usize], noise: f64, w_t: f64, coarse: bool, placed: bool) {
         let k = plan.num_steps();
         self.k = k;
-        self.heard = heard;
         self.w_t = w_t;
-        if heard {
+        if !placed {
             // Only the mentions heard from their steps enter the rows: no noise powers.
             self.row.resize(k, 0.0);
             self.prev.resize(k, 0.0);
-            if coarse {
-                self.pair.resize(k.saturating_sub(1), 0.0);
-            }
             return;
         }
         self.sizes.clear();
@@ -1550,7 +1545,7 @@ impl LikelihoodBuf {
         }
     }
 
-    /// `Q_r` of the mentions heard from their own steps ([`NoiseOrder::Unordered`]):
+    /// `Q_r` of the mentions heard from their own steps (the unordered reading):
     /// `Π_n (w_p/T)·(its groundings that count at j)`, 0 at a step where one of the set's
     /// mentions has none, over `lo..end` as [`LikelihoodBuf::level_row`].
     fn heard_row(&mut self, set: &[(u32, u32)], elements: &[u32], steps: &[i16], wildcard: Wildcard, lo: usize, end: usize) {

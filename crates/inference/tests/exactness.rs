@@ -16,7 +16,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use inference::diagnostics::ess;
-use inference::model::{Achieved, Enablers, LikelihoodBuf, Model, ModelKind, NoiseOrder, Params, PlanChecker, Prior, Wildcard};
+use inference::model::{Achieved, Enablers, LikelihoodBuf, Model, ModelKind, Params, PlanChecker, Prior, Wildcard};
 use inference::plan_state::PlanState;
 use inference::moves::{Exchange, MergeSplit, Move, MoveMix, PaperPredicate, PaperSwap, Ratio, Relocate, Substitute};
 use inference::sampler::{self, Run, SamplerKind, Schedule};
@@ -447,14 +447,15 @@ fn the_paper_moves_need_their_hastings_correction() {
 /// mentions to steps: `Σ_s e^{β·[s' = f(s)]} Π_n p(s_n) p(p_n | s_n)`, the normaliser `Z` of
 /// `p(s' | s)` left out (it is the same for every plan); and 0.
 ///
-/// With [`NoiseOrder::Unordered`], each mention's `p(p_n | s_n)` splits into its two causes,
-/// heard from step `s_n` (`w_p·[p_n ∈ s_n]/S_j`) or noise (`(1 − w_p)·|G_n|/N`): the first
-/// number sums `e^{β·[s' = f(s)]}` over the assignments with every mention heard, the second
-/// the rest, whose order is uniform (weight 1, over `R` rather than `Z`).
-fn paper_term(plan: &PlanState, mentions: &[&[u32]], relative: &[usize], params: &Params, n: f64) -> (f64, f64) {
+/// Read the other way ([`Params::unordered_share`]), each mention's `p(p_n | s_n)` splits into
+/// its two causes, heard from step `s_n` (`w_p·[p_n ∈ s_n]/S_j`) or noise (`(1 − w_p)·|G_n|/N`):
+/// the second number sums `e^{β·[s' = f(s)]}` over the assignments with every mention heard,
+/// the third the rest, whose order is uniform (weight 1, over `R` rather than `Z`).
+fn paper_term(plan: &PlanState, mentions: &[&[u32]], relative: &[usize], params: &Params, n: f64) -> (f64, f64, f64) {
     let k = plan.num_steps();
     let t = plan.len() as f64;
     let mut sum = 0.0;
+    let mut heard_sum = 0.0;
     let mut unordered = 0.0;
     let mut s = vec![0usize; mentions.len()];
     loop {
@@ -492,13 +493,9 @@ fn paper_term(plan: &PlanState, mentions: &[&[u32]], relative: &[usize], params:
             every *= p_s * (from_step + (1.0 - params.w_p) * m.len() as f64 / n);
             heard *= p_s * from_step;
         }
-        match params.noise_order {
-            NoiseOrder::Placed => sum += order * every,
-            NoiseOrder::Unordered => {
-                sum += order * heard;
-                unordered += every - heard;
-            }
-        }
+        sum += order * every;
+        heard_sum += order * heard;
+        unordered += every - heard;
         // next assignment
         let mut i = 0;
         while i < s.len() {
@@ -513,7 +510,7 @@ fn paper_term(plan: &PlanState, mentions: &[&[u32]], relative: &[usize], params:
             break;
         }
     }
-    (sum, unordered)
+    (sum, heard_sum, unordered)
 }
 
 /// The number of weak orderings of `n` things, by brute force: the relative orders (dense
@@ -565,8 +562,9 @@ fn utterance_probability_shifted(plan: &PlanState, mentions: &[&[u32]], relative
         .count() as f64;
     let coarse = (params.coarse_beta.exp() - 1.0) * (runs - 1.0);
     let z = params.beta.exp() + r - 1.0 + coarse;
-    let (ordered, unordered) = paper_term(plan, mentions, relative, params, n);
-    let paper = ordered / z + unordered / r;
+    let (placed, heard, unordered) = paper_term(plan, mentions, relative, params, n);
+    let u = params.unordered_share;
+    let paper = (1.0 - u) * placed / z + u * (heard / z + unordered / r);
     match params.model {
         ModelKind::Paper => paper,
         ModelKind::Mixture => {
@@ -591,10 +589,10 @@ fn the_marginal_likelihood_is_the_brute_force_sum_over_latent_steps() {
     let overlapping = Params { overlap_weight: -0.9, late_weight: 0.0, ..mixture_other };
     let coarse = Params { coarse_beta: 1.7, ..mixture_other };
     let coarse_paper = Params { coarse_beta: 2.5, wildcard: Wildcard::Once, ..Params::paper() };
-    let unordered = Params { noise_order: NoiseOrder::Unordered, ..mixture };
-    let unordered_other = Params { noise_order: NoiseOrder::Unordered, wildcard: Wildcard::Once, ..coarse };
-    let unordered_paper = Params { noise_order: NoiseOrder::Unordered, ..Params::paper() };
-    for params in [Params::paper(), Params { w_p: 0.6, alpha: 3.0, beta: 2.0, ..Params::paper() }, once, mixture, mixture_other, scheduled, overlapping, coarse, coarse_paper, unordered, unordered_other, unordered_paper] {
+    let unordered = Params { unordered_share: 1.0, ..mixture };
+    let half_unordered = Params { unordered_share: 0.4, wildcard: Wildcard::Once, ..coarse };
+    let unordered_paper = Params { unordered_share: 0.7, ..Params::paper() };
+    for params in [Params::paper(), Params { w_p: 0.6, alpha: 3.0, beta: 2.0, ..Params::paper() }, once, mixture, mixture_other, scheduled, overlapping, coarse, coarse_paper, unordered, half_unordered, unordered_paper] {
         assert_matches_brute_force(&tiny(true, params));
     }
 }
@@ -609,7 +607,8 @@ fn the_coarse_order_term_is_the_brute_force_sum_over_latent_steps() {
     let once = Params { wildcard: Wildcard::Once, ..mixture };
     for params in [mixture, paper, once, Params { coarse_beta: 0.0, ..mixture }] {
         assert_matches_brute_force(&coarse_dialogue(params));
-        assert_matches_brute_force(&coarse_dialogue(Params { noise_order: NoiseOrder::Unordered, ..params }));
+        assert_matches_brute_force(&coarse_dialogue(Params { unordered_share: 1.0, ..params }));
+        assert_matches_brute_force(&coarse_dialogue(Params { unordered_share: 0.3, ..params }));
     }
 }
 
@@ -637,9 +636,9 @@ fn tiny_talking(dialogue: &str, params: Params) -> Model {
 
 #[test]
 fn marginal_sampler_matches_the_mixture_model_with_unordered_noise() {
-    let params = Params { noise_order: NoiseOrder::Unordered, coarse_beta: 2.0, ..Params::mixture() };
+    let params = Params { unordered_share: 1.0, coarse_beta: 2.0, ..Params::mixture() };
     check(SamplerKind::Marginal, &coarse_dialogue(params), marginal_schedule(), 27);
-    check(SamplerKind::Marginal, &tiny(true, Params { noise_order: NoiseOrder::Unordered, ..Params::mixture() }), marginal_schedule(), 28);
+    check(SamplerKind::Marginal, &tiny(true, Params { unordered_share: 0.5, ..Params::mixture() }), marginal_schedule(), 28);
 }
 
 #[test]
@@ -1090,7 +1089,7 @@ fn the_tempered_sampler_matches_the_exact_posterior_on_its_cold_chain() {
 /// every plan of the tiny mission and both noise orders.
 #[test]
 fn the_utterances_log_likelihoods_sum_to_the_dialogues() {
-    for params in [Params::mixture(), Params { noise_order: NoiseOrder::Unordered, ..Params::mixture() }, Params::paper()] {
+    for params in [Params::mixture(), Params { unordered_share: 1.0, ..Params::mixture() }, Params { unordered_share: 0.5, ..Params::mixture() }, Params::paper()] {
         let model = coarse_dialogue(params);
         let mut buf = LikelihoodBuf::default();
         for plan in PlanState::enumerate(model.universe_len()).into_iter().filter(|p| !p.is_empty()) {
