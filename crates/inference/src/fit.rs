@@ -38,6 +38,7 @@ pub fn mixture_grid() -> Vec<Axis> {
         Axis { name: "redundant_weight", values: vec![0.0, -0.5, -1.0, -2.0, -3.0, -5.0] },
         Axis { name: "delay_weight", values: vec![0.0, -0.5, -1.0, -2.0, -3.0, -5.0] },
         Axis { name: "revised_weight", values: vec![0.0, -0.5, -1.0, -2.0, -3.0, -5.0] },
+        Axis { name: "unordered_share", values: vec![0.0, 0.5, 0.8, 1.0] },
         Axis { name: "step_weight", values: vec![0.0, -0.25, -0.5, -1.0, -1.5, -2.5] },
         Axis { name: "relevance_last", values: vec![-1.0, 0.0, 1.0, 2.0, 3.0, 5.0] },
         Axis { name: "relevance_first", values: vec![-4.0, -3.0, -2.0, -1.0, 0.0, 1.0, 2.0] },
@@ -63,6 +64,7 @@ fn constant<'a>(params: &'a mut Params, name: &str) -> &'a mut f64 {
         "redundant_weight" => &mut params.redundant_weight,
         "delay_weight" => &mut params.delay_weight,
         "revised_weight" => &mut params.revised_weight,
+        "unordered_share" => &mut params.unordered_share,
         other => panic!("no constant {other}"),
     }
 }
