@@ -1246,8 +1246,7 @@ impl Model {
         let steps = plan.raw_steps();
         let mut total = 0.0;
         let mut product = 1.0;
-        let mut t_index = 0;
-        for ((&(first_level, levels), &(c1, c0, c_r)), &may_be_coarse) in f.utterances.iter().zip(&f.weights).zip(&f.may_be_coarse) {
+        for (t_index, ((&(first_level, levels), &(c1, c0, c_r)), &may_be_coarse)) in f.utterances.iter().zip(&f.weights).zip(&f.may_be_coarse).enumerate() {
             let (l0, l1) = (first_level as usize, (first_level + levels) as usize);
             // Π_n Σ_j q_n(j) = Π_n (κ_n T + (w_p/T)·#groundings in the plan): the mentions
             // sampled independently of the utterance's order.
@@ -1297,13 +1296,11 @@ impl Model {
             // The paper's reading (every mention's latent step ordered), and the unordered one
             // (the heard mentions' only; with no assignment of every mention to its own step,
             // nothing is ordered).
-            let placed = if u < 1.0 && levels <= k { self.order_sums(buf, &f.levels[l0..l1], k, steps, coarse_on, false) } else { (0.0, 0.0) };
+            let (consistent, coarse) = if u < 1.0 && levels <= k { self.order_sums(buf, &f.levels[l0..l1], k, steps, coarse_on, false) } else { (0.0, 0.0) };
+            let placed = independent + self.e_beta_1 * consistent + self.e_coarse_1 * coarse;
             let term = if u == 0.0 {
-                let (consistent, coarse) = placed;
-                c1 * (independent + self.e_beta_1 * consistent + self.e_coarse_1 * coarse) + c0
+                c1 * placed + c0
             } else {
-                let (consistent, coarse) = placed;
-                let placed = independent + self.e_beta_1 * consistent + self.e_coarse_1 * coarse;
                 let (consistent, coarse) = if heard > 0.0 && levels <= k { self.order_sums(buf, &f.levels[l0..l1], k, steps, coarse_on, true) } else { (0.0, 0.0) };
                 let heard_sum = heard + self.e_beta_1 * consistent + self.e_coarse_1 * coarse;
                 // An utterance with a noise mention, read the second way: its order uniform,
@@ -1311,7 +1308,6 @@ impl Model {
                 c1 * ((1.0 - u) * placed + u * heard_sum) + u * c_r * (independent - heard) + c0
             };
             each(t_index, term);
-            t_index += 1;
             product *= term;
             // Keep the running product inside f64's range without a log per utterance.
             if !(1e-250..=1e250).contains(&product) {

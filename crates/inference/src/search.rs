@@ -237,23 +237,20 @@ pub fn stated_orders(model: &Model, plan: &PlanState, out: &mut Vec<PlanState>) 
             continue;
         }
         for latest in [false, true] {
+            // Emptied steps stay until the end, so that the plan's step numbers still hold.
             let mut steps = plan.to_steps();
-            let mut at = Vec::with_capacity(sets.len());
+            for step in &mut steps {
+                step.retain(|x| all.binary_search(x).is_err());
+            }
             let mut floor = 0usize;
             for set in &sets {
                 let held = set.iter().map(|&x| plan.step_of(x).expect("in the plan"));
                 let a = if latest { held.max() } else { held.min() }.expect("a set is not empty").max(floor);
-                at.push(a);
-                floor = a + 1;
-            }
-            for step in &mut steps {
-                step.retain(|x| all.binary_search(x).is_err());
-            }
-            for (set, &a) in sets.iter().zip(&at) {
                 if a >= steps.len() {
                     steps.resize_with(a + 1, Vec::new);
                 }
                 steps[a].extend_from_slice(set);
+                floor = a + 1;
             }
             steps.retain(|s| !s.is_empty());
             push_new(out, plan, PlanState::from_steps(n, &steps));

@@ -445,7 +445,7 @@ fn the_paper_moves_need_their_hastings_correction() {
 
 /// The paper's term for one utterance, by brute force over every latent assignment of its
 /// mentions to steps: `Σ_s e^{β·[s' = f(s)]} Π_n p(s_n) p(p_n | s_n)`, the normaliser `Z` of
-/// `p(s' | s)` left out (it is the same for every plan); and 0.
+/// `p(s' | s)` left out (it is the same for every plan), first.
 ///
 /// Read the other way ([`Params::unordered_share`]), each mention's `p(p_n | s_n)` splits into
 /// its two causes, heard from step `s_n` (`w_p·[p_n ∈ s_n]/S_j`) or noise (`(1 − w_p)·|G_n|/N`):
@@ -1086,7 +1086,7 @@ fn the_tempered_sampler_matches_the_exact_posterior_on_its_cold_chain() {
 }
 
 /// Each utterance's log likelihood, as `log_utterances` gives it, sums to the dialogue's, for
-/// every plan of the tiny mission and both noise orders.
+/// every plan of the tiny mission, under both models and at unordered shares 0, ½ and 1.
 #[test]
 fn the_utterances_log_likelihoods_sum_to_the_dialogues() {
     for params in [Params::mixture(), Params { unordered_share: 1.0, ..Params::mixture() }, Params { unordered_share: 0.5, ..Params::mixture() }, Params::paper()] {
