@@ -301,9 +301,10 @@ pub struct SamplingArgs {
     #[arg(long)]
     pub revised_weight: Option<f64>,
     /// The share of utterances whose order speaks only for the mentions heard from their own
-    /// steps, so that one with a noise mention (a typo, a dropped alternative) states no order
-    /// of the plan; the rest are read as the paper reads them, a noise mention's latent step
-    /// ordered with the others. 0 (the default): the paper's reading; 1: the other alone.
+    /// steps: a noise mention (a typo, a dropped alternative) has no step and costs the same in
+    /// every plan; the rest are read as the paper reads them, a noise mention's latent step
+    /// ordered with the others. 1 (the mixture model's default): that reading alone; 0: the
+    /// paper's.
     #[arg(long, value_parser = share)]
     pub unordered_share: Option<f64>,
     /// How a wildcard mention counts a step holding several of its groundings: summed, as the

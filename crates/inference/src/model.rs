@@ -133,10 +133,13 @@ pub struct Params {
     /// over many steps has many such steps to offer: under PDDL-2, where no schedule prior
     /// acts, that slack made 11–13-step plans outscore the true 6–7-step ones by 0.5–2.9 nats
     /// on paper-rescue's training sessions, nearly all of it from utterances the team revised
-    /// away. With this share `u` of its utterances, a speaker states the order of the mentions
-    /// heard from their steps only: an utterance with a noise mention then states no order
-    /// (uniform over its `R_t` weak orderings), and the order terms (`e^β`, the coarse
-    /// `e^{β_c}`) apply when every mention is heard. 1: that reading alone.
+    /// away. With this share `u` of its utterances, a noise mention has no step: the order is
+    /// judged on the heard mentions alone (the utterance's sets that hold one, in order; a set
+    /// of noise only takes no step), and each noise mention weighs `γ_t`
+    /// ([`free_noise_weight`]: the largest weight that keeps the reading a probability, 0.24–0.57
+    /// for utterances of two to ten mentions) beside its `(1 − w_p)·|G|/N`. A contradicted
+    /// order is then explained by one noise mention at the same cost in every plan, however
+    /// its steps are spread. 1 in the mixture model: that reading alone.
     #[serde(default)]
     pub unordered_share: f64,
 }
@@ -210,6 +213,11 @@ impl Params {
     /// mean from 96.27 to 96.41 at −0.5, on a plateau to −2, but on the test splits it lost
     /// paper-rescue under PDDL and PDDL-1 (one session, under PDDL now a tie broken the other
     /// way), so it is off.
+    /// The unordered reading (`unordered_share`, stop 38, all four conditions: a noise mention
+    /// has no step and weighs [`free_noise_weight`]) took the training mean from 96.40 to 96.75
+    /// at ½, 97.20 at 0.8 and 97.46 at 1, its model losses from 67 of 136 to 44; on the test
+    /// splits, at 1, it won or tied every corpus under every condition (12-cell mean 96.24 →
+    /// 97.06, model losses 103 → 75 of 196). On since stop 38.
     pub fn mixture() -> Params {
         Params {
             w_p: 0.7,
@@ -227,7 +235,7 @@ impl Params {
             redundant_weight: -2.0,
             delay_weight: -0.25,
             revised_weight: 0.0,
-            unordered_share: 0.0,
+            unordered_share: 1.0,
         }
     }
 
@@ -324,6 +332,46 @@ pub fn runs_of_ones_and_twos(n: usize) -> f64 {
         (a, b) = (b, a + b);
     }
     if n == 2 { a - 1.0 } else { a }
+}
+
+/// The unordered reading's weight `γ_n` of each noise mention in an utterance of `n` mentions
+/// ([`Params::unordered_share`]): a noise mention has no step, the order is judged on the heard
+/// mentions alone, and `p(s' | causes, steps) = γ_n^x·(1 + (e^β − 1)·[s' restricted to the
+/// heard is f(their steps)] + (e^{β_c} − 1)·[… coarser])/Z_n` with `x` the noise mentions.
+/// Summed over the `R_n` orders `s'`, that is at most `γ_n^x·(R_n + (e^β − 1 + (e^{β_c} − 1)·
+/// (C_m − 1))·E(x, m))/Z_n` (`m = n − x` heard, `C_m` the coarse orders' room of `m`, each
+/// order of the heard in at most `E(x, m)` orders of all, [`insertions_into`]); `γ_n` is the
+/// largest weight that keeps it at most 1 for every `x`, so the reading stays a probability
+/// (what it leaves unspent is the speaker's, on utterances never said), and a product over
+/// mentions, which the dynamic programme needs.
+pub fn free_noise_weight(n: usize, e_beta: f64, e_coarse_1: f64) -> f64 {
+    let room = |m: usize| e_beta + weak_orderings(m) - 1.0 + e_coarse_1 * (runs_of_ones_and_twos(m) - 1.0).max(0.0);
+    let z = room(n);
+    let r = weak_orderings(n);
+    (1..=n)
+        .map(|x| {
+            let m = n - x;
+            let spent = r + (e_beta - 1.0 + e_coarse_1 * (runs_of_ones_and_twos(m) - 1.0).max(0.0)) * insertions_into(x, m);
+            (z / spent).powf(1.0 / x as f64)
+        })
+        .fold(1.0, f64::min)
+}
+
+/// `E(x, b)`: the weak orderings of `x` more things and a weak ordering of `b` levels whose
+/// restriction to the latter is that ordering — the ways to place `x` mentions in an order of
+/// `b` sets. Each thing joins one of the `b` levels or goes into one of the `b + 1` gaps
+/// around them, and what goes into one gap is ordered among itself:
+/// `E(x, b) = Σ_i C(x, i)·b^i·G(x − i, b + 1)`, `G(n, g)` the ways to spread `n` things over
+/// `g` gaps, each a weak ordering (`E(1, b) = 2b + 1`; `E(x, 0) = R(x)`).
+pub fn insertions_into(x: usize, b: usize) -> f64 {
+    let binom = |n: usize, k: usize| (0..k).fold(1.0, |acc, i| acc * (n - i) as f64 / (i + 1) as f64);
+    // gaps[n] = G(n, g), built up one gap at a time from G(n, 0) = [n = 0].
+    let mut gaps = vec![0.0; x + 1];
+    gaps[0] = 1.0;
+    for _ in 0..=b {
+        gaps = (0..=x).map(|n| (0..=n).map(|k| binom(n, k) * weak_orderings(k) * gaps[n - k]).sum()).collect();
+    }
+    (0..=x).map(|i| binom(x, i) * (b as f64).powi(i as i32) * gaps[x - i]).sum()
 }
 
 /// A wildcard mention (`ST(m,B)`: either medical crew) at step `j` of a plan.
@@ -817,10 +865,10 @@ struct Flat {
     elements: Vec<u32>,
     /// Distinct level sizes, for the power table.
     level_sizes: Vec<usize>,
-    /// Per utterance, `(c1, c0, c_r)`: its term of the likelihood is `c1·(paper's sum) + c0`
+    /// Per utterance, `(c1, c0, γ)`: its term of the likelihood is `c1·(paper's sum) + c0`
     /// (`(1, 0)` in the paper's model; see [`Model::reweigh`]); with an unordered share `u`,
-    /// `c1·((1 − u)·(paper's sum) + u·(its sum over mentions all heard)) + u·c_r·(the rest) + c0`
-    /// ([`Params::unordered_share`]).
+    /// `c1·((1 − u)·(paper's sum) + u·(the unordered reading's sum)) + c0`, with `γ` the unordered
+    /// reading's weight of each noise mention ([`Params::unordered_share`], [`free_noise_weight`]).
     weights: Vec<(f64, f64, f64)>,
     /// Per utterance, whether a reading of it can be coarse: only an order is (one set states
     /// none), and sets of one mention each take one step each.
@@ -848,7 +896,7 @@ impl Flat {
             self.levels.push((first_mention, level.len() as u32, groundings, size_index as u32));
         }
         self.utterances.push((first_level, obs.levels.len() as u32));
-        self.weights.push((1.0, 0.0, 0.0));
+        self.weights.push((1.0, 0.0, 1.0));
         self.may_be_coarse.push(obs.levels.len() > 1 && obs.levels.iter().any(|l| l.len() > 1));
     }
 }
@@ -946,6 +994,7 @@ impl Model {
         let u = self.observations.len();
         let n = self.universe.len() as f64;
         let e_beta = self.params.beta.exp();
+
         let revised = if self.params.revised_weight != 0.0 { revised_utterances(&self.observations) } else { Vec::new() };
         for (t, obs) in self.observations.iter().enumerate() {
             let at = if u > 1 { t as f64 / (u - 1) as f64 } else { 1.0 };
@@ -962,7 +1011,8 @@ impl Model {
             let coarse = self.e_coarse_1 * (runs_of_ones_and_twos(obs.len()) - 1.0).max(0.0);
             let z = e_beta + r - 1.0 + coarse;
             let background: f64 = obs.mentions().map(|m| m.elements.len() as f64 / n).product::<f64>() / r;
-            self.flat.weights[t] = (lambda / z, (1.0 - lambda) * background, lambda / r);
+            let gamma = if self.params.unordered_share != 0.0 { free_noise_weight(obs.len(), e_beta, self.e_coarse_1) } else { 1.0 };
+            self.flat.weights[t] = (lambda / z, (1.0 - lambda) * background, gamma);
         }
     }
 
@@ -1246,7 +1296,7 @@ impl Model {
         let steps = plan.raw_steps();
         let mut total = 0.0;
         let mut product = 1.0;
-        for (t_index, ((&(first_level, levels), &(c1, c0, c_r)), &may_be_coarse)) in f.utterances.iter().zip(&f.weights).zip(&f.may_be_coarse).enumerate() {
+        for (t_index, ((&(first_level, levels), &(c1, c0, gamma)), &may_be_coarse)) in f.utterances.iter().zip(&f.weights).zip(&f.may_be_coarse).enumerate() {
             let (l0, l1) = (first_level as usize, (first_level + levels) as usize);
             // Π_n Σ_j q_n(j) = Π_n (κ_n T + (w_p/T)·#groundings in the plan): the mentions
             // sampled independently of the utterance's order.
@@ -1257,9 +1307,8 @@ impl Model {
             // chain of multiplications as long as the utterance.
             let (mut absent, mut present) = (0i32, 0i32);
             let mut independent = 1.0;
-            // Π_n (w_p/T)·#groundings in the plan: every mention drawn from its own step, the
-            // assignments whose order counts in the unordered reading.
-            let mut heard = 1.0;
+            // The same with each noise mention weighed `γ` (the unordered reading).
+            let mut free = 1.0;
             for &(e0, len) in &f.mentions[m0..m1] {
                 if len == 1 {
                     if steps[f.elements[e0 as usize] as usize] >= 0 {
@@ -1279,12 +1328,13 @@ impl Model {
                     held.dedup();
                     held.len() as f64
                 };
-                independent *= noise * len as f64 * t_f + w_t * in_plan;
-                heard *= w_t * in_plan;
+                let from_noise = noise * len as f64 * t_f;
+                independent *= from_noise + w_t * in_plan;
+                free *= gamma * from_noise + w_t * in_plan;
             }
             let single = noise * t_f;
             independent *= single.powi(absent) * (single + w_t).powi(present);
-            heard = if absent > 0 || u == 0.0 { 0.0 } else { heard * w_t.powi(present) };
+            free *= (gamma * single).powi(absent) * (gamma * single + w_t).powi(present);
             // D_t: the assignments that keep the utterance's order, by dynamic programming
             // over steps: F_r(j) = Q_r(j) · Σ_{j'<j} F_{r−1}(j').
             // C_t, alongside: the assignments under which each set covers one step or two in a
@@ -1293,19 +1343,16 @@ impl Model {
             // a step more than the utterance has sets.
             let coarse_on = may_be_coarse && self.params.coarse_beta != 0.0 && (levels as usize) < k;
             let levels = levels as usize;
-            // The paper's reading (every mention's latent step ordered), and the unordered one
-            // (the heard mentions' only; with no assignment of every mention to its own step,
-            // nothing is ordered).
-            let (consistent, coarse) = if u < 1.0 && levels <= k { self.order_sums(buf, &f.levels[l0..l1], k, steps, coarse_on, false) } else { (0.0, 0.0) };
+            // The paper's reading: every mention's latent step ordered.
+            let (consistent, coarse) = if u < 1.0 && levels <= k { self.order_sums(buf, &f.levels[l0..l1], k, steps, coarse_on) } else { (0.0, 0.0) };
             let placed = independent + self.e_beta_1 * consistent + self.e_coarse_1 * coarse;
             let term = if u == 0.0 {
                 c1 * placed + c0
             } else {
-                let (consistent, coarse) = if heard > 0.0 && levels <= k { self.order_sums(buf, &f.levels[l0..l1], k, steps, coarse_on, true) } else { (0.0, 0.0) };
-                let heard_sum = heard + self.e_beta_1 * consistent + self.e_coarse_1 * coarse;
-                // An utterance with a noise mention, read the second way: its order uniform,
-                // whatever the plan.
-                c1 * ((1.0 - u) * placed + u * heard_sum) + u * c_r * (independent - heard) + c0
+                // The unordered reading: noise mentions have no step, each weighs `γ`, and the
+                // order is the heard mentions'.
+                let (consistent, coarse) = self.free_sums(buf, &f.levels[l0..l1], k, steps, gamma * noise * t_f, may_be_coarse);
+                c1 * ((1.0 - u) * placed + u * (free + self.e_beta_1 * consistent + self.e_coarse_1 * coarse)) + c0
             };
             each(t_index, term);
             product *= term;
@@ -1321,30 +1368,47 @@ impl Model {
     /// `D_t` and `C_t − D_t` of one utterance (its sets `levels`), by the dynamic programme over
     /// steps: `F_r(j) = Q_r(j) · Σ_{j'<j} F_{r−1}(j')`, the assignments that keep the utterance's
     /// order, and alongside (`coarse_on`) those under which each set covers one step or two in
-    /// a row, all before the next set's, less the exact ones. `heard`: over the mentions heard
-    /// from their own steps alone (the unordered reading), else every mention's latent step.
+    /// a row, all before the next set's, less the exact ones.
     #[inline]
-    fn order_sums(&self, buf: &mut LikelihoodBuf, levels: &[(u32, u32, f64, u32)], k: usize, steps: &[i16], coarse_on: bool, heard: bool) -> (f64, f64) {
+    fn order_sums(&self, buf: &mut LikelihoodBuf, levels: &[(u32, u32, f64, u32)], k: usize, steps: &[i16], coarse_on: bool) -> (f64, f64) {
         let f = &self.flat;
-        buf.heard = heard;
         // Set `r` of `L` takes a step in `r..=k − L + r`.
         let room = k - levels.len();
         for (r, &(mf, mlen, groundings, size_index)) in levels.iter().enumerate() {
             let set = &f.mentions[mf as usize..(mf + mlen) as usize];
-            if heard {
-                buf.heard_row(set, &f.elements, steps, self.params.wildcard, r, r + room + 1);
-            } else {
-                buf.level_row(size_index as usize, groundings, r, r + room + 1);
-                for &(e0, len) in set {
-                    buf.apply_mention(&f.elements[e0 as usize..(e0 + len) as usize], steps, self.params.wildcard);
-                }
+            buf.level_row(size_index as usize, groundings, r, r + room + 1);
+            for &(e0, len) in set {
+                buf.apply_mention(&f.elements[e0 as usize..(e0 + len) as usize], steps, self.params.wildcard);
             }
             if coarse_on {
-                buf.advance_with_coarse(r == 0, set, &f.elements, size_index as usize, groundings, steps, self.params.wildcard);
+                buf.advance_with_coarse(r == 0, set.len() > 1, set, &f.elements, size_index as usize, groundings, steps, self.params.wildcard);
             } else {
                 buf.advance(r == 0);
             }
         }
+        Self::sums(buf, coarse_on)
+    }
+
+    /// The unordered reading's `D'_t` and `C'_t − D'_t`: the assignments under which the heard
+    /// mentions keep the utterance's order (its sets with a heard mention, in order, each at one
+    /// step, exactly or coarsely), each noise mention weighed `noise_weight·|G_n|` with no step.
+    /// By the programme over the last step taken, `F_r(j) = A_r·F_{r−1}(j) + Q_r(j)·Σ_{j' < j}
+    /// F_{r−1}(j')`, from `F_0 = 1` at "no step yet": `A_r` the set's mentions all noise (it takes
+    /// no step), `Q_r(j)` one heard or more, all at `j`. A coarse reading is an order: one with a
+    /// single heard set over two steps is not, and is taken out after.
+    fn free_sums(&self, buf: &mut LikelihoodBuf, levels: &[(u32, u32, f64, u32)], k: usize, steps: &[i16], noise_weight: f64, may_be_coarse: bool) -> (f64, f64) {
+        let f = &self.flat;
+        let coarse_on = may_be_coarse && self.params.coarse_beta != 0.0 && k > 1;
+        buf.start_free(coarse_on);
+        for &(mf, mlen, groundings, _) in levels {
+            let set = &f.mentions[mf as usize..(mf + mlen) as usize];
+            buf.free_set(set, &f.elements, steps, self.params.wildcard, noise_weight.powi(mlen as i32) * groundings, noise_weight, coarse_on);
+        }
+        buf.free_totals(coarse_on)
+    }
+
+    /// The programme's totals once every set is folded in.
+    fn sums(buf: &LikelihoodBuf, coarse_on: bool) -> (f64, f64) {
         let consistent = buf.total();
         // The subtraction in `G_r` can leave the coarse sum a hair under the exact one where
         // the two agree.
@@ -1474,12 +1538,14 @@ pub struct LikelihoodBuf {
     /// The steps the current set can take ([`LikelihoodBuf::level_row`]).
     lo: usize,
     end: usize,
-    /// The unordered reading ([`Params::unordered_share`]): the rows hold only the mentions heard
-    /// from their own steps (`w_p/T` per grounding that counts), and `hits[j]` how many of the
-    /// set's mentions have one at step `j`.
-    heard: bool,
     w_t: f64,
-    hits: Vec<u32>,
+    /// The unordered reading's programme ([`Model::free_sums`]): `F` over the last step taken,
+    /// "none yet" first, exact and coarse; the coarse readings with a single heard set over two
+    /// steps, and the product of the sets' all-noise weights so far, which they need.
+    free: Vec<f64>,
+    free_coarse: Vec<f64>,
+    single_coarse: f64,
+    all_noise: f64,
 }
 
 impl LikelihoodBuf {
@@ -1541,38 +1607,119 @@ impl LikelihoodBuf {
         }
     }
 
-    /// `Q_r` of the mentions heard from their own steps (the unordered reading):
-    /// `Π_n (w_p/T)·(its groundings that count at j)`, 0 at a step where one of the set's
-    /// mentions has none, over `lo..end` as [`LikelihoodBuf::level_row`].
-    fn heard_row(&mut self, set: &[(u32, u32)], elements: &[u32], steps: &[i16], wildcard: Wildcard, lo: usize, end: usize) {
-        self.lo = lo;
-        self.end = end;
-        self.hits.clear();
-        self.hits.resize(self.k, 0);
-        self.row[lo..end].fill(1.0);
+    /// Starts the unordered reading's programme: `F_0` is 1 at "no step yet".
+    fn start_free(&mut self, coarse: bool) {
+        let k = self.k;
+        self.free.clear();
+        self.free.resize(k + 1, 0.0);
+        self.free[0] = 1.0;
+        if coarse {
+            self.free_coarse.clear();
+            self.free_coarse.resize(k + 1, 0.0);
+            self.free_coarse[0] = 1.0;
+        }
+        self.single_coarse = 0.0;
+        self.all_noise = 1.0;
+    }
+
+    /// Folds one set into the unordered reading's programme ([`Model::free_sums`]): `all_noise`
+    /// is `A_r`, its mentions all noise; each mention weighs `per_grounding·|G_n|` as noise,
+    /// `(w_p/T)·(its groundings that count at j)` heard from step `j`.
+    #[allow(clippy::too_many_arguments)]
+    fn free_set(&mut self, set: &[(u32, u32)], elements: &[u32], steps: &[i16], wildcard: Wildcard, all_noise: f64, per_grounding: f64, coarse: bool) {
+        let k = self.k;
         let w_t = self.w_t;
+        // `row[j] = Π_n (noise_n + heard_n(j))`, `pair[a]` the same over steps `a` and `a + 1`:
+        // the all-noise product where no mention has a grounding, to the bit, so that what is
+        // subtracted below leaves exactly 0 there.
+        self.row.clear();
+        self.row.resize(k, all_noise);
+        let two = coarse && set.len() > 1;
+        if two {
+            self.pair.clear();
+            self.pair.resize(k - 1, all_noise);
+        }
         for &(e0, len) in set {
             let els = &elements[e0 as usize..(e0 + len) as usize];
+            let boost = w_t / (per_grounding * len as f64);
             if let [x] = els {
-                let s = steps[*x as usize];
-                if s >= 0 {
-                    self.row[s as usize] *= w_t;
-                    self.hits[s as usize] += 1;
+                // One grounding: its step's factor, and the two pairs of steps it falls in.
+                let j = steps[*x as usize];
+                if j >= 0 {
+                    let j = j as usize;
+                    self.row[j] *= 1.0 + boost;
+                    if two {
+                        if j > 0 {
+                            self.pair[j - 1] *= 1.0 + boost;
+                        }
+                        if j + 1 < k {
+                            self.pair[j] *= 1.0 + boost;
+                        }
+                    }
                 }
                 continue;
             }
             count_by_step(&mut self.counts, els, steps);
             for &(j, m) in &self.counts {
-                self.row[j] *= w_t * wildcard.count(m as f64);
-                self.hits[j] += 1;
+                self.row[j] *= 1.0 + boost * wildcard.count(m as f64);
+            }
+            if two {
+                // A wildcard: its groundings at each step, then each pair of steps they fall in.
+                self.held.clear();
+                self.held.resize(k, 0.0);
+                for &(j, m) in &self.counts {
+                    self.held[j] = m as f64;
+                }
+                for a in 0..k - 1 {
+                    let h = wildcard.count(self.held[a]) + wildcard.count(self.held[a + 1]);
+                    if h > 0.0 {
+                        self.pair[a] *= 1.0 + boost * h;
+                    }
+                }
             }
         }
-        let n = set.len() as u32;
-        for j in lo..end {
-            if self.hits[j] != n {
-                self.row[j] = 0.0;
-            }
+        // F_r(j) = A_r·F_{r−1}(j) + Q_r(j)·Σ_{j' < j} F_{r−1}(j'), in place (`free[j + 1]` is
+        // step `j`, `free[0]` none yet), with `Q_r(j) = row[j] − A_r`: one heard mention or more,
+        // all at `j` (left in `row`).
+        let mut prefix = self.free[0];
+        self.free[0] *= all_noise;
+        for j in 0..k {
+            let q = self.row[j] - all_noise;
+            self.row[j] = q;
+            let old = self.free[j + 1];
+            self.free[j + 1] = all_noise * old + q * prefix;
+            prefix += old;
         }
+        if coarse {
+            // The coarse one adds `G_r(j − 1)·Σ_{j' < j − 1} F_{r−1}(j')`, `G_r(a) = pair[a] − A_r
+            // − Q_r(a) − Q_r(a + 1)`: heard mentions at both `a` and `a + 1`, none elsewhere.
+            let mut prefix = self.free_coarse[0];
+            let mut before = 0.0;
+            let mut single = 0.0;
+            self.free_coarse[0] *= all_noise;
+            for j in 0..k {
+                let old = self.free_coarse[j + 1];
+                let mut f = all_noise * old + self.row[j] * prefix;
+                if two && j > 0 {
+                    let g = self.pair[j - 1] - all_noise - self.row[j - 1] - self.row[j];
+                    single += g;
+                    f += g * before;
+                }
+                self.free_coarse[j + 1] = f;
+                before = prefix;
+                prefix += old;
+            }
+            // The readings with this set the only heard one, over two steps.
+            self.single_coarse = self.single_coarse * all_noise + self.all_noise * single;
+        }
+        self.all_noise *= all_noise;
+    }
+
+    /// The unordered reading's `D'` and `C' − D'`, less the coarse readings of one heard set.
+    fn free_totals(&self, coarse: bool) -> (f64, f64) {
+        let consistent: f64 = self.free.iter().sum();
+        let coarse = if coarse { (self.free_coarse.iter().sum::<f64>() - consistent - self.single_coarse).max(0.0) } else { 0.0 };
+        (consistent, coarse)
     }
 
     /// Corrects `Q_r` at the steps holding one of the mention's groundings (out of `lo..end`
@@ -1625,11 +1772,10 @@ impl LikelihoodBuf {
     /// take both steps `a` and `a+1`, and `P_r(a) = Π_n (q_n(a) + q_n(a+1))`. A set of one
     /// mention takes one step: its `G_r` is 0 and `P_r` is not built. `b` is the set's last
     /// step, so it keeps to `lo..end` as in the exact pass; `cum[b] = Σ_{b' < b} F_r(b')` is
-    /// held over `lo..=end`.
+    /// held over `lo..=end`. `two`: the set has two mentions or more that take a step.
     #[allow(clippy::too_many_arguments)]
-    fn advance_with_coarse(&mut self, first: bool, set: &[(u32, u32)], elements: &[u32], size_index: usize, groundings: f64, steps: &[i16], wildcard: Wildcard) {
+    fn advance_with_coarse(&mut self, first: bool, two: bool, set: &[(u32, u32)], elements: &[u32], size_index: usize, groundings: f64, steps: &[i16], wildcard: Wildcard) {
         let (lo, end) = (self.lo, self.end);
-        let two = set.len() > 1;
         if two {
             self.pair_row(set, elements, size_index, groundings, steps, wildcard);
         }
@@ -1683,24 +1829,6 @@ impl LikelihoodBuf {
         let pairs = k.saturating_sub(1);
         let (lo, end) = (self.lo, self.end.saturating_sub(1));
         self.pair.resize(pairs, 0.0);
-        if self.heard {
-            // Each mention heard from step `a` or `a+1`: `Π_n (w_p/T)·(its counts at a and a+1)`.
-            self.pair[lo..end].fill(1.0);
-            for &(e0, len) in set {
-                self.held.clear();
-                self.held.resize(k, 0.0);
-                for &x in &elements[e0 as usize..(e0 + len) as usize] {
-                    let j = steps[x as usize];
-                    if j >= 0 {
-                        self.held[j as usize] += 1.0;
-                    }
-                }
-                for a in lo..end {
-                    self.pair[a] *= self.w_t * (wildcard.count(self.held[a]) + wildcard.count(self.held[a + 1]));
-                }
-            }
-            return;
-        }
         for a in lo..end {
             self.pair[a] = groundings * self.pair_pow[size_index * k + a];
         }

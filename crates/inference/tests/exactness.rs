@@ -16,7 +16,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use inference::diagnostics::ess;
-use inference::model::{Achieved, Enablers, LikelihoodBuf, Model, ModelKind, Params, PlanChecker, Prior, Wildcard};
+use inference::model::{free_noise_weight, insertions_into, Achieved, Enablers, LikelihoodBuf, Model, ModelKind, Params, PlanChecker, Prior, Wildcard};
 use inference::plan_state::PlanState;
 use inference::moves::{Exchange, MergeSplit, Move, MoveMix, PaperPredicate, PaperSwap, Ratio, Relocate, Substitute};
 use inference::sampler::{self, Run, SamplerKind, Schedule};
@@ -445,72 +445,111 @@ fn the_paper_moves_need_their_hastings_correction() {
 
 /// The paper's term for one utterance, by brute force over every latent assignment of its
 /// mentions to steps: `Σ_s e^{β·[s' = f(s)]} Π_n p(s_n) p(p_n | s_n)`, the normaliser `Z` of
-/// `p(s' | s)` left out (it is the same for every plan), first.
-///
-/// Read the other way ([`Params::unordered_share`]), each mention's `p(p_n | s_n)` splits into
-/// its two causes, heard from step `s_n` (`w_p·[p_n ∈ s_n]/S_j`) or noise (`(1 − w_p)·|G_n|/N`):
-/// the second number sums `e^{β·[s' = f(s)]}` over the assignments with every mention heard,
-/// the third the rest, whose order is uniform (weight 1, over `R` rather than `Z`).
-fn paper_term(plan: &PlanState, mentions: &[&[u32]], relative: &[usize], params: &Params, n: f64) -> (f64, f64, f64) {
+/// `p(s' | s)` left out (it is the same for every plan).
+fn paper_term(plan: &PlanState, mentions: &[&[u32]], relative: &[usize], params: &Params, n: f64) -> f64 {
     let k = plan.num_steps();
     let t = plan.len() as f64;
     let mut sum = 0.0;
-    let mut heard_sum = 0.0;
-    let mut unordered = 0.0;
     let mut s = vec![0usize; mentions.len()];
     loop {
-        // p(s'|s) ∝ e^β when the dense ranking of s is the utterance's order.
-        let mut sorted: Vec<usize> = s.clone();
+        let mut every = 1.0;
+        for (m, &j) in mentions.iter().zip(&s) {
+            let size = plan.size(j) as f64;
+            let here = here(plan, m, j, params);
+            every *= size / t * (params.w_p * here / size + (1.0 - params.w_p) * m.len() as f64 / n);
+        }
+        sum += order_weight(&s, relative, params) * every;
+        if !next_assignment(&mut s, k) {
+            break;
+        }
+    }
+    sum
+}
+
+/// How many of mention `m`'s groundings count at step `j`.
+fn here(plan: &PlanState, m: &[u32], j: usize, params: &Params) -> f64 {
+    let here = m.iter().filter(|&&x| plan.step_of(x as usize) == Some(j)).count() as f64;
+    if params.wildcard == Wildcard::Once { here.min(1.0) } else { here }
+}
+
+/// `e^β` when the dense ranking of the steps `s` is the order `relative`, `e^{β_c}` when it is
+/// coarser (each set of the order — two sets or more — covers one step or two in a row, all
+/// before the next set's), else 1.
+fn order_weight(s: &[usize], relative: &[usize], params: &Params) -> f64 {
+    let dense = |v: &[usize]| -> Vec<usize> {
+        let mut sorted = v.to_vec();
         sorted.sort();
         sorted.dedup();
-        let ranks: Vec<usize> = s.iter().map(|x| sorted.iter().position(|y| y == x).unwrap()).collect();
-        // …and e^{β_c} when it is coarser: each set of the utterance (an order: two sets or
-        // more) covers one step or two in a row, all before the next set's.
-        let ordered = relative.iter().any(|&x| x != relative[0]);
-        let coarse = ordered && (0..s.len()).all(|a| {
+        v.iter().map(|x| sorted.iter().position(|y| y == x).unwrap()).collect()
+    };
+    let ordered = relative.iter().any(|&x| x != relative[0]);
+    let coarse = ordered
+        && (0..s.len()).all(|a| {
             (0..s.len()).all(|b| match relative[a].cmp(&relative[b]) {
                 std::cmp::Ordering::Less => s[a] < s[b],
                 std::cmp::Ordering::Equal => s[a].abs_diff(s[b]) <= 1,
                 std::cmp::Ordering::Greater => true,
             })
         });
-        let order = if ranks == relative {
-            params.beta.exp()
-        } else if coarse {
-            params.coarse_beta.exp()
-        } else {
-            1.0
-        };
-        let (mut every, mut heard) = (1.0, 1.0);
-        for (m, &j) in mentions.iter().zip(&s) {
-            let size = plan.size(j) as f64;
-            let mut here = m.iter().filter(|&&x| plan.step_of(x as usize) == Some(j)).count() as f64;
-            if params.wildcard == Wildcard::Once {
-                here = here.min(1.0);
-            }
-            let p_s = size / t;
-            let from_step = params.w_p * here / size;
-            every *= p_s * (from_step + (1.0 - params.w_p) * m.len() as f64 / n);
-            heard *= p_s * from_step;
+    if dense(s) == dense(relative) {
+        params.beta.exp()
+    } else if coarse {
+        params.coarse_beta.exp()
+    } else {
+        1.0
+    }
+}
+
+/// The next assignment of `s` to steps `0..k` (false after the last).
+fn next_assignment(s: &mut [usize], k: usize) -> bool {
+    for x in s.iter_mut() {
+        *x += 1;
+        if *x < k {
+            return true;
         }
-        sum += order * every;
-        heard_sum += order * heard;
-        unordered += every - heard;
-        // next assignment
-        let mut i = 0;
-        while i < s.len() {
-            s[i] += 1;
-            if s[i] < k {
+        *x = 0;
+    }
+    false
+}
+
+/// The unordered reading of one utterance ([`Params::unordered_share`]), by brute force over
+/// every mention's cause — heard from its own step (`w_p·[p_n ∈ s_n]/T` at step `s_n`, over
+/// every step) or noise (`γ·(1 − w_p)·|G_n|/N`, no step) — and the heard mentions' steps: the
+/// order weight of the heard mentions' steps against the utterance's order restricted to
+/// them, over the utterance's `Z`.
+fn unordered_term(plan: &PlanState, mentions: &[&[u32]], relative: &[usize], params: &Params, n: f64) -> f64 {
+    let k = plan.num_steps();
+    let t = plan.len() as f64;
+    let len = mentions.len();
+    let gamma = free_noise_weight(len, params.beta.exp(), params.coarse_beta.exp() - 1.0);
+    let mut total = 0.0;
+    for pattern in 0..1usize << len {
+        let heard: Vec<usize> = (0..len).filter(|i| pattern & (1 << i) != 0).collect();
+        let noise: f64 = (0..len).filter(|i| pattern & (1 << i) == 0).map(|i| gamma * (1.0 - params.w_p) * mentions[i].len() as f64 / n).product();
+        let restricted: Vec<usize> = heard.iter().map(|&i| relative[i]).collect();
+        let mut s = vec![0usize; heard.len()];
+        loop {
+            let weight: f64 = heard.iter().zip(&s).map(|(&i, &j)| params.w_p * here(plan, mentions[i], j, params) / t).product();
+            total += noise * weight * order_weight(&s, &restricted, params);
+            if !next_assignment(&mut s, k) {
                 break;
             }
-            s[i] = 0;
-            i += 1;
-        }
-        if i == s.len() {
-            break;
         }
     }
-    (sum, heard_sum, unordered)
+    total / brute_z(len, params)
+}
+
+/// `Z(m)`: the normaliser of `p(s' | s)` for an utterance of `m` mentions — `e^β` for its own
+/// order, 1 for each of the `R − 1` others, and the coarse orders' room (by brute force:
+/// compositions of `m` into ones and twos, in two parts or more unless `m` is one, less the
+/// exact one).
+fn brute_z(m: usize, params: &Params) -> f64 {
+    let r = brute_weak_orderings(m).len() as f64;
+    let runs = (0..1u32 << m.saturating_sub(1))
+        .filter(|&cuts| m == 1 || cuts != 0)
+        .filter(|cuts| (0..m.saturating_sub(1)).all(|i| cuts & (1 << i) != 0 || i == 0 || cuts & (1 << (i - 1)) != 0))
+        .count() as f64;
+    params.beta.exp() + r - 1.0 + (params.coarse_beta.exp() - 1.0) * (runs - 1.0).max(0.0)
 }
 
 /// The number of weak orderings of `n` things, by brute force: the relative orders (dense
@@ -553,18 +592,9 @@ fn utterance_probability(plan: &PlanState, mentions: &[&[u32]], relative: &[usiz
 /// revised utterance's `revised_weight`).
 fn utterance_probability_shifted(plan: &PlanState, mentions: &[&[u32]], relative: &[usize], params: &Params, n: f64, at: f64, shift: f64) -> f64 {
     let r = brute_weak_orderings(mentions.len()).len() as f64;
-    // Room for the coarse readings: as many as a plan whose n mentions take n steps in a row has
-    // (compositions of n into ones and twos, by brute force, in two parts or more unless n is
-    // one), less the exact one.
-    let runs = (0..1u32 << mentions.len().saturating_sub(1))
-        .filter(|&cuts| mentions.len() == 1 || cuts != 0)
-        .filter(|cuts| (0..mentions.len().saturating_sub(1)).all(|i| cuts & (1 << i) != 0 || i == 0 || cuts & (1 << (i - 1)) != 0))
-        .count() as f64;
-    let coarse = (params.coarse_beta.exp() - 1.0) * (runs - 1.0);
-    let z = params.beta.exp() + r - 1.0 + coarse;
-    let (placed, heard, unordered) = paper_term(plan, mentions, relative, params, n);
+    let z = brute_z(mentions.len(), params);
     let u = params.unordered_share;
-    let paper = (1.0 - u) * placed / z + u * (heard / z + unordered / r);
+    let paper = (1.0 - u) * paper_term(plan, mentions, relative, params, n) / z + u * unordered_term(plan, mentions, relative, params, n);
     match params.model {
         ModelKind::Paper => paper,
         ModelKind::Mixture => {
@@ -572,6 +602,48 @@ fn utterance_probability_shifted(plan: &PlanState, mentions: &[&[u32]], relative
             let lambda = 1.0 / (1.0 + (-logit).exp());
             let background: f64 = mentions.iter().map(|m| m.len() as f64 / n).product::<f64>() / r;
             lambda * paper + (1.0 - lambda) * background
+        }
+    }
+}
+
+/// The unordered reading's `p(s' | causes, steps)` summed over every order `s'` of an utterance
+/// of one to four mentions, for every choice of noise mentions and every assignment of the
+/// heard ones to steps: at most 1, so each noise mention's weight `γ` keeps it a probability;
+/// and, without the coarse term (whose room it over-counts), exactly 1 for some, so `γ` is no
+/// smaller than it needs to be.
+#[test]
+fn the_unordered_reading_spends_at_most_all_of_its_probability() {
+    for (beta, coarse_beta) in [(5.0, 4.0), (5.0, 0.0), (2.0, 1.7), (0.5, 0.0)] {
+        let params = Params { beta, coarse_beta, ..Params::mixture() };
+        for n in 1..=4usize {
+            let gamma = free_noise_weight(n, beta.exp(), coarse_beta.exp() - 1.0);
+            let orders = brute_weak_orderings(n);
+            let z = brute_z(n, &params);
+            let mut most = 0.0f64;
+            for x in 0..=n {
+                let heard = n - x;
+                let mut s = vec![0usize; heard];
+                loop {
+                    let spent: f64 = orders.iter().map(|relative| order_weight(&s, &relative[..heard], &params)).sum::<f64>() * gamma.powi(x as i32) / z;
+                    assert!(spent <= 1.0 + 1e-9, "β {beta}, β_c {coarse_beta}: {n} mentions, {x} noise, heard at {s:?}: {spent}");
+                    if x > 0 {
+                        most = most.max(spent);
+                    }
+                    if !next_assignment(&mut s, n + 1) {
+                        break;
+                    }
+                }
+            }
+            if coarse_beta == 0.0 {
+                assert!((most - 1.0).abs() < 1e-9, "β {beta}: {n} mentions spend at most {most}");
+            }
+        }
+    }
+    // E(x, b), the ways to place x mentions in an order of b sets, against the count.
+    for x in 0..=3 {
+        for b in 0..=3 {
+            let count = brute_weak_orderings(x + b).iter().filter(|r| (1..b).all(|i| r[i - 1] < r[i])).count() as f64;
+            assert_eq!(insertions_into(x, b), count, "E({x}, {b})");
         }
     }
 }
@@ -589,10 +661,12 @@ fn the_marginal_likelihood_is_the_brute_force_sum_over_latent_steps() {
     let overlapping = Params { overlap_weight: -0.9, late_weight: 0.0, ..mixture_other };
     let coarse = Params { coarse_beta: 1.7, ..mixture_other };
     let coarse_paper = Params { coarse_beta: 2.5, wildcard: Wildcard::Once, ..Params::paper() };
-    let unordered = Params { unordered_share: 1.0, ..mixture };
+    // The mixture model reads every utterance the unordered way; the paper's reading under it too.
+    let placed = Params { unordered_share: 0.0, ..mixture };
+    let placed_coarse = Params { unordered_share: 0.0, ..coarse };
     let half_unordered = Params { unordered_share: 0.4, wildcard: Wildcard::Once, ..coarse };
     let unordered_paper = Params { unordered_share: 0.7, ..Params::paper() };
-    for params in [Params::paper(), Params { w_p: 0.6, alpha: 3.0, beta: 2.0, ..Params::paper() }, once, mixture, mixture_other, scheduled, overlapping, coarse, coarse_paper, unordered, half_unordered, unordered_paper] {
+    for params in [Params::paper(), Params { w_p: 0.6, alpha: 3.0, beta: 2.0, ..Params::paper() }, once, mixture, mixture_other, scheduled, overlapping, coarse, coarse_paper, placed, placed_coarse, half_unordered, unordered_paper] {
         assert_matches_brute_force(&tiny(true, params));
     }
 }
@@ -606,7 +680,7 @@ fn the_coarse_order_term_is_the_brute_force_sum_over_latent_steps() {
     let paper = Params { coarse_beta: 2.5, ..Params::paper() };
     let once = Params { wildcard: Wildcard::Once, ..mixture };
     for params in [mixture, paper, once, Params { coarse_beta: 0.0, ..mixture }] {
-        assert_matches_brute_force(&coarse_dialogue(params));
+        assert_matches_brute_force(&coarse_dialogue(Params { unordered_share: 0.0, ..params }));
         assert_matches_brute_force(&coarse_dialogue(Params { unordered_share: 1.0, ..params }));
         assert_matches_brute_force(&coarse_dialogue(Params { unordered_share: 0.3, ..params }));
     }
@@ -639,6 +713,13 @@ fn marginal_sampler_matches_the_mixture_model_with_unordered_noise() {
     let params = Params { unordered_share: 1.0, coarse_beta: 2.0, ..Params::mixture() };
     check(SamplerKind::Marginal, &coarse_dialogue(params), marginal_schedule(), 27);
     check(SamplerKind::Marginal, &tiny(true, Params { unordered_share: 0.5, ..Params::mixture() }), marginal_schedule(), 28);
+}
+
+/// The mixture model with the paper's reading of a noise mention (its latent step ordered with
+/// the others), which every other mixture test no longer reads.
+#[test]
+fn marginal_sampler_matches_the_mixture_model_with_placed_noise() {
+    check(SamplerKind::Marginal, &tiny(true, Params { unordered_share: 0.0, ..Params::mixture() }), marginal_schedule(), 29);
 }
 
 #[test]
@@ -749,7 +830,9 @@ fn assert_matches_brute_force(model: &Model) {
 /// Each model is a distribution over utterances: for every plan of the tiny mission, an
 /// utterance of two mentions, summed over every pair of predicates of the universe and every
 /// relative order of the two, has probability one — so the mixture model's mixture weighs
-/// the final plan's term against the alternative's on one scale.
+/// the final plan's term against the alternative's on one scale. The unordered reading (the
+/// mixture model's default) keeps to at most one: what its noise mentions' weight leaves
+/// unspent is the speaker's, on utterances never said.
 #[test]
 fn every_models_utterance_probabilities_sum_to_one() {
     for k in 0..6 {
@@ -757,7 +840,9 @@ fn every_models_utterance_probabilities_sum_to_one() {
     }
     let model = tiny(true, Params::paper());
     let n = model.universe_len();
-    for params in [Params::paper(), Params { w_p: 0.6, beta: 2.0, ..Params::paper() }, Params::mixture()] {
+    let placed = Params { unordered_share: 0.0, ..Params::mixture() };
+    let unordered = [Params::mixture(), Params { unordered_share: 0.5, ..Params::mixture() }, Params { unordered_share: 1.0, ..Params::paper() }];
+    for (params, whole) in [Params::paper(), Params { w_p: 0.6, beta: 2.0, ..Params::paper() }, placed].map(|p| (p, true)).into_iter().chain(unordered.map(|p| (p, false))) {
         for plan in PlanState::enumerate(n).into_iter().filter(|p| !p.is_empty()) {
             for at in [0.0, 0.5, 1.0] {
                 let mut total = 0.0;
@@ -768,7 +853,11 @@ fn every_models_utterance_probabilities_sum_to_one() {
                         }
                     }
                 }
-                assert!((total - 1.0).abs() < 1e-12, "{} {plan:?} at {at}: the utterances' probabilities sum to {total}", params.model);
+                if whole {
+                    assert!((total - 1.0).abs() < 1e-12, "{} {plan:?} at {at}: the utterances' probabilities sum to {total}", params.model);
+                } else {
+                    assert!(total <= 1.0 + 1e-12, "{} at share {} {plan:?} at {at}: the utterances' probabilities sum to {total}", params.model, params.unordered_share);
+                }
             }
         }
     }
@@ -776,7 +865,7 @@ fn every_models_utterance_probabilities_sum_to_one() {
     // three mentions in three steps (({a, b}, {c}) and ({a}, {b, c})). A latent assignment
     // with fewer leaves that room unspent: the sum is at most one, short of it by no more than
     // the room.
-    for params in [Params { coarse_beta: 1.5, ..Params::mixture() }, Params { coarse_beta: 2.5, ..Params::paper() }] {
+    for params in [Params { coarse_beta: 1.5, unordered_share: 0.0, ..Params::mixture() }, Params { coarse_beta: 2.5, ..Params::paper() }] {
         let z = params.beta.exp() + 13.0 - 1.0 + 2.0 * (params.coarse_beta.exp() - 1.0);
         let room = 2.0 * (params.coarse_beta.exp() - 1.0) / z;
         for plan in PlanState::enumerate(n).into_iter().filter(|p| !p.is_empty() && p.num_steps() <= 3) {
@@ -1089,7 +1178,7 @@ fn the_tempered_sampler_matches_the_exact_posterior_on_its_cold_chain() {
 /// every plan of the tiny mission, under both models and at unordered shares 0, ½ and 1.
 #[test]
 fn the_utterances_log_likelihoods_sum_to_the_dialogues() {
-    for params in [Params::mixture(), Params { unordered_share: 1.0, ..Params::mixture() }, Params { unordered_share: 0.5, ..Params::mixture() }, Params::paper()] {
+    for params in [Params::mixture(), Params { unordered_share: 0.0, ..Params::mixture() }, Params { unordered_share: 0.5, ..Params::mixture() }, Params::paper()] {
         let model = coarse_dialogue(params);
         let mut buf = LikelihoodBuf::default();
         for plan in PlanState::enumerate(model.universe_len()).into_iter().filter(|p| !p.is_empty()) {

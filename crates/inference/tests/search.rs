@@ -70,13 +70,15 @@ fn a_strung_out_top_compacted_and_climbed_again_ends_higher() {
         });
         assert!(escaped, "{} under {condition}: no top of the dialogue's starts climbs higher compacted", session.name);
     };
-    check("rescue", Generator::Teams, "teams-02", "none");
+    check("rescue", Generator::Teams, "teams-08", "none");
     check("rescue", Generator::Teams, "teams-08", "pddl-2");
-    check("flood", Generator::Teams, "teams-03", "pddl-2");
-    check("rescue", Generator::Paper, "session-05", "none");
+    check("flood", Generator::Teams, "teams-06", "pddl-2");
+    check("rescue", Generator::Paper, "session-10", "none");
     // (Flood's teams-07 under PDDL-2 and the paper generator's session-02 under No PDDL were
-    // such sessions until the climb tried the utterances' stated orders, which now take their
-    // starts to tops that compaction does not improve.)
+    // such sessions until the climb tried the utterances' stated orders; rescue's teams-02 under
+    // No PDDL, flood's teams-03 under PDDL-2 and the paper generator's session-05 under No PDDL
+    // until the mixture model read noise mentions without a step (stop 38). Each set was found
+    // by scanning sessions 01–10 of each generator for the property this test states.)
 }
 
 /// The tiny mission (robots r1, r2; medic m1; rooms A, B) under No PDDL, with `dialogue` after
