@@ -509,9 +509,12 @@ mod tests {
     }
 
     fn answer_settles_the_question(seed: u64) {
-        // After the answer the posterior puts the asked order at about 0.975 (`inferd infer` on
-        // the same four utterances: 0.96–0.99 over three seeds), worth 0.17 bits; settling asks
-        // for under half of the ~0.55 bits the question was worth, a share above about 0.956.
+        // Settled: the plan follows the answer, the asked order is what the posterior believes
+        // (above 0.9), and the question is worth less than before. (Not less than half as much,
+        // as when a noise mention's step was ordered too and the answer put the order at 0.975:
+        // read the other way a contradicted order costs one noise mention, cheap in a universe of
+        // two tasks, and about 5% of the posterior leaves one of the two out or puts them
+        // together, which no answer about their order moves; twice, it puts the order at 0.93.)
         // With 60k final steps and ~90 samples one chain's luck could cross that margin; 240k
         // steps kept every 100th (1,800 samples) estimate the share well within it.
         let final_run = Some(Schedule { mh_steps: 240_000, thin: 100, ..Schedule::marginal() });
@@ -522,8 +525,11 @@ mod tests {
         live.apply(&utterance("({ST(rr,B)}, {ST(rr,C)})"), None).unwrap();
         live.apply(&utterance("({ST(rr,C)}, {ST(rr,B)})"), None).unwrap();
         run_until_idle(&mut live, &mix);
-        let asked = live.questions().expect("questions with the last summary").questions[0].clone();
-        let protocol::QuestionAbout::Order { first, then } = &asked.about else { panic!("an order question first: {asked:?}") };
+        // The order is the question; whether the robot goes to B at all may come before it (a
+        // noise mention explains either utterance, so the plan without B explains both).
+        let questions = &live.questions().expect("questions with the last summary").questions;
+        let asked = questions.iter().find(|q| matches!(q.about, protocol::QuestionAbout::Order { .. })).unwrap_or_else(|| panic!("an order question: {questions:?}")).clone();
+        let protocol::QuestionAbout::Order { first, then } = &asked.about else { unreachable!("found as an order question") };
         assert!(asked.gain_bits > 0.2, "{asked:?}");
         // The answer: yes, `first` before `then` — said as the team would, twice.
         let answer: protocol::Utterance = format!("({{{first}}}, {{{then}}})").parse().unwrap();
@@ -534,6 +540,6 @@ mod tests {
         assert!(step(first) < step(then), "the plan follows the answer: {}", summary.plan);
         let after = live.questions().expect("questions again");
         let same = after.questions.iter().find(|q| q.about == asked.about);
-        assert!(same.is_none_or(|q| q.gain_bits < asked.gain_bits / 2.0), "seed {seed}: settled: {asked:?} then {after:?}");
+        assert!(same.is_none_or(|q| q.yes > 0.9 && q.gain_bits < asked.gain_bits), "seed {seed}: settled: {asked:?} then {after:?}");
     }
 }
