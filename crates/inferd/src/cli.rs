@@ -498,8 +498,10 @@ pub struct FitArgs {
     /// Passes of coordinate ascent over the grid.
     #[arg(long, default_value_t = 2)]
     pub passes: usize,
-    /// Only these constants (default: every one of the grid: step_weight, relevance_last,
-    /// relevance_first, w_p, beta, alpha).
+    /// Only these constants (default: every one of the grid, in this order: late_weight,
+    /// overlap_weight, shared_late_weight, coarse_beta, redundant_weight, delay_weight,
+    /// revised_weight, unordered_share, step_weight, relevance_last, relevance_first, w_p, beta,
+    /// alpha).
     #[arg(long, value_delimiter = ',')]
     pub axes: Vec<String>,
     #[command(flatten)]
@@ -1012,6 +1014,20 @@ mod tests {
             c.limits,
             Limits { max_payload_bytes: 1000, max_predicates_per_utterance: 5, max_utterances_per_mission: 7, max_missions: 3, max_universe: 9 }
         );
+    }
+
+    /// `inferd fit --help` names the grid's axes in the grid's order (it listed six of fourteen
+    /// for three stops).
+    #[test]
+    fn the_fit_help_names_every_axis_of_the_grid_in_order() {
+        use clap::CommandFactory;
+        let command = Cli::command();
+        let fit = command.find_subcommand("fit").expect("a fit command");
+        let help = fit.get_arguments().find(|a| a.get_id() == "axes").and_then(|a| a.get_help()).expect("--axes has help").to_string();
+        let listed = help.split("in this order: ").nth(1).expect("the help lists the axes");
+        let names: Vec<&str> = listed.trim_end_matches('.').trim_end_matches(')').split(',').map(|n| n.trim()).collect();
+        let grid: Vec<&str> = inference::fit::mixture_grid().iter().map(|a| a.name).collect();
+        assert_eq!(names, grid);
     }
 
     #[test]

@@ -345,16 +345,10 @@ pub fn runs_of_ones_and_twos(n: usize) -> f64 {
 /// (what it leaves unspent is the speaker's, on utterances never said), and a product over
 /// mentions, which the dynamic programme needs.
 pub fn free_noise_weight(n: usize, e_beta: f64, e_coarse_1: f64) -> f64 {
-    let room = |m: usize| e_beta + weak_orderings(m) - 1.0 + e_coarse_1 * (runs_of_ones_and_twos(m) - 1.0).max(0.0);
-    let z = room(n);
+    let coarse_room = |m: usize| e_coarse_1 * (runs_of_ones_and_twos(m) - 1.0).max(0.0);
     let r = weak_orderings(n);
-    (1..=n)
-        .map(|x| {
-            let m = n - x;
-            let spent = r + (e_beta - 1.0 + e_coarse_1 * (runs_of_ones_and_twos(m) - 1.0).max(0.0)) * insertions_into(x, m);
-            (z / spent).powf(1.0 / x as f64)
-        })
-        .fold(1.0, f64::min)
+    let z = e_beta + r - 1.0 + coarse_room(n);
+    (1..=n).map(|x| (z / (r + (e_beta - 1.0 + coarse_room(n - x)) * insertions_into(x, n - x))).powf(1.0 / x as f64)).fold(1.0, f64::min)
 }
 
 /// `E(x, b)`: the weak orderings of `x` more things and a weak ordering of `b` levels whose
@@ -994,7 +988,6 @@ impl Model {
         let u = self.observations.len();
         let n = self.universe.len() as f64;
         let e_beta = self.params.beta.exp();
-
         let revised = if self.params.revised_weight != 0.0 { revised_utterances(&self.observations) } else { Vec::new() };
         for (t, obs) in self.observations.iter().enumerate() {
             let at = if u > 1 { t as f64 / (u - 1) as f64 } else { 1.0 };
