@@ -989,6 +989,9 @@ impl Model {
         let n = self.universe.len() as f64;
         let e_beta = self.params.beta.exp();
         let revised = if self.params.revised_weight != 0.0 { revised_utterances(&self.observations) } else { Vec::new() };
+        // γ depends on an utterance's length alone: once per length, not per utterance.
+        let longest = self.observations.iter().map(Observation::len).max().unwrap_or(0);
+        let gammas: Vec<f64> = if self.params.unordered_share != 0.0 { (0..=longest).map(|n| free_noise_weight(n, e_beta, self.e_coarse_1)).collect() } else { vec![1.0; longest + 1] };
         for (t, obs) in self.observations.iter().enumerate() {
             let at = if u > 1 { t as f64 / (u - 1) as f64 } else { 1.0 };
             let mut logit = self.params.relevance_first + (self.params.relevance_last - self.params.relevance_first) * at;
@@ -1004,8 +1007,7 @@ impl Model {
             let coarse = self.e_coarse_1 * (runs_of_ones_and_twos(obs.len()) - 1.0).max(0.0);
             let z = e_beta + r - 1.0 + coarse;
             let background: f64 = obs.mentions().map(|m| m.elements.len() as f64 / n).product::<f64>() / r;
-            let gamma = if self.params.unordered_share != 0.0 { free_noise_weight(obs.len(), e_beta, self.e_coarse_1) } else { 1.0 };
-            self.flat.weights[t] = (lambda / z, (1.0 - lambda) * background, gamma);
+            self.flat.weights[t] = (lambda / z, (1.0 - lambda) * background, gammas[obs.len()]);
         }
     }
 
@@ -1379,7 +1381,11 @@ impl Model {
                 buf.advance(r == 0);
             }
         }
-        Self::sums(buf, coarse_on)
+        let consistent = buf.total();
+        // The subtraction in `G_r` can leave the coarse sum a hair under the exact one where
+        // the two agree.
+        let coarse = if coarse_on { (buf.coarse_total() - consistent).max(0.0) } else { 0.0 };
+        (consistent, coarse)
     }
 
     /// The unordered reading's `D'_t` and `C'_t − D'_t`: the assignments under which the heard
@@ -1398,15 +1404,6 @@ impl Model {
             buf.free_set(set, &f.elements, steps, self.params.wildcard, noise_weight.powi(mlen as i32) * groundings, noise_weight, coarse_on);
         }
         buf.free_totals(coarse_on)
-    }
-
-    /// The programme's totals once every set is folded in.
-    fn sums(buf: &LikelihoodBuf, coarse_on: bool) -> (f64, f64) {
-        let consistent = buf.total();
-        // The subtraction in `G_r` can leave the coarse sum a hair under the exact one where
-        // the two agree.
-        let coarse = if coarse_on { (buf.coarse_total() - consistent).max(0.0) } else { 0.0 };
-        (consistent, coarse)
     }
 
     /// `Σ_{t,n} log q_n(s_t^n)`: the plan's log likelihood given the latent steps (the paper
